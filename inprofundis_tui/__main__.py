@@ -1,0 +1,3 @@
+from inprofundis_tui.cli.main import main
+
+raise SystemExit(main())

@@ -1,0 +1,82 @@
+"""The ``inprofundis`` command: subcommands sim, generate, play, bench.
+
+Each subcommand lives in its own module exposing ``add_parser(subparsers)`` and ``run(args)``;
+modules are imported only when their subcommand runs, so ``inprofundis sim`` never loads the
+UI.  Every user error is a ``CliError`` (or ``LevelError``): one line on stderr,
+``error: PATH:LINE:COL: what`` / ``error: what``, exit status 2, no traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from inprofundis_tui.cli.errors import CliError, UsageError
+
+SUBCOMMANDS = {
+    "sim": ("inprofundis_tui.cli.sim", "run a level headless and print a JSON summary"),
+    "generate": ("inprofundis_tui.cli.generate", "write a procedurally generated cave"),
+    "play": ("inprofundis_tui.cli.play", "start the terminal app on a level or a new cave"),
+    "bench": ("inprofundis_tui.cli.bench", "print the benchmark tables"),
+}
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports bad arguments in the project's one-line form (exit 2)."""
+
+    def error(self, message: str):  # noqa: D401 - argparse API
+        raise UsageError(f"{self.prog}: {message}")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="inprofundis", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", parser_class=_Parser)
+    for name, (modname, help_text) in SUBCOMMANDS.items():
+        if name not in _wanted:
+            # Register a cheap placeholder so `--help` lists every subcommand.
+            sub.add_parser(name, help=help_text, add_help=False)
+            continue
+        mod = importlib.import_module(modname)
+        mod.add_parser(sub, help_text)
+    return parser
+
+
+_wanted: set[str] = set()
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    command = next((a for a in argv if not a.startswith("-")), None)
+    _wanted.clear()
+    if command in SUBCOMMANDS:
+        _wanted.add(command)
+    try:
+        parser = build_parser()
+        if not argv:
+            argv = ["play"]  # `inprofundis` with no arguments starts the game
+            _wanted.add("play")
+            parser = build_parser()
+        args = parser.parse_args(argv)
+        if args.command is None:
+            parser.print_help()
+            return 0
+        mod = importlib.import_module(SUBCOMMANDS[args.command][0])
+        return int(mod.run(args) or 0)
+    except (CliError, UsageError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        return 130
+    except Exception as e:  # LevelError and friends carry their own one-line text
+        from inprofundis_tui.core.levelfile import LevelError
+
+        if isinstance(e, LevelError):
+            print(f"error: {e}", file=sys.stderr)
+            return 2
+        raise
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

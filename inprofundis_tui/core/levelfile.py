@@ -1,0 +1,238 @@
+"""Level files, version 1 (SPEC section 3): read, write, and the errors bad input gets.
+
+Format: UTF-8 text, one line per row (top row first), one character per cell.  Short rows are
+padded with open air on the right.  The characters are documented in ``levels/README.md``.
+
+Optional metadata (a project extension that never changes what a plain grid means): lines at
+the very top of the file that start with ``;``.  ``;`` is not a cell character, so a plain grid
+can never contain such a line.  Recognised keys:
+- ``; start X Y`` / ``; exit X Y`` -- the marker positions.  The writer emits them only when a
+  marker's cell holds water (then the grid shows the water digit), so the round trip stays exact.
+- ``; seed S`` -- the world's seed (written when non-zero).
+Other ``;`` lines are comments and are ignored.
+
+Reading never returns a half-loaded world: every check runs before the World is built.
+Writing is atomic (temporary file + rename), so a failed write never damages an existing file.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from inprofundis_tui.core import materials as M
+from inprofundis_tui.core.world import World
+
+#: Documented size limit (also in levels/README.md).
+MAX_WIDTH = 8192
+MAX_HEIGHT = 8192
+#: Refuse files larger than this before reading them (a 8192x8192 grid is 64 MiB + newlines).
+MAX_BYTES = (MAX_WIDTH + 2) * MAX_HEIGHT * 4 + 1_000_000
+
+START_CHAR = "@"
+EXIT_CHAR = ">"
+FULL_WATER_CHAR = "~"
+META_PREFIX = ";"
+
+
+class LevelError(Exception):
+    """Bad level input.  ``str(err)`` is the one-line message ``PATH:LINE:COL: what``."""
+
+    def __init__(self, path: str, message: str, line: int | None = None, col: int | None = None):
+        self.path, self.line, self.col, self.message = str(path), line, col, message
+        where = self.path
+        if line is not None:
+            where += f":{line}"
+            if col is not None:
+                where += f":{col}"
+        super().__init__(f"{where}: {message}")
+
+
+def _char_table() -> dict[str, tuple[int, int]]:
+    """char -> (material id, water units) for every plain cell character."""
+    table = {c: (m, 0) for c, m in M.CHAR_TO_MATERIAL.items()}
+    for units in range(1, M.CAPACITY + 1):
+        table[str(units)] = (M.AIR, units)
+    table[FULL_WATER_CHAR] = (M.AIR, M.CAPACITY)
+    table[START_CHAR] = (M.AIR, 0)
+    table[EXIT_CHAR] = (M.AIR, 0)
+    return table
+
+
+CHAR_TABLE = _char_table()
+
+
+def _describe(ch: str) -> str:
+    if ch.isprintable() and not ch.isspace():
+        return f"unknown character {ch!r}"
+    return f"unknown character U+{ord(ch):04X}"
+
+
+def parse_level(text: str, path: str = "<string>") -> World:
+    """Parse level text into a World, or raise LevelError (nothing is built on error)."""
+    lines = text.split("\n")
+    if lines and lines[-1] == "":
+        lines.pop()  # the final newline ends the last row, it does not start a new one
+    lines = [ln[:-1] if ln.endswith("\r") else ln for ln in lines]
+
+    meta: dict = {}
+    first_row = 0
+    while first_row < len(lines) and lines[first_row].startswith(META_PREFIX):
+        _parse_meta(lines[first_row], first_row + 1, path, meta)
+        first_row += 1
+    rows = lines[first_row:]
+    if not rows or all(len(r) == 0 for r in rows):
+        raise LevelError(path, "empty grid: no rows to load")
+    height = len(rows)
+    width = max(len(r) for r in rows)
+    if height > MAX_HEIGHT:
+        raise LevelError(path, f"grid has {height} rows, the limit is {MAX_HEIGHT}")
+    if width > MAX_WIDTH:
+        longest = max(range(height), key=lambda i: len(rows[i]))
+        raise LevelError(
+            path, f"row is {width} cells wide, the limit is {MAX_WIDTH}", first_row + longest + 1
+        )
+
+    mat = np.zeros((height, width), np.uint8)
+    water = np.zeros((height, width), np.uint8)
+    start = meta.get("start")
+    exit_ = meta.get("exit")
+    start_at = exit_at = None
+    table = CHAR_TABLE
+    for y, row in enumerate(rows):
+        if not row:
+            continue
+        try:
+            codes = [table[c] for c in row]
+        except KeyError:
+            for x, c in enumerate(row):
+                if c not in table:
+                    raise LevelError(path, _describe(c), first_row + y + 1, x + 1) from None
+            raise
+        arr = np.array(codes, np.uint8).reshape(-1, 2)
+        mat[y, : len(row)] = arr[:, 0]
+        water[y, : len(row)] = arr[:, 1]
+        for marker in (START_CHAR, EXIT_CHAR):
+            x = row.find(marker)
+            while x >= 0:
+                here = (x, y, first_row + y + 1, x + 1)
+                if marker == START_CHAR:
+                    if start_at is not None or start is not None:
+                        raise LevelError(path, "a second player start '@'", here[2], here[3])
+                    start_at = here
+                else:
+                    if exit_at is not None or exit_ is not None:
+                        raise LevelError(path, "a second exit '>'", here[2], here[3])
+                    exit_at = here
+                x = row.find(marker, x + 1)
+    if start_at is not None:
+        start = (start_at[0], start_at[1])
+    if exit_at is not None:
+        exit_ = (exit_at[0], exit_at[1])
+    for key, pos in (("start", start), ("exit", exit_)):
+        if pos is not None:
+            x, y = pos
+            if not (0 <= x < width and 0 <= y < height):
+                raise LevelError(path, f"metadata {key} {x} {y} lies outside the grid")
+            if M.SOLID[mat[y, x]]:
+                raise LevelError(path, f"metadata {key} {x} {y} lies inside a solid cell")
+    seed = int(meta.get("seed", 0))
+    return World(mat, water, np.zeros_like(mat), seed=seed, tick=0, start=start, exit=exit_)
+
+
+def _parse_meta(line: str, lineno: int, path: str, meta: dict) -> None:
+    words = line[1:].split()
+    if not words:
+        return
+    key = words[0]
+    if key in ("start", "exit"):
+        if len(words) != 3 or not all(w.isdigit() for w in words[1:]):
+            raise LevelError(path, f"metadata '{key}' needs two whole numbers X Y", lineno, 1)
+        if key in meta:
+            raise LevelError(path, f"metadata '{key}' given twice", lineno, 1)
+        meta[key] = (int(words[1]), int(words[2]))
+    elif key == "seed":
+        if len(words) != 2 or not words[1].isdigit():
+            raise LevelError(path, "metadata 'seed' needs one whole number", lineno, 1)
+        meta["seed"] = int(words[1])
+    # any other ';' line is a comment
+
+
+def read_level(path: str | os.PathLike) -> World:
+    """Load a level file; every failure is a LevelError carrying the one-line message."""
+    p = Path(path)
+    shown = str(path)
+    if not p.exists():
+        raise LevelError(shown, "no such file")
+    if p.is_dir():
+        raise LevelError(shown, "is a directory, not a level file")
+    try:
+        size = p.stat().st_size
+        if size > MAX_BYTES:
+            raise LevelError(shown, f"file is {size} bytes, larger than any level within the size limit")
+        data = p.read_bytes()
+    except LevelError:
+        raise
+    except OSError as e:
+        raise LevelError(shown, f"cannot read: {e.strerror or e}") from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = data.count(b"\n", 0, e.start) + 1
+        col_start = data.rfind(b"\n", 0, e.start) + 1
+        col = len(data[col_start : e.start].decode("utf-8", "replace")) + 1
+        raise LevelError(shown, "bytes are not valid UTF-8", line, col) from None
+    if text.startswith("\ufeff"):
+        text = text[1:]  # tolerate a byte-order mark
+    return parse_level(text, shown)
+
+
+def format_level(world: World) -> str:
+    """The level text of a world (exact: parse_level(format_level(w)) has the same cells)."""
+    h, w = world.mat.shape
+    chars = np.empty((h, w), dtype="<U1")
+    char_of_mat = np.array([M.MATERIALS["char"][i] or "?" for i in range(len(M.MATERIALS))])
+    chars[:] = char_of_mat[world.mat]
+    wet = world.water > 0
+    digits = np.array([" "] + [str(i) for i in range(1, M.CAPACITY)] + [FULL_WATER_CHAR])
+    chars[wet] = digits[world.water[wet]]
+    meta_lines = []
+    for key, pos, ch in (("start", world.start, START_CHAR), ("exit", world.exit, EXIT_CHAR)):
+        if pos is None:
+            continue
+        x, y = pos
+        if world.water[y, x] == 0:
+            chars[y, x] = ch
+        else:
+            meta_lines.append(f"; {key} {x} {y}")
+    if world.seed:
+        meta_lines.insert(0, f"; seed {world.seed}")
+    rows = ["".join(r) for r in chars]
+    return "".join(m + "\n" for m in meta_lines) + "".join(r + "\n" for r in rows)
+
+
+def atomic_write_text(path: str | os.PathLike, text: str) -> None:
+    """Write ``text`` to ``path`` via a temporary file in the same folder and a rename."""
+    p = Path(path)
+    folder = p.parent if str(p.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=folder)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, p)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def write_level(world: World, path: str | os.PathLike) -> None:
+    """Write a world as a level file, atomically (OSError on failure, old file untouched)."""
+    atomic_write_text(path, format_level(world))

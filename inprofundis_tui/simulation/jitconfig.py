@@ -1,0 +1,39 @@
+"""numba options in one place (STUMPY style).
+
+Every kernel is written once as plain Python and compiled with ``kernel()``; the compiled
+function keeps the plain one as ``.py_func``, which is the ``--engine python`` engine.
+``NUMBA_DISABLE_JIT=1`` turns every kernel into its Python source (used for coverage).
+"""
+
+from __future__ import annotations
+
+import numba
+
+#: cache=True: a warm process has its kernels ready ~0.2 s after import instead of 1-3.5 s.
+#: nogil=True: kernels release the GIL so the UI thread keeps drawing while a tick runs.
+#: boundscheck stays off: tests compare against the Python engine, which does check bounds.
+JIT_OPTIONS = dict(cache=True, nogil=True, fastmath=False, boundscheck=False, error_model="numpy")
+
+
+def kernel(fn):
+    """Compile ``fn`` with the project's options (lazily, on first call)."""
+    return numba.njit(**JIT_OPTIONS)(fn)
+
+
+def python_version(fn):
+    """The uncompiled source of a kernel (itself when the JIT is disabled)."""
+    return getattr(fn, "py_func", fn)
+
+
+def rebind(fn, **overrides):
+    """A copy of the plain function ``fn`` whose named globals are replaced.
+
+    Used both ways: to compile a scalar helper whose callees are compiled helpers, and to run a
+    kernel's Python source with plain-Python callees (the ``python`` engine).
+    """
+    import types
+
+    src = getattr(fn, "py_func", fn)
+    g = dict(src.__globals__)
+    g.update(overrides)
+    return types.FunctionType(src.__code__, g, src.__name__, src.__defaults__, src.__closure__)
