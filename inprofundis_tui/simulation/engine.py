@@ -16,10 +16,10 @@ from __future__ import annotations
 import numpy as np
 
 from inprofundis_tui.core import hashing
+
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import World
 from inprofundis_tui.simulation import water as W
-from inprofundis_tui.simulation.jitconfig import rebind
 
 ENGINES = ("numba", "python")
 RULESETS = tuple(W.RULESET_NAMES)
@@ -28,7 +28,7 @@ DEFAULT_ENGINE = "numba"
 
 
 # The python engine: the kernel's own code object, its hash bound to the plain-Python hash.
-_water_tick_py = rebind(W.water_tick, hash5=hashing.hash5)
+_PY_TICKS = {rid: W.python_tick(rid) for rid in W.RULESET_NAMES.values()}
 
 
 def seed32(seed: int) -> int:
@@ -62,11 +62,12 @@ class Simulator:
         self._mark = np.zeros(w, np.int64)
         self._snap_w = np.zeros((3, w), np.uint8)
         self._snap_f = np.zeros((3, w), np.uint8)
+        self._rowstate = np.zeros((5, self.world.height + 1), np.int64)
 
     def step(self, ticks: int = 1) -> np.ndarray:
         """Advance ``ticks`` ticks; returns the changed-cell count of each tick (int64 array)."""
         wd = self.world
-        if self._mark.shape[0] != wd.width:
+        if self._mark.shape[0] != wd.width or self._rowstate.shape[1] != wd.height + 1:
             self._resize()
         out = np.zeros(ticks, np.int64)
         if ticks <= 0:
@@ -74,14 +75,16 @@ class Simulator:
         s = seed32(wd.seed)
         if self.engine == "numba":
             W.water_ticks_jit(
-                wd.mat, wd.water, wd.flags, self._solid, s, wd.tick, ticks, self._rules_id,
-                self._mark, self._snap_w, self._snap_f, out,
+                wd.mat, wd.water, wd.flags, self._solid, s, wd.tick, self._rules_id,
+                self._mark, self._snap_w, self._snap_f, self._rowstate, out,
             )
         else:
+            tick_fn = _PY_TICKS[self._rules_id]
+            self._rowstate[:] = 0  # same sleep bookkeeping as water_ticks
             for i in range(ticks):
-                out[i] = _water_tick_py(
-                    wd.mat, wd.water, wd.flags, self._solid, s, wd.tick + i, self._rules_id,
-                    self._mark, self._snap_w, self._snap_f,
+                out[i] = tick_fn(
+                    wd.mat, wd.water, wd.flags, self._solid, s, wd.tick + i,
+                    self._mark, self._snap_w, self._snap_f, self._rowstate, i + 1,
                 )
         wd.tick += ticks
         return out

@@ -25,15 +25,21 @@ def python_version(fn):
     return getattr(fn, "py_func", fn)
 
 
-def rebind(fn, **overrides):
+def rebind(fn, name=None, **overrides):
     """A copy of the plain function ``fn`` whose named globals are replaced.
 
-    Used both ways: to compile a scalar helper whose callees are compiled helpers, and to run a
-    kernel's Python source with plain-Python callees (the ``python`` engine).
+    Used three ways: to compile a scalar helper whose callees are compiled helpers; to
+    specialise one kernel source into several compiled loops (numba folds module globals into
+    constants, so ``rebind(k, "k_classic", RULES=0)`` compiles a loop with the other ruleset's
+    branches removed); and to run a kernel's source with plain-Python callees (``python``
+    engine).  ``name`` must differ between specialisations that are compiled: numba's on-disk
+    cache is keyed by the qualified name, not by the globals.
     """
     import types
 
     src = getattr(fn, "py_func", fn)
     g = dict(src.__globals__)
     g.update(overrides)
-    return types.FunctionType(src.__code__, g, src.__name__, src.__defaults__, src.__closure__)
+    out = types.FunctionType(src.__code__, g, name or src.__name__, src.__defaults__, src.__closure__)
+    out.__qualname__ = name or src.__qualname__
+    return out
