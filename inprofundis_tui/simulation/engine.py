@@ -62,12 +62,12 @@ class Simulator:
         self._mark = np.zeros(w, np.int64)
         self._snap_w = np.zeros((3, w), np.uint8)
         self._snap_f = np.zeros((3, w), np.uint8)
-        self._rowstate = np.zeros((5, self.world.height + 1), np.int64)
+        self._segstate = np.zeros((6, self.world.height + 1, (w + W.SEG - 1) // W.SEG), np.int64)
 
     def step(self, ticks: int = 1) -> np.ndarray:
         """Advance ``ticks`` ticks; returns the changed-cell count of each tick (int64 array)."""
         wd = self.world
-        if self._mark.shape[0] != wd.width or self._rowstate.shape[1] != wd.height + 1:
+        if self._mark.shape[0] != wd.width or self._segstate.shape[1] != wd.height + 1:
             self._resize()
         out = np.zeros(ticks, np.int64)
         if ticks <= 0:
@@ -76,15 +76,15 @@ class Simulator:
         if self.engine == "numba":
             W.water_ticks_jit(
                 wd.mat, wd.water, wd.flags, self._solid, s, wd.tick, self._rules_id,
-                self._mark, self._snap_w, self._snap_f, self._rowstate, out,
+                self._mark, self._snap_w, self._snap_f, self._segstate, out,
             )
         else:
             tick_fn = _PY_TICKS[self._rules_id]
-            self._rowstate[:] = 0  # same sleep bookkeeping as water_ticks
+            self._segstate[:] = 0  # same sleep bookkeeping as water_ticks
             for i in range(ticks):
                 out[i] = tick_fn(
                     wd.mat, wd.water, wd.flags, self._solid, s, wd.tick + i,
-                    self._mark, self._snap_w, self._snap_f, self._rowstate, i + 1,
+                    self._mark, self._snap_w, self._snap_f, self._segstate, i + 1,
                 )
         wd.tick += ticks
         return out

@@ -51,260 +51,284 @@ CAP = 8
 HAS_DIR = 1
 DIR_RIGHT = 2
 PURPOSE_TIE = 1
+SEG = 32  # cells per sleep segment (a multiple of 8, the word-skip width)
 FULL8 = np.uint64(0x0808080808080808)  # eight full cells read as one little-endian word
 
 
-def water_tick(mat, water, flags, solid, seed, tick, mark, snap_w, snap_f, rowstate, tc):
+def water_tick(mat, water, flags, solid, seed, tick, mark, snap_w, snap_f, segstate, tc):
     """Advance the water of one world by one tick, in place.  Returns the changed-cell count.
 
     mat, water, flags: uint8 (H, W).  solid: uint8 per material id (1 blocks liquid).
     mark: int64 (W,) scratch.  snap_w, snap_f: uint8 (3, W) scratch (row snapshots).
-    rowstate: int64 (5, H + 1) sleep bookkeeping, see ``water_ticks``; all zeros = all awake.
+    segstate: int64 (6, H + 1, nseg) sleep bookkeeping (see below); all zeros = all awake.
     tc: this tick's number within the current ``water_ticks`` call (1, 2, ...).
     """
     H = water.shape[0]
     W = water.shape[1]
     classic = RULES == RULES_CLASSIC  # a compile-time constant in each specialisation
     nwords = W >> 3
+    nseg = (W + SEG - 1) // SEG
     changed = 0
-    # Row sleeping (exact): row y's rule reads only rows y and y+1.  If the last time row y was
-    # processed it wrote nothing, and neither row has been written since (write counters), then
-    # processing it again would write nothing either -- whether a cell moves never depends on
-    # the tick, only which way it goes -- so the row is skipped.
-    quiet = rowstate[0]
-    wcount = rowstate[1]
-    seen_self = rowstate[2]
-    seen_below = rowstate[3]
-    snapped = rowstate[4]  # == tc: the row's snapshot for this tick is taken
+    # -- Exact sleeping of settled segments (SEG cells of one row).
+    # A cell's rule reads only its own row and the row below: its neighbours, the cell below,
+    # and (level rules) the cells a plateau scan passes.  Each segment remembers whether its
+    # last processing wrote anything, which segments it read ("reach", rows y and y+1), and the
+    # sum of those segments' write counters afterwards.  A quiet segment whose reach has not
+    # been written since would write nothing again -- whether a cell moves never depends on the
+    # tick, only which way it goes -- so it is skipped, and the result stays bit-identical to a
+    # full scan.  The bookkeeping is cleared at the start of every ``water_ticks`` call.
+    quiet = segstate[0]
+    wcount = segstate[1]  # writes to (row, segment); row H is the implicit floor (never written)
+    seen = segstate[2]
+    reach_lo = segstate[3]
+    reach_hi = segstate[4]
+    snapped = segstate[5]  # [r, 0] == tc: row r's snapshot for this tick is taken
     for i in range(W):
         mark[i] = 0
     stamp = 0
     for y in range(H - 1, -1, -1):
         stamp += 1
         has_below = y + 1 < H
-        if (
-            quiet[y] == 1
-            and wcount[y] == seen_self[y]
-            and wcount[y + 1] == seen_below[y]
-        ):
-            # Asleep.  Row y+1 is final now: count it if anything wrote it this tick.
-            if has_below and snapped[y + 1] == tc:
-                t = (y + 1) % 3
-                for x in range(W):
-                    if water[y + 1, x] != snap_w[t, x] or flags[y + 1, x] != snap_f[t, x]:
-                        changed += 1
-            continue
-        # Awake: snapshot rows y and y+1 (the rows this row may write) unless already taken.
-        # The snapshot slot of row r is r % 3.
-        if snapped[y] != tc:
-            t = y % 3
-            for x in range(W):
-                snap_w[t, x] = water[y, x]
-                snap_f[t, x] = flags[y, x]
-            snapped[y] = tc
-        if has_below and snapped[y + 1] != tc:
-            t = (y + 1) % 3
-            for x in range(W):
-                snap_w[t, x] = water[y + 1, x]
-                snap_f[t, x] = flags[y + 1, x]
-            snapped[y + 1] = tc
-        w_self = 0  # writes to row y / row y+1 by this row's processing
-        w_below = 0
-        has_below = y + 1 < H
-        # Row views: 1-D indexing in the hot loop (the row below aliases row y on the last
-        # row, where has_below guards every use).
-        yb = y + 1 if has_below else y
-        wr = water[y]
+        yb = y + 1 if has_below else y  # row views below alias row y on the last row,
+        wr = water[y]  # where has_below guards every use (1-D indexing in the hot loop)
         fr = flags[y]
         mr = mat[y]
         wb = water[yb]
         fb = flags[yb]
         mb = mat[yb]
-        if ((y + tick) & 1) == 1:
-            x0 = W - 1
-            dx = -1
-            phase = 7
-        else:
-            x0 = 0
-            dx = 1
-            phase = 0
         wr64 = water[y, : nwords * 8].view(np.uint64)
         wb64 = water[yb, : nwords * 8].view(np.uint64)
-        i = -1
-        while i < W - 1:
-            i += 1
-            x = x0 + dx * i
-            # Word skip: at the first cell of an aligned 8-cell word (in scan order) skip the
-            # whole word when it cannot change -- all empty, or all full over a full row below
-            # with full-or-solid neighbours.  Pure speed-up: those cells would do nothing.
-            if (x & 7) == phase and (x >> 3) < nwords:
-                wv = wr64[x >> 3]
-                if wv == 0:
-                    i += 7
-                    continue
-                if wv == FULL8 and (not has_below or wb64[x >> 3] == FULL8):
-                    xl = x - 1 if dx == 1 else x - 8  # the word's outside neighbours
-                    xr = xl + 9
-                    okl = xl < 0 or solid[mr[xl]] != 0 or wr[xl] == CAP
-                    okr = xr >= W or solid[mr[xr]] != 0 or wr[xr] == CAP
-                    if okl and okr:
-                        i += 7
+        rtl = ((y + tick) & 1) == 1
+        for si in range(nseg):
+            g = nseg - 1 - si if rtl else si
+            if quiet[y, g] == 1:
+                tot = 0
+                for q in range(reach_lo[y, g], reach_hi[y, g] + 1):
+                    tot += wcount[y, q] + wcount[y + 1, q]
+                if tot == seen[y, g]:
+                    continue  # asleep
+            # Awake: snapshot rows y and y+1 (all this row may write) unless already taken.
+            # The snapshot slot of row r is r % 3.
+            if snapped[y, 0] != tc:
+                t = y % 3
+                for x in range(W):
+                    snap_w[t, x] = wr[x]
+                    snap_f[t, x] = fr[x]
+                snapped[y, 0] = tc
+            if has_below and snapped[y + 1, 0] != tc:
+                t = (y + 1) % 3
+                for x in range(W):
+                    snap_w[t, x] = wb[x]
+                    snap_f[t, x] = fb[x]
+                snapped[y + 1, 0] = tc
+            writes = 0
+            lo_g = g - 1 if g > 0 else 0  # every cell reads its left and right neighbours
+            hi_g = g + 1 if g + 1 < nseg else g
+            gx0 = g * SEG
+            gx1 = gx0 + SEG if gx0 + SEG < W else W
+            n = gx1 - gx0
+            nw = (n + 7) >> 3  # words of this segment (the row's last may be partial)
+            for wi in range(nw):
+                wj = nw - 1 - wi if rtl else wi
+                wx0 = gx0 + 8 * wj
+                wx1 = wx0 + 8 if wx0 + 8 < gx1 else gx1
+                # Word skip: skip an aligned 8-cell word that cannot change -- all empty, or
+                # all full over a full row below with full-or-solid outside neighbours.  Pure
+                # speed: those cells would do nothing (and their reads lie inside the reach).
+                if wx1 - wx0 == 8:
+                    wv = wr64[wx0 >> 3]
+                    if wv == 0:
                         continue
-            v = int(wr[x])
-            if v == 0:
-                continue
-            if mark[x] == stamp:
-                continue  # nocalc: received water this tick
-            f = int(fr[x])
-
-            # -- steps 1 and 2: fall whole into an empty cell below, or pour what fits.
-            if has_below and solid[mb[x]] == 0:
-                b = int(wb[x])
-                if b < CAP:
-                    room = CAP - b
-                    w_below += 1
-                    w_self += 1
-                    if v <= room:
-                        wb[x] = b + v
-                        if b == 0:
-                            fb[x] = f  # a falling body keeps its flow direction
-                        wr[x] = 0
-                        fr[x] = 0  # an empty cell carries no flags
+                    if wv == FULL8 and (not has_below or wb64[wx0 >> 3] == FULL8):
+                        xl = wx0 - 1
+                        xr = wx1
+                        okl = xl < 0 or solid[mr[xl]] != 0 or wr[xl] == CAP
+                        okr = xr >= W or solid[mr[xr]] != 0 or wr[xr] == CAP
+                        if okl and okr:
+                            continue
+                for j in range(wx1 - wx0):
+                    x = wx1 - 1 - j if rtl else wx0 + j
+                    v = int(wr[x])
+                    if v == 0:
                         continue
-                    wb[x] = CAP
-                    v -= room
-                    wr[x] = v
+                    if mark[x] == stamp:
+                        # nocalc: received water this tick.  The segment cannot count as quiet: this
+                        # cell was not evaluated, so it must be visited next tick.
+                        writes += 1
+                        continue
+                    f = int(fr[x])
 
-            # -- step 3: below is solid or full: look left and right (open cells only).
-            lo = x > 0 and solid[mr[x - 1]] == 0
-            ro = x + 1 < W and solid[mr[x + 1]] == 0
-            lv = int(wr[x - 1]) if lo else 99
-            rv = int(wr[x + 1]) if ro else 99
-            # Threshold for a side to take one more unit: classic takes any lower side
-            # (rounded halves, hence restless single units); level needs a 2-unit gradient.
-            need = 1 if classic else 2
-            if v - lv < need and v - rv < need:
-                if classic or v < 2:
-                    continue
-                # -- level only: plateau transfer across a 1-unit step (see module doc).
-                hl = -1
-                if lv == v - 1:
-                    k = x - 2
-                    while k >= 0:
-                        if solid[mr[k]] != 0:
-                            break
-                        wk = int(wr[k])
-                        if wk <= v - 2:
-                            hl = k
-                            break
-                        if wk != v - 1:
-                            break
-                        if has_below and solid[mb[k]] == 0 and wb[k] < CAP:
-                            break  # the run must be a supported surface
-                        k -= 1
-                hr = -1
-                if rv == v - 1:
-                    k = x + 2
-                    while k < W:
-                        if solid[mr[k]] != 0:
-                            break
-                        wk = int(wr[k])
-                        if wk <= v - 2:
-                            hr = k
-                            break
-                        if wk != v - 1:
-                            break
-                        if has_below and solid[mb[k]] == 0 and wb[k] < CAP:
-                            break
-                        k += 1
-                if hl < 0 and hr < 0:
-                    continue
-                if hl >= 0 and hr >= 0:
-                    if (f & HAS_DIR) != 0:
-                        go_right = (f & DIR_RIGHT) != 0
-                    else:
-                        go_right = (hash5(seed, tick, x, y, PURPOSE_TIE) & 1) == 1
-                else:
-                    go_right = hr >= 0
-                h = hr if go_right else hl
-                dflag = HAS_DIR | DIR_RIGHT if go_right else HAS_DIR
-                w_self += 1
-                wr[x] = v - 1
-                fr[x] = dflag
-                wr[h] = wr[h] + 1
-                fr[h] = dflag
-                mark[h] = stamp
-                continue
+                    # -- steps 1 and 2: fall whole into an empty cell below, or pour what fits.
+                    # (A cell holding water is open, so the material is looked up only for an
+                    # empty cell: fewer dependent loads on the common paths.)
+                    if has_below:
+                        b = int(wb[x])
+                        if b < CAP and (b > 0 or solid[mb[x]] == 0):
+                            room = CAP - b
+                            writes += 1
+                            wcount[y, g] += 1
+                            wcount[y + 1, g] += 1
+                            if v <= room:
+                                wb[x] = b + v
+                                if b == 0:
+                                    fb[x] = f  # a falling body keeps its flow direction
+                                wr[x] = 0
+                                fr[x] = 0  # an empty cell carries no flags
+                                continue
+                            wb[x] = CAP
+                            v -= room
+                            wr[x] = v
 
-            # Give one unit at a time to the lower side that can take it (ties: the flow flag,
-            # else the hash), so "spread to make the three levels as equal as they can" and
-            # "move half the difference, rounded" are the same loop.
-            pref_known = False
-            pref_right = False
-            gl = 0
-            gr = 0
-            while True:
-                cl = v - lv >= need
-                cr = v - rv >= need
-                if cl and cr:
-                    if lv < rv:
-                        cr = False
-                    elif rv < lv:
-                        cl = False
-                    else:
-                        if not pref_known:
+                    # -- step 3: below is solid or full: look left and right (open cells only).
+                    lv = 99  # 99: blocked (solid or the border)
+                    if x > 0:
+                        lv = int(wr[x - 1])
+                        if lv == 0 and solid[mr[x - 1]] != 0:
+                            lv = 99
+                    rv = 99
+                    if x + 1 < W:
+                        rv = int(wr[x + 1])
+                        if rv == 0 and solid[mr[x + 1]] != 0:
+                            rv = 99
+                    # Threshold for a side to take one more unit: classic takes any lower side
+                    # (rounded halves, hence restless single units); level needs a 2-unit gradient.
+                    need = 1 if classic else 2
+                    if v - lv < need and v - rv < need:
+                        if classic or v < 2:
+                            continue
+                        # -- level only: plateau transfer across a 1-unit step (module doc).
+                        hl = -1
+                        if lv == v - 1:
+                            k = x - 2
+                            while k >= 0:
+                                wk = int(wr[k])
+                                if wk == 0 and solid[mr[k]] != 0:
+                                    break
+                                if wk <= v - 2:
+                                    hl = k
+                                    break
+                                if wk != v - 1:
+                                    break
+                                if has_below and wb[k] < CAP and solid[mb[k]] == 0:
+                                    break  # the run must be a supported surface
+                                k -= 1
+                            if k < 0:
+                                k = 0
+                            if k // SEG < lo_g:
+                                lo_g = k // SEG  # the scan read this far
+                        hr = -1
+                        if rv == v - 1:
+                            k = x + 2
+                            while k < W:
+                                wk = int(wr[k])
+                                if wk == 0 and solid[mr[k]] != 0:
+                                    break
+                                if wk <= v - 2:
+                                    hr = k
+                                    break
+                                if wk != v - 1:
+                                    break
+                                if has_below and wb[k] < CAP and solid[mb[k]] == 0:
+                                    break
+                                k += 1
+                            if k >= W:
+                                k = W - 1
+                            if k // SEG > hi_g:
+                                hi_g = k // SEG
+                        if hl < 0 and hr < 0:
+                            continue
+                        if hl >= 0 and hr >= 0:
                             if (f & HAS_DIR) != 0:
-                                pref_right = (f & DIR_RIGHT) != 0
+                                go_right = (f & DIR_RIGHT) != 0
                             else:
-                                pref_right = (hash5(seed, tick, x, y, PURPOSE_TIE) & 1) == 1
-                            pref_known = True
-                        if pref_right:
-                            cl = False
+                                go_right = (hash5(seed, tick, x, y, PURPOSE_TIE) & 1) == 1
                         else:
-                            cr = False
-                if cl:
-                    lv += 1
-                    gl += 1
-                    v -= 1
-                elif cr:
-                    rv += 1
-                    gr += 1
-                    v -= 1
-                else:
-                    break
-            w_self += 1
-            wr[x] = v
-            if gl > 0:
-                wr[x - 1] = lv
-                fr[x - 1] = HAS_DIR
-                mark[x - 1] = stamp
-            if gr > 0:
-                wr[x + 1] = rv
-                fr[x + 1] = HAS_DIR | DIR_RIGHT
-                mark[x + 1] = stamp
-            if v == 0:
-                fr[x] = 0
-            elif gl > 0 and gr == 0:
-                fr[x] = HAS_DIR
-            elif gr > 0 and gl == 0:
-                fr[x] = HAS_DIR | DIR_RIGHT
-            # (both sides: a fork keeps the cell's own flag)
+                            go_right = hr >= 0
+                        h = hr if go_right else hl
+                        dflag = HAS_DIR | DIR_RIGHT if go_right else HAS_DIR
+                        writes += 1
+                        wcount[y, g] += 1
+                        wcount[y, h // SEG] += 1
+                        wr[x] = v - 1
+                        fr[x] = dflag
+                        wr[h] = wr[h] + 1
+                        fr[h] = dflag
+                        mark[h] = stamp
+                        continue
 
-        # Bookkeeping for sleep: remember whether this row wrote anything.
-        if w_self > 0:
-            wcount[y] += 1
-        if w_below > 0:
-            wcount[y + 1] += 1
-        quiet[y] = 1 if (w_self == 0 and w_below == 0) else 0
-        seen_self[y] = wcount[y]
-        seen_below[y] = wcount[y + 1]
+                    # Give one unit at a time to the lower side that can take it (ties: the flow
+                    # flag, else the hash), so "spread to make the three levels as equal as they
+                    # can" and "move half the difference, rounded" are the same loop.
+                    pref_known = False
+                    pref_right = False
+                    gl = 0
+                    gr = 0
+                    while True:
+                        cl = v - lv >= need
+                        cr = v - rv >= need
+                        if cl and cr:
+                            if lv < rv:
+                                cr = False
+                            elif rv < lv:
+                                cl = False
+                            else:
+                                if not pref_known:
+                                    if (f & HAS_DIR) != 0:
+                                        pref_right = (f & DIR_RIGHT) != 0
+                                    else:
+                                        pref_right = (hash5(seed, tick, x, y, PURPOSE_TIE) & 1) == 1
+                                    pref_known = True
+                                if pref_right:
+                                    cl = False
+                                else:
+                                    cr = False
+                        if cl:
+                            lv += 1
+                            gl += 1
+                            v -= 1
+                        elif cr:
+                            rv += 1
+                            gr += 1
+                            v -= 1
+                        else:
+                            break
+                    writes += 1
+                    wcount[y, g] += 1
+                    wr[x] = v
+                    if gl > 0:
+                        wr[x - 1] = lv
+                        fr[x - 1] = HAS_DIR
+                        mark[x - 1] = stamp
+                        wcount[y, (x - 1) // SEG] += 1
+                    if gr > 0:
+                        wr[x + 1] = rv
+                        fr[x + 1] = HAS_DIR | DIR_RIGHT
+                        mark[x + 1] = stamp
+                        wcount[y, (x + 1) // SEG] += 1
+                    if v == 0:
+                        fr[x] = 0
+                    elif gl > 0 and gr == 0:
+                        fr[x] = HAS_DIR
+                    elif gr > 0 and gl == 0:
+                        fr[x] = HAS_DIR | DIR_RIGHT
+                    # (both sides: a fork keeps the cell's own flag)
+
+            # Segment done: remember what it read and whether it wrote.
+            quiet[y, g] = 1 if writes == 0 else 0
+            reach_lo[y, g] = lo_g
+            reach_hi[y, g] = hi_g
+            tot = 0
+            for q in range(lo_g, hi_g + 1):
+                tot += wcount[y, q] + wcount[y + 1, q]
+            seen[y, g] = tot
+
         # Row y+1 is final now (only rows y and y+1 were written): count what changed there.
-        if has_below:
+        if has_below and snapped[y + 1, 0] == tc:
             t = (y + 1) % 3
             for x in range(W):
-                if water[y + 1, x] != snap_w[t, x] or flags[y + 1, x] != snap_f[t, x]:
+                if wb[x] != snap_w[t, x] or fb[x] != snap_f[t, x]:
                     changed += 1
-    if snapped[0] == tc:
+    if snapped[0, 0] == tc:
         for x in range(W):
             if water[0, x] != snap_w[0, x] or flags[0, x] != snap_f[0, x]:
                 changed += 1
@@ -316,24 +340,22 @@ water_tick_classic = kernel(rebind(water_tick, "water_tick_classic", RULES=RULES
 water_tick_level = kernel(rebind(water_tick, "water_tick_level", RULES=RULES_LEVEL))
 
 
-def water_ticks(mat, water, flags, solid, seed, tick0, rules, mark, snap_w, snap_f, rowstate,
+def water_ticks(mat, water, flags, solid, seed, tick0, rules, mark, snap_w, snap_f, segstate,
                 out_changed):
     """Run ``len(out_changed)`` ticks from tick ``tick0``; out_changed[i] gets tick i's count.
 
-    The sleep bookkeeping starts from all-awake on every call (``rowstate`` is cleared), so
+    The sleep bookkeeping starts from all-awake on every call (``segstate`` is cleared), so
     edits made to the world between calls (painting, quick settling) need no notification.
     """
-    for j in range(rowstate.shape[1]):
-        for k in range(rowstate.shape[0]):
-            rowstate[k, j] = 0
+    segstate[:] = 0
     for i in range(out_changed.shape[0]):
         if rules == RULES_CLASSIC:
             c = water_tick_classic(
-                mat, water, flags, solid, seed, tick0 + i, mark, snap_w, snap_f, rowstate, i + 1
+                mat, water, flags, solid, seed, tick0 + i, mark, snap_w, snap_f, segstate, i + 1
             )
         else:
             c = water_tick_level(
-                mat, water, flags, solid, seed, tick0 + i, mark, snap_w, snap_f, rowstate, i + 1
+                mat, water, flags, solid, seed, tick0 + i, mark, snap_w, snap_f, segstate, i + 1
             )
         out_changed[i] = c
     return out_changed.shape[0]
