@@ -41,3 +41,14 @@ def hash4(seed, tick, x, y):
 def hash5(seed, tick, x, y, purpose):
     """hash4 with a purpose tag, for independent streams at the same cell and tick."""
     return mix32(hash4(seed, tick, x, y) ^ ((purpose * 0x3C6EF372) & MASK32))
+
+
+def trailing_zeros64(x):
+    """Index of the lowest set bit of x > 0 (the plain-Python twin of numba's intrinsic)."""
+    x = int(x)
+    return (x & -x).bit_length() - 1
+
+
+def leading_zeros64(x):
+    """Number of zero bits above the highest set bit of 0 < x < 2**64."""
+    return 64 - int(x).bit_length()

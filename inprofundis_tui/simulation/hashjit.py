@@ -1,4 +1,7 @@
-"""numba-compiled versions of ``core.hashing`` (same source, compiled callees)."""
+"""numba-compiled versions of ``core.hashing`` (same source, compiled callees), and the bit
+intrinsics whose plain-Python twins live in ``core.hashing``."""
+
+from numba.cpython.unsafe.numbers import leading_zeros, trailing_zeros  # noqa: F401
 
 from inprofundis_tui.core import hashing as _h
 from inprofundis_tui.simulation.jitconfig import kernel, rebind

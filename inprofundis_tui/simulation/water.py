@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from inprofundis_tui.simulation.hashjit import hash5
+from inprofundis_tui.simulation.hashjit import hash5, leading_zeros, trailing_zeros
 from inprofundis_tui.simulation.jitconfig import kernel, rebind
 
 RULES_CLASSIC = 0
@@ -52,7 +52,8 @@ HAS_DIR = 1
 DIR_RIGHT = 2
 PURPOSE_TIE = 1
 SEG = 32  # cells per sleep segment (a multiple of 8, the word-skip width)
-FULL8 = np.uint64(0x0808080808080808)  # eight full cells read as one little-endian word
+FULL8 = 0x0808080808080808  # eight full cells read as one word
+LOW_BITS = 0x0101010101010101
 
 
 def water_tick(mat, water, flags, solid, seed, tick, mark, snap_w, snap_f, segstate, tc):
@@ -96,8 +97,8 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, snap_w, snap_f, segst
         wb = water[yb]
         fb = flags[yb]
         mb = mat[yb]
-        wr64 = water[y, : nwords * 8].view(np.uint64)
-        wb64 = water[yb, : nwords * 8].view(np.uint64)
+        wr64 = water[y, : nwords * 8].view(np.int64)  # int64: levels <= 8 keep words >= 0
+        wb64 = water[yb, : nwords * 8].view(np.int64)
         rtl = ((y + tick) & 1) == 1
         for si in range(nseg):
             g = nseg - 1 - si if rtl else si
@@ -146,8 +147,28 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, snap_w, snap_f, segst
                         okr = xr >= W or solid[mr[xr]] != 0 or wr[xr] == CAP
                         if okl and okr:
                             continue
-                for j in range(wx1 - wx0):
-                    x = wx1 - 1 - j if rtl else wx0 + j
+                    # One bit (bit 0 of each byte) per cell holding water.  Levels are <= 8, so
+                    # bits 0-3 of a byte fold into its bit 0 without touching other bytes.
+                    nz = wv | (wv >> 1)
+                    nz = nz | (nz >> 2)
+                    nz = nz & LOW_BITS
+                else:
+                    nz = 0
+                    for xx in range(wx0, wx1):
+                        if wr[xx] != 0:
+                            nz = nz | (1 << (8 * (xx - wx0)))
+                # Visit only the cells that held water when the scan reached this word, in scan
+                # order.  That is exactly the cells the full scan would process: a cell's water
+                # changes before its turn only by receiving some, which marks it nocalc.
+                # (No per-cell empty test: those branches were the loop's worst mispredictions.)
+                while nz != 0:
+                    if rtl:
+                        bpos = 63 - leading_zeros(nz)
+                        nz = nz ^ (1 << bpos)
+                    else:
+                        bpos = trailing_zeros(nz)
+                        nz = nz & (nz - 1)
+                    x = wx0 + (bpos >> 3)
                     v = int(wr[x])
                     if v == 0:
                         continue
@@ -368,4 +389,11 @@ def python_tick(rules):
     """The ``python`` engine's tick for a ruleset: the same source, no JIT anywhere."""
     from inprofundis_tui.core import hashing
 
-    return rebind(water_tick, f"water_tick_py{rules}", RULES=rules, hash5=hashing.hash5)
+    return rebind(
+        water_tick,
+        f"water_tick_py{rules}",
+        RULES=rules,
+        hash5=hashing.hash5,
+        leading_zeros=hashing.leading_zeros64,
+        trailing_zeros=hashing.trailing_zeros64,
+    )
