@@ -89,11 +89,18 @@ def parse_level(text: str, path: str = "<string>") -> World:
     height = len(rows)
     width = max(len(r) for r in rows)
     if height > MAX_HEIGHT:
-        raise LevelError(path, f"grid has {height} rows, the limit is {MAX_HEIGHT}")
-    if width > MAX_WIDTH:
-        longest = max(range(height), key=lambda i: len(rows[i]))
+        # LINE:COL point at the first row past the limit.
         raise LevelError(
-            path, f"row is {width} cells wide, the limit is {MAX_WIDTH}", first_row + longest + 1
+            path, f"grid has {height} rows, the limit is {MAX_HEIGHT}", first_row + MAX_HEIGHT + 1, 1
+        )
+    if width > MAX_WIDTH:
+        # LINE:COL point at the first cell past the limit on the first row that is too wide.
+        longest = next(i for i in range(height) if len(rows[i]) > MAX_WIDTH)
+        raise LevelError(
+            path,
+            f"row is {len(rows[longest])} cells wide, the limit is {MAX_WIDTH}",
+            first_row + longest + 1,
+            MAX_WIDTH + 1,
         )
 
     mat = np.zeros((height, width), np.uint8)
@@ -192,20 +199,36 @@ def read_level(path: str | os.PathLike) -> World:
 
 def format_level(world: World) -> str:
     """The level text of a world (exact: parse_level(format_level(w)) has the same cells)."""
+    # Refuse a world the reader could not give back (liquid in rock, a marker in rock or off the
+    # grid) instead of silently writing a different one: the round trip must stay exact.
+    world.validate()
     h, w = world.mat.shape
+    for key, pos in (("start", world.start), ("exit", world.exit)):
+        if pos is not None:
+            x, y = pos
+            if not (0 <= x < w and 0 <= y < h):
+                raise ValueError(f"{key} {x} {y} lies outside the {w}x{h} grid")
+            if M.SOLID[world.mat[y, x]]:
+                raise ValueError(f"{key} {x} {y} lies inside a solid cell")
     chars = np.empty((h, w), dtype="<U1")
     char_of_mat = np.array([M.MATERIALS["char"][i] or "?" for i in range(len(M.MATERIALS))])
     chars[:] = char_of_mat[world.mat]
+    if np.any(chars == "?"):
+        raise ValueError("the mat array holds a material without a level-file character")
     wet = world.water > 0
     digits = np.array([" "] + [str(i) for i in range(1, M.CAPACITY)] + [FULL_WATER_CHAR])
     chars[wet] = digits[world.water[wet]]
     meta_lines = []
+    marked = None  # the cell already showing a marker character
     for key, pos, ch in (("start", world.start, START_CHAR), ("exit", world.exit, EXIT_CHAR)):
         if pos is None:
             continue
         x, y = pos
-        if world.water[y, x] == 0:
+        # A marker goes in the grid only on a dry cell not already showing the other marker;
+        # otherwise as a metadata line (a wet cell keeps its digit, a shared cell keeps '@').
+        if world.water[y, x] == 0 and marked != (x, y):
             chars[y, x] = ch
+            marked = (x, y)
         else:
             meta_lines.append(f"; {key} {x} {y}")
     if world.seed:

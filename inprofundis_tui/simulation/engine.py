@@ -60,8 +60,8 @@ class Simulator:
     def _resize(self) -> None:
         w = self.world.width
         self._mark = np.zeros(w, np.int64)
-        self._snap_w = np.zeros((3, w), np.uint8)
-        self._snap_f = np.zeros((3, w), np.uint8)
+        self._touch = np.zeros((8, w), np.int64)
+        self._tcnt = np.zeros(2, np.int64)
         self._segstate = np.zeros((6, self.world.height + 1, (w + W.SEG - 1) // W.SEG), np.int64)
 
     def step(self, ticks: int = 1) -> np.ndarray:
@@ -76,15 +76,17 @@ class Simulator:
         if self.engine == "numba":
             W.water_ticks_jit(
                 wd.mat, wd.water, wd.flags, self._solid, s, wd.tick, self._rules_id,
-                self._mark, self._snap_w, self._snap_f, self._segstate, out,
+                self._mark, self._touch, self._tcnt, self._segstate, out,
             )
         else:
             tick_fn = _PY_TICKS[self._rules_id]
-            self._segstate[:] = 0  # same sleep bookkeeping as water_ticks
+            self._segstate[:] = 0  # same bookkeeping resets as water_ticks
+            self._touch[0:2] = 0
+            self._tcnt[:] = 0
             for i in range(ticks):
                 out[i] = tick_fn(
                     wd.mat, wd.water, wd.flags, self._solid, s, wd.tick + i,
-                    self._mark, self._snap_w, self._snap_f, self._segstate, i + 1,
+                    self._mark, self._touch, self._tcnt, self._segstate, i + 1,
                 )
         wd.tick += ticks
         return out

@@ -18,19 +18,25 @@ into already-processed rows or sideways), so one row of marks is enough.
 Rulesets (``rules`` argument):
 - ``RULES_CLASSIC`` (0): the article's rules as written, with its two flaws.
 - ``RULES_LEVEL`` (1, the default "level"): the same falling rules; sideways moves only go
-  down a gradient of at least 2 units, plus a plateau transfer that levels 1-unit steps.
+  down a gradient of at least 2 units, plus a plateau transfer that levels 1-unit steps (and
+  lets a lone unit step into a draining gap).
 
-Why the default ruleset always comes to rest (written down so it stays true): every move it makes
-strictly decreases the pair (potential energy, sum of squared levels) in lexicographic order.
-Falling and pouring lower water by a row.  A sideways move of one unit from level v to a
-neighbour at level n <= v-2 changes the sum of squares by 2(n - v + 1) < 0.  The plateau transfer
-moves one unit from level v, across a run of cells at level v-1, to a cell at level <= v-2:
-again 2(n - v + 1) < 0.  The pair is a bounded integer, so moves stop: the world comes to rest.
-At rest no neighbours differ by 2 or more on a supported surface and no 1-unit step leads down to
-a lower cell across a plateau, i.e. every connected surface is level to within one unit.
+Why the default ruleset always comes to rest (written down so it stays true).  Every move but
+one kind strictly decreases the pair (potential energy, sum of squared levels) in lexicographic
+order: falling and pouring lower water by a row; a sideways unit from level v to a neighbour at
+n <= v-2 changes the sum of squares by 2(n - v + 1) < 0; the plateau transfer moves one unit
+from level v across a run of supported cells at v-1 to a hole at n <= v-2: again < 0.  The one
+exception is a transfer into an *unsupported* cell at v-1 (sum of squares unchanged), and that
+cell then holds water over an open, non-full cell, so its next tick is a fall (strict) unless a
+strict move filled the cell below first.  No state can therefore repeat, and the pair is a
+bounded integer: the world comes to rest.  At rest, along any row no supported neighbours differ
+by 2 or more and no 1-unit step leads down across a plateau to a lower or draining cell, so each
+connected surface is level to within one unit, also where it spans two rows (a lone unit beside
+a gap over a partly filled cell steps into the gap and falls).
 
 Returned value: the number of cells whose state (water or flags) differs after the tick from
-before it -- exact, computed from a snapshot of each row taken just before the row can change.
+before it -- exact: the first write to a cell in a tick logs its old state, compared once the
+cell's row can no longer change.
 """
 
 from __future__ import annotations
@@ -56,11 +62,11 @@ FULL8 = 0x0808080808080808  # eight full cells read as one word
 LOW_BITS = 0x0101010101010101
 
 
-def water_tick(mat, water, flags, solid, seed, tick, mark, snap_w, snap_f, segstate, tc):
+def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate, tc):
     """Advance the water of one world by one tick, in place.  Returns the changed-cell count.
 
     mat, water, flags: uint8 (H, W).  solid: uint8 per material id (1 blocks liquid).
-    mark: int64 (W,) scratch.  snap_w, snap_f: uint8 (3, W) scratch (row snapshots).
+    mark: int64 (W,) scratch.  touch: int64 (8, W), tcnt: int64 (2,): the first-write log.
     segstate: int64 (6, H + 1, nseg) sleep bookkeeping (see below); all zeros = all awake.
     tc: this tick's number within the current ``water_ticks`` call (1, 2, ...).
     """
@@ -83,13 +89,23 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, snap_w, snap_f, segst
     seen = segstate[2]
     reach_lo = segstate[3]
     reach_hi = segstate[4]
-    snapped = segstate[5]  # [r, 0] == tc: row r's snapshot for this tick is taken
+    # -- Exact changed count: the first write to a cell in a tick logs its old state; when a
+    # row is final its logged cells are compared.  Rows y (being processed) and y+1 (receiving
+    # falls) are the only live ones, so two slots (r & 1) suffice.  rid: unique per row & tick.
+    tst = touch[0:2]
+    tow = touch[2:4]
+    tof = touch[4:6]
+    tls = touch[6:8]
     for i in range(W):
         mark[i] = 0
     stamp = 0
     for y in range(H - 1, -1, -1):
         stamp += 1
         has_below = y + 1 < H
+        sy = y & 1
+        sb = 1 - sy
+        ry = tc * (H + 1) + y + 1
+        rb = ry + 1
         yb = y + 1 if has_below else y  # row views below alias row y on the last row,
         wr = water[y]  # where has_below guards every use (1-D indexing in the hot loop)
         fr = flags[y]
@@ -108,20 +124,6 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, snap_w, snap_f, segst
                     tot += wcount[y, q] + wcount[y + 1, q]
                 if tot == seen[y, g]:
                     continue  # asleep
-            # Awake: snapshot rows y and y+1 (all this row may write) unless already taken.
-            # The snapshot slot of row r is r % 3.
-            if snapped[y, 0] != tc:
-                t = y % 3
-                for x in range(W):
-                    snap_w[t, x] = wr[x]
-                    snap_f[t, x] = fr[x]
-                snapped[y, 0] = tc
-            if has_below and snapped[y + 1, 0] != tc:
-                t = (y + 1) % 3
-                for x in range(W):
-                    snap_w[t, x] = wb[x]
-                    snap_f[t, x] = fb[x]
-                snapped[y + 1, 0] = tc
             writes = 0
             lo_g = g - 1 if g > 0 else 0  # every cell reads its left and right neighbours
             hi_g = g + 1 if g + 1 < nseg else g
@@ -189,6 +191,18 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, snap_w, snap_f, segst
                             writes += 1
                             wcount[y, g] += 1
                             wcount[y + 1, g] += 1
+                            if tst[sy, x] != ry:  # first write this tick: keep the old state
+                                tst[sy, x] = ry
+                                tow[sy, x] = wr[x]
+                                tof[sy, x] = fr[x]
+                                tls[sy, tcnt[sy]] = x
+                                tcnt[sy] += 1
+                            if tst[sb, x] != rb:  # first write this tick: keep the old state
+                                tst[sb, x] = rb
+                                tow[sb, x] = wb[x]
+                                tof[sb, x] = fb[x]
+                                tls[sb, tcnt[sb]] = x
+                                tcnt[sb] += 1
                             if v <= room:
                                 wb[x] = b + v
                                 if b == 0:
@@ -215,12 +229,17 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, snap_w, snap_f, segst
                     # (rounded halves, hence restless single units); level needs a 2-unit gradient.
                     need = 1 if classic else 2
                     if v - lv < need and v - rv < need:
-                        if classic or v < 2:
+                        if classic:
                             continue
-                        # -- level only: plateau transfer across a 1-unit step (module doc).
+                        # -- level only: plateau transfer (module doc).  Scan each side over a
+                        # run of supported cells at level v-1 for a "hole": a cell at level
+                        # <= v-2, or an unsupported cell at <= v-1 (its water drains away, so
+                        # a lone unit beside a gap steps into it and falls).  The scan stops at
+                        # rock, at a higher cell, and at a cell that received water this tick
+                        # (no unit passes over one: nothing is carried along the scan).
                         hl = -1
                         if lv == v - 1:
-                            k = x - 2
+                            k = x - 1
                             while k >= 0:
                                 wk = int(wr[k])
                                 if wk == 0 and solid[mr[k]] != 0:
@@ -230,8 +249,12 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, snap_w, snap_f, segst
                                     break
                                 if wk != v - 1:
                                     break
+                                if mark[k] == stamp:
+                                    writes += 1  # decided on this tick's marks: stay awake
+                                    break
                                 if has_below and wb[k] < CAP and solid[mb[k]] == 0:
-                                    break  # the run must be a supported surface
+                                    hl = k  # unsupported: drains
+                                    break
                                 k -= 1
                             if k < 0:
                                 k = 0
@@ -239,7 +262,7 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, snap_w, snap_f, segst
                                 lo_g = k // SEG  # the scan read this far
                         hr = -1
                         if rv == v - 1:
-                            k = x + 2
+                            k = x + 1
                             while k < W:
                                 wk = int(wr[k])
                                 if wk == 0 and solid[mr[k]] != 0:
@@ -249,7 +272,11 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, snap_w, snap_f, segst
                                     break
                                 if wk != v - 1:
                                     break
+                                if mark[k] == stamp:
+                                    writes += 1  # decided on this tick's marks: stay awake
+                                    break
                                 if has_below and wb[k] < CAP and solid[mb[k]] == 0:
+                                    hr = k
                                     break
                                 k += 1
                             if k >= W:
@@ -270,6 +297,18 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, snap_w, snap_f, segst
                         writes += 1
                         wcount[y, g] += 1
                         wcount[y, h // SEG] += 1
+                        if tst[sy, x] != ry:  # first write this tick: keep the old state
+                            tst[sy, x] = ry
+                            tow[sy, x] = wr[x]
+                            tof[sy, x] = fr[x]
+                            tls[sy, tcnt[sy]] = x
+                            tcnt[sy] += 1
+                        if tst[sy, h] != ry:  # first write this tick: keep the old state
+                            tst[sy, h] = ry
+                            tow[sy, h] = wr[h]
+                            tof[sy, h] = fr[h]
+                            tls[sy, tcnt[sy]] = h
+                            tcnt[sy] += 1
                         wr[x] = v - 1
                         fr[x] = dflag
                         wr[h] = wr[h] + 1
@@ -315,13 +354,31 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, snap_w, snap_f, segst
                             break
                     writes += 1
                     wcount[y, g] += 1
+                    if tst[sy, x] != ry:  # first write this tick: keep the old state
+                        tst[sy, x] = ry
+                        tow[sy, x] = wr[x]
+                        tof[sy, x] = fr[x]
+                        tls[sy, tcnt[sy]] = x
+                        tcnt[sy] += 1
                     wr[x] = v
                     if gl > 0:
+                        if tst[sy, x - 1] != ry:  # first write this tick: keep the old state
+                            tst[sy, x - 1] = ry
+                            tow[sy, x - 1] = wr[x - 1]
+                            tof[sy, x - 1] = fr[x - 1]
+                            tls[sy, tcnt[sy]] = x - 1
+                            tcnt[sy] += 1
                         wr[x - 1] = lv
                         fr[x - 1] = HAS_DIR
                         mark[x - 1] = stamp
                         wcount[y, (x - 1) // SEG] += 1
                     if gr > 0:
+                        if tst[sy, x + 1] != ry:  # first write this tick: keep the old state
+                            tst[sy, x + 1] = ry
+                            tow[sy, x + 1] = wr[x + 1]
+                            tof[sy, x + 1] = fr[x + 1]
+                            tls[sy, tcnt[sy]] = x + 1
+                            tcnt[sy] += 1
                         wr[x + 1] = rv
                         fr[x + 1] = HAS_DIR | DIR_RIGHT
                         mark[x + 1] = stamp
@@ -344,15 +401,18 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, snap_w, snap_f, segst
             seen[y, g] = tot
 
         # Row y+1 is final now (only rows y and y+1 were written): count what changed there.
-        if has_below and snapped[y + 1, 0] == tc:
-            t = (y + 1) % 3
-            for x in range(W):
-                if wb[x] != snap_w[t, x] or fb[x] != snap_f[t, x]:
+        if has_below:
+            for k in range(tcnt[sb]):
+                x = tls[sb, k]
+                if wb[x] != tow[sb, x] or fb[x] != tof[sb, x]:
                     changed += 1
-    if snapped[0, 0] == tc:
-        for x in range(W):
-            if water[0, x] != snap_w[0, x] or flags[0, x] != snap_f[0, x]:
-                changed += 1
+            tcnt[sb] = 0
+    for k in range(tcnt[0]):
+        x = tls[0, k]
+        if water[0, x] != tow[0, x] or flags[0, x] != tof[0, x]:
+            changed += 1
+    tcnt[0] = 0
+    tcnt[1] = 0
     return changed
 
 
@@ -361,7 +421,7 @@ water_tick_classic = kernel(rebind(water_tick, "water_tick_classic", RULES=RULES
 water_tick_level = kernel(rebind(water_tick, "water_tick_level", RULES=RULES_LEVEL))
 
 
-def water_ticks(mat, water, flags, solid, seed, tick0, rules, mark, snap_w, snap_f, segstate,
+def water_ticks(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt, segstate,
                 out_changed):
     """Run ``len(out_changed)`` ticks from tick ``tick0``; out_changed[i] gets tick i's count.
 
@@ -369,14 +429,16 @@ def water_ticks(mat, water, flags, solid, seed, tick0, rules, mark, snap_w, snap
     edits made to the world between calls (painting, quick settling) need no notification.
     """
     segstate[:] = 0
+    touch[0:2] = 0  # stamps
+    tcnt[:] = 0
     for i in range(out_changed.shape[0]):
         if rules == RULES_CLASSIC:
             c = water_tick_classic(
-                mat, water, flags, solid, seed, tick0 + i, mark, snap_w, snap_f, segstate, i + 1
+                mat, water, flags, solid, seed, tick0 + i, mark, touch, tcnt, segstate, i + 1
             )
         else:
             c = water_tick_level(
-                mat, water, flags, solid, seed, tick0 + i, mark, snap_w, snap_f, segstate, i + 1
+                mat, water, flags, solid, seed, tick0 + i, mark, touch, tcnt, segstate, i + 1
             )
         out_changed[i] = c
     return out_changed.shape[0]

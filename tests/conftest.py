@@ -1,0 +1,112 @@
+"""Shared test fixtures (kept small on purpose: add only what several test files need)."""
+
+from __future__ import annotations
+
+import re
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from inprofundis_tui.core import materials as M
+from inprofundis_tui.core.levelfile import parse_level
+
+REPO = Path(__file__).resolve().parents[1]
+LEVELS_DIR = REPO / "levels"
+LEVEL_PATHS = sorted(LEVELS_DIR.glob("*.txt"))
+
+
+@pytest.fixture
+def level_paths() -> list[Path]:
+    """Every shipped level file, sorted by name."""
+    assert LEVEL_PATHS, f"no levels in {LEVELS_DIR}"
+    return list(LEVEL_PATHS)
+
+
+@pytest.fixture
+def grid():
+    """Build a World from an indented level-file picture (use '.' for air, see levels/README)."""
+
+    def build(picture: str, seed: int = 0):
+        world = parse_level(textwrap.dedent(picture).strip("\n") + "\n", "<test>")
+        world.seed = seed
+        return world
+
+    return build
+
+
+@pytest.fixture
+def cli(capsys):
+    """Run ``inprofundis ARGS...`` in-process: returns (exit status, stdout, stderr)."""
+    from inprofundis_tui.cli.main import main
+
+    def run(*argv: str) -> tuple[int, str, str]:
+        capsys.readouterr()  # drop anything printed before
+        rc = main([str(a) for a in argv])
+        out, err = capsys.readouterr()
+        return rc, out, err
+
+    return run
+
+
+@pytest.fixture
+def cli_error(cli):
+    """Run a command that must fail: checks exit 2, one ``error:`` line on stderr, nothing on
+    stdout, no traceback, and that the line matches the regex ``match``.  Returns the line."""
+
+    def run(*argv: str, match: str) -> str:
+        rc, out, err = cli(*argv)
+        lines = err.splitlines()
+        assert rc == 2, (rc, out, err)
+        assert out == "", out
+        assert len(lines) == 1, err
+        assert "Traceback" not in err
+        assert lines[0].startswith("error: "), lines[0]
+        assert re.search(match, lines[0]), (match, lines[0])
+        return lines[0]
+
+    return run
+
+
+def rest_violations(world) -> list[str]:
+    """What keeps a world from being "level within one unit" at rest under the level rules.
+
+    A cell is *supported* when it is open and the cell under it is solid, full of water, or the
+    world's floor.  At rest (i) no unsupported cell holds water (it would fall or pour), and
+    (ii) along every maximal horizontal run of supported open cells in a row the levels differ by
+    at most one unit (so in particular no adjacent supported pair differs by 2 or more); and
+    (iii) no two horizontally adjacent open cells differ by 2 or more anywhere.
+    Returns a list of human-readable violations (empty = level).
+    """
+    solid = world.solid
+    water = world.water.astype(np.int64)
+    h, w = water.shape
+    below_ok = np.ones((h, w), bool)
+    below_ok[:-1] = solid[1:] | (water[1:] == M.CAPACITY)
+    supported = ~solid & below_ok
+    out = []
+    for y, x in zip(*np.nonzero((water > 0) & ~supported)):
+        out.append(f"unsupported water {water[y, x]} at x={x} y={y}")
+    for y in range(h):
+        x = 0
+        while x < w:
+            if not supported[y, x]:
+                x += 1
+                continue
+            x0 = x
+            while x < w and supported[y, x]:
+                x += 1
+            run = water[y, x0:x]
+            if run.max() - run.min() >= 2:
+                out.append(f"row {y} x={x0}..{x - 1} supported surface not level: {run.tolist()}")
+        pair = ~solid[y, :-1] & ~solid[y, 1:] & (np.abs(np.diff(water[y])) >= 2)
+        for x in np.nonzero(pair)[0]:
+            out.append(f"row {y} x={x},{x + 1} differ by 2 or more: {water[y, x]} {water[y, x + 1]}")
+    return out
+
+
+@pytest.fixture(scope="session")
+def level_check():
+    """``rest_violations`` as a fixture (see its docstring)."""
+    return rest_violations
