@@ -62,7 +62,7 @@ class Simulator:
         self._mark = np.zeros(w, np.int64)
         self._touch = np.zeros((8, w), np.int64)
         self._tcnt = np.zeros(2, np.int64)
-        self._segstate = np.zeros((6, self.world.height + 1, (w + W.SEG - 1) // W.SEG), np.int64)
+        self._segstate = np.zeros((7, self.world.height + 1, (w + W.SEG - 1) // W.SEG), np.int64)
 
     def step(self, ticks: int = 1) -> np.ndarray:
         """Advance ``ticks`` ticks; returns the changed-cell count of each tick (int64 array)."""

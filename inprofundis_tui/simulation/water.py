@@ -67,7 +67,7 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
 
     mat, water, flags: uint8 (H, W).  solid: uint8 per material id (1 blocks liquid).
     mark: int64 (W,) scratch.  touch: int64 (8, W), tcnt: int64 (2,): the first-write log.
-    segstate: int64 (6, H + 1, nseg) sleep bookkeeping (see below); all zeros = all awake.
+    segstate: int64 (7, H + 1, nseg) sleep bookkeeping (see below); all zeros = all awake.
     tc: this tick's number within the current ``water_ticks`` call (1, 2, ...).
     """
     H = water.shape[0]
@@ -89,6 +89,8 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
     seen = segstate[2]
     reach_lo = segstate[3]
     reach_hi = segstate[4]
+    rcnt = segstate[5]  # [r, 0]: writes to row r (a cheap first test before the reach sums)
+    seen_row = segstate[6]
     # -- Exact changed count: the first write to a cell in a tick logs its old state; when a
     # row is final its logged cells are compared.  Rows y (being processed) and y+1 (receiving
     # falls) are the only live ones, so two slots (r & 1) suffice.  rid: unique per row & tick.
@@ -119,11 +121,13 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
         for si in range(nseg):
             g = nseg - 1 - si if rtl else si
             if quiet[y, g] == 1:
+                if rcnt[y, 0] + rcnt[y + 1, 0] == seen_row[y, g]:
+                    continue  # asleep: nothing at all was written in rows y, y+1 since
                 tot = 0
                 for q in range(reach_lo[y, g], reach_hi[y, g] + 1):
                     tot += wcount[y, q] + wcount[y + 1, q]
                 if tot == seen[y, g]:
-                    continue  # asleep
+                    continue  # asleep: nothing this segment reads was written since
             writes = 0
             lo_g = g - 1 if g > 0 else 0  # every cell reads its left and right neighbours
             hi_g = g + 1 if g + 1 < nseg else g
@@ -190,7 +194,9 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
                             room = CAP - b
                             writes += 1
                             wcount[y, g] += 1
+                            rcnt[y, 0] += 1
                             wcount[y + 1, g] += 1
+                            rcnt[y + 1, 0] += 1
                             if tst[sy, x] != ry:  # first write this tick: keep the old state
                                 tst[sy, x] = ry
                                 tow[sy, x] = wr[x]
@@ -296,7 +302,9 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
                         dflag = HAS_DIR | DIR_RIGHT if go_right else HAS_DIR
                         writes += 1
                         wcount[y, g] += 1
+                        rcnt[y, 0] += 1
                         wcount[y, h // SEG] += 1
+                        rcnt[y, 0] += 1
                         if tst[sy, x] != ry:  # first write this tick: keep the old state
                             tst[sy, x] = ry
                             tow[sy, x] = wr[x]
@@ -354,6 +362,7 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
                             break
                     writes += 1
                     wcount[y, g] += 1
+                    rcnt[y, 0] += 1
                     if tst[sy, x] != ry:  # first write this tick: keep the old state
                         tst[sy, x] = ry
                         tow[sy, x] = wr[x]
@@ -372,6 +381,7 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
                         fr[x - 1] = HAS_DIR
                         mark[x - 1] = stamp
                         wcount[y, (x - 1) // SEG] += 1
+                        rcnt[y, 0] += 1
                     if gr > 0:
                         if tst[sy, x + 1] != ry:  # first write this tick: keep the old state
                             tst[sy, x + 1] = ry
@@ -383,6 +393,7 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
                         fr[x + 1] = HAS_DIR | DIR_RIGHT
                         mark[x + 1] = stamp
                         wcount[y, (x + 1) // SEG] += 1
+                        rcnt[y, 0] += 1
                     if v == 0:
                         fr[x] = 0
                     elif gl > 0 and gr == 0:
@@ -392,13 +403,17 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
                     # (both sides: a fork keeps the cell's own flag)
 
             # Segment done: remember what it read and whether it wrote.
-            quiet[y, g] = 1 if writes == 0 else 0
-            reach_lo[y, g] = lo_g
-            reach_hi[y, g] = hi_g
-            tot = 0
-            for q in range(lo_g, hi_g + 1):
-                tot += wcount[y, q] + wcount[y + 1, q]
-            seen[y, g] = tot
+            if writes > 0:
+                quiet[y, g] = 0  # processed again next tick whatever happens
+            else:
+                quiet[y, g] = 1
+                reach_lo[y, g] = lo_g
+                reach_hi[y, g] = hi_g
+                tot = 0
+                for q in range(lo_g, hi_g + 1):
+                    tot += wcount[y, q] + wcount[y + 1, q]
+                seen[y, g] = tot
+                seen_row[y, g] = rcnt[y, 0] + rcnt[y + 1, 0]
 
         # Row y+1 is final now (only rows y and y+1 were written): count what changed there.
         if has_below:
