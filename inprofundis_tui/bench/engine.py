@@ -1,7 +1,9 @@
 """Engine benchmark: ms per tick and cell-updates per second, numba and pure Python.
 
-Scenes (``bench.scenes``): a flowing cave (water just released over the upper part of a
-seeded cave) and the same cave at rest.  "Cell-updates per second" counts every cell of the
+Scenes: the generated cave of seed 1 (``generation.caves.generate_cave``) with its water just
+released -- the cave a player meets, unsettled -- and the same cave settled to rest; plus the
+"flood" stress scene (``bench.scenes.flowing_cave``: water over the upper half of a cave, far
+wetter than any generated cave).  "Cell-updates per second" counts every cell of the
 grid once per tick (W x H x ticks / seconds), whether the kernel visited it or proved it
 asleep -- the figure a player feels.  Each row also gives the ratio to a memory-scan floor
 measured in the same run: numpy ``count_nonzero`` over the same number of cells.
@@ -44,24 +46,44 @@ def _timed_ticks(world, rules, engine, ticks, repeats, warm=0):
     return Timing.of(samples), int(changed[-1])
 
 
-def rest_world(world, rules="level", max_ticks=200_000):
-    """The scene stepped to rest (fast settle first when the generator provides one)."""
-    w = world.copy()
-    try:
-        from inprofundis_tui.generation.settle import settle_fast
+def _scenes(width, height, with_rest):
+    """(name, world) pairs: the generated cave with its water just released, the same cave
+    settled to rest, and the "flood" stress scene (water over the upper half of a cave)."""
+    from inprofundis_tui.generation.caves import generate_cave
+    from inprofundis_tui.generation.settle import settle_fast
 
-        settle_fast(w, rules=rules)
-    except ImportError:
-        pass
-    sim = Simulator(w, rules=rules)
-    done = 0
-    while done < max_ticks:
-        ch = sim.step(500)
-        done += 500
-        if ch[-1] == 0:
-            break
-    w.tick = 0
-    return w, int(ch[-1])
+    cave = generate_cave(1, width, height)
+    yield "cave, flowing", cave
+    if with_rest:
+        rest = cave.copy()
+        settle_fast(rest)
+        rest.tick = 0
+        yield "cave, at rest", rest
+    yield "flood, flowing", flowing_cave(width, height, seed=1)
+
+
+def _record(scene, width, height, engine, rules, ticks, timing, changed, floor, world, **extra):
+    cells = width * height
+    return dict(
+        table="engine",
+        scene=scene,
+        width=width,
+        height=height,
+        engine=engine,
+        rules=rules,
+        ticks=ticks,
+        ms_per_tick=timing.median * 1e3,
+        ms_min=timing.lo * 1e3,
+        ms_max=timing.hi * 1e3,
+        cells_per_s=cells / timing.median,
+        floor_ms=floor.median * 1e3,
+        x_floor=timing.median / floor.median,
+        changed_last_tick=changed,
+        water=world.total_water(),
+        mass_exact=True,  # _timed_ticks raises MassError otherwise
+        repeats=timing.n,
+        **extra,
+    )
 
 
 def engine_table(quick: bool) -> list[dict]:
@@ -71,66 +93,26 @@ def engine_table(quick: bool) -> list[dict]:
     records = []
     for width, height in sizes:
         cells = width * height
-        ticks = max(4, min(40, 20_000_000 // cells))
+        ticks = max(4, min(50, 25_000_000 // cells))
         floor = memory_floor(cells)
-        scene = flowing_cave(width, height, seed=1)
-        for scene_name in ("flowing", "at rest"):
-            if scene_name == "at rest":
-                if quick and cells > 300_000:
-                    continue  # reaching rest takes too long for --quick at this size
-                scene, left = rest_world(scene)
-            timing, changed = _timed_ticks(scene, "level", "numba", ticks, repeats, warm=0)
+        for scene_name, world in _scenes(width, height, with_rest=True):
+            timing, changed = _timed_ticks(world, "level", "numba", ticks, repeats)
             records.append(
-                dict(
-                    table="engine",
-                    scene=scene_name,
-                    width=width,
-                    height=height,
-                    engine="numba",
-                    rules="level",
-                    ticks=ticks,
-                    ms_per_tick=timing.median * 1e3,
-                    ms_min=timing.lo * 1e3,
-                    ms_max=timing.hi * 1e3,
-                    cells_per_s=cells / timing.median,
-                    floor_ms=floor.median * 1e3,
-                    x_floor=timing.median / floor.median,
-                    changed_last_tick=changed,
-                    water=scene.total_water(),
-                    mass_exact=True,
-                    repeats=timing.n,
-                )
+                _record(scene_name, width, height, "numba", "level", ticks, timing, changed,
+                        floor, world)
             )
-        if cells <= 256 * 128:
-            # The pure-Python engine on the small scene, both rulesets, against numba on the
-            # very same ticks (same run, same machine state).
-            scene_flow = flowing_cave(width, height, seed=1)
-            for rules in ("level", "classic"):
-                py, changed = _timed_ticks(scene_flow, rules, "python", 2, 3 if quick else 5)
-                nb, _ = _timed_ticks(scene_flow, rules, "numba", 2, 3 if quick else 5)
-                records.append(
-                    dict(
-                        table="engine",
-                        scene="flowing",
-                        width=width,
-                        height=height,
-                        engine="python",
-                        rules=rules,
-                        ticks=2,
-                        ms_per_tick=py.median * 1e3,
-                        ms_min=py.lo * 1e3,
-                        ms_max=py.hi * 1e3,
-                        cells_per_s=cells / py.median,
-                        floor_ms=floor.median * 1e3,
-                        x_floor=py.median / floor.median,
-                        numba_ms_same_ticks=nb.median * 1e3,
-                        numba_speedup=py.median / nb.median,
-                        changed_last_tick=changed,
-                        water=scene_flow.total_water(),
-                        mass_exact=True,
-                        repeats=py.n,
+            if cells <= 256 * 128 and scene_name.endswith("flowing"):
+                # The pure-Python engine on the small scenes, both rulesets, against numba on
+                # the very same ticks (same run, same machine state).
+                for rules in ("level", "classic"):
+                    n = 3 if quick else 5
+                    py, changed = _timed_ticks(world, rules, "python", 2, n)
+                    nb, _ = _timed_ticks(world, rules, "numba", 2, n)
+                    records.append(
+                        _record(scene_name, width, height, "python", rules, 2, py, changed,
+                                floor, world, numba_ms_same_ticks=nb.median * 1e3,
+                                numba_speedup=py.median / nb.median)
                     )
-                )
     return records
 
 

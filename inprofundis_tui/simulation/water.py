@@ -326,40 +326,56 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
 
                     # Give one unit at a time to the lower side that can take it (ties: the flow
                     # flag, else the hash), so "spread to make the three levels as equal as they
-                    # can" and "move half the difference, rounded" are the same loop.
-                    pref_known = False
-                    pref_right = False
+                    # can" and "move half the difference, rounded" are the same loop.  With only
+                    # one side able to take, the loop's count has a closed form (fewer
+                    # unpredictable branches): each unit narrows the gap by 2, so classic moves
+                    # ceil(d/2) and level moves floor(d/2) units.
                     gl = 0
                     gr = 0
-                    while True:
-                        cl = v - lv >= need
-                        cr = v - rv >= need
-                        if cl and cr:
-                            if lv < rv:
-                                cr = False
-                            elif rv < lv:
-                                cl = False
-                            else:
-                                if not pref_known:
-                                    if (f & HAS_DIR) != 0:
-                                        pref_right = (f & DIR_RIGHT) != 0
-                                    else:
-                                        pref_right = (hash5(seed, tick, x, y, PURPOSE_TIE) & 1) == 1
-                                    pref_known = True
-                                if pref_right:
+                    cl = v - lv >= need
+                    cr = v - rv >= need
+                    if cl and not cr:
+                        gl = (v - lv + 2 - need) // 2
+                        lv += gl
+                        v -= gl
+                    elif cr and not cl:
+                        gr = (v - rv + 2 - need) // 2
+                        rv += gr
+                        v -= gr
+                    else:
+                        pref_known = False
+                        pref_right = False
+                        while True:
+                            cl = v - lv >= need
+                            cr = v - rv >= need
+                            if cl and cr:
+                                if lv < rv:
+                                    cr = False
+                                elif rv < lv:
                                     cl = False
                                 else:
-                                    cr = False
-                        if cl:
-                            lv += 1
-                            gl += 1
-                            v -= 1
-                        elif cr:
-                            rv += 1
-                            gr += 1
-                            v -= 1
-                        else:
-                            break
+                                    if not pref_known:
+                                        if (f & HAS_DIR) != 0:
+                                            pref_right = (f & DIR_RIGHT) != 0
+                                        else:
+                                            pref_right = (
+                                                hash5(seed, tick, x, y, PURPOSE_TIE) & 1
+                                            ) == 1
+                                        pref_known = True
+                                    if pref_right:
+                                        cl = False
+                                    else:
+                                        cr = False
+                            if cl:
+                                lv += 1
+                                gl += 1
+                                v -= 1
+                            elif cr:
+                                rv += 1
+                                gr += 1
+                                v -= 1
+                            else:
+                                break
                     writes += 1
                     wcount[y, g] += 1
                     rcnt[y, 0] += 1
