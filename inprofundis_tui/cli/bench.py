@@ -74,7 +74,7 @@ def run(args) -> int:
             rec = WU.warmup_table(args.quick)
             records += rec
             print("\n## Warm-up: run time against error\n")
-            print(WU.format_warmup(rec) if hasattr(WU, "format_warmup") else _generic(rec))
+            print(WU.format_table(rec))
     if "app" in only:
         try:
             from inprofundis_tui.bench import app as AP

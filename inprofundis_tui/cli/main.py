@@ -54,7 +54,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         parser = build_parser()
         if not argv:
-            argv = ["play"]  # `inprofundis` with no arguments starts the game
+            argv = ["play", "--title"]  # `inprofundis` with no arguments: the title screen
             _wanted.add("play")
             parser = build_parser()
         args = parser.parse_args(argv)

@@ -7,7 +7,9 @@ read with ``int(...)`` so numpy scalar types never change the arithmetic between
 
 The rule is written inline in the loop on purpose: in numba 0.68 a per-cell helper that takes
 arrays ran 8-10x slower than the same code inline (reference counting of array arguments);
-helpers that take only scalars (the hash) cost nothing.
+helpers that take only scalars (the hash) cost nothing.  Measured again here: moving the
+seven "log the first write" blocks into one helper compiled with ``inline="always"`` made the
+whole tick 3x slower (1.2 -> 3.6 ms on the 1024x512 cave), so those blocks stay repeated.
 
 Visit order: rows from the bottom up; within a row, left-to-right or right-to-left, alternating
 with (row + tick) parity.  ``mark`` holds a per-call row stamp: a cell whose stamp equals the

@@ -1,0 +1,340 @@
+"""The app benchmark scene: frame cost, frame rate, bytes to the terminal, warm start.
+
+``app_table(quick)`` returns records (dicts) for ``inprofundis bench``:
+
+- ``app.frame_ms``: one frame of a 200x60 view of a flowing cave, headless: a tick, the map's
+  strips (``CaveScreen.frame``), and the compositor's update rendered to terminal bytes in 256
+  colours (``Screen._on_timer_update`` with the display hooked).  Median, p99, min-max; garbage
+  collector pauses during the run are measured separately (``app.gc_pause_ms``).
+- ``app.fps``: frames actually composed per second with ``--fps 60 --rate 60`` on the real event
+  loop (headless).
+- ``app.pty_kib_s``: bytes per second the real program writes to a real pty (``pty.fork``) at
+  120x40, ``TERM=xterm-256color``, while water flows across the view.
+- ``app.warm_start_s``: from spawning ``inprofundis play LEVEL`` (JIT cache warm) to the first
+  frame of the map on the pty.
+
+The scene is built here, deterministically: a tank on a ledge whose wall is open, so water
+cascades down steps and spreads over a bumpy floor for many hundreds of ticks.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import gc
+import os
+import select
+import signal
+import statistics
+import struct
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from inprofundis_tui.core import materials as M
+from inprofundis_tui.core.world import World
+
+VIEW = (200, 60)
+PTY_SIZE = (120, 40)
+PANEL = 26  # side panel width (app.tcss #panel)
+
+
+def bench_world(width: int = 200, height: int = 60, seed: int = 7) -> World:
+    """A cave where water keeps flowing across the whole width for a long time."""
+    w = World.empty(width, height, seed)
+    m = w.mat
+    m[0, :] = m[-1, :] = M.ROCK
+    m[:, 0] = m[:, -1] = M.ROCK
+    rng = np.random.Generator(np.random.PCG64(seed))
+    # bumpy floor
+    floor = (height - 4 - (rng.integers(0, 4, width // 4 + 1)).repeat(4)[:width])
+    for x in range(width):
+        m[floor[x]:, x] = M.ROCK
+    # a staircase of ledges from the top-left tank towards the right
+    steps = 5
+    for i in range(steps):
+        y = 14 + i * 7
+        x0, x1 = 2 + i * (width // (steps + 2)), (i + 2) * (width // (steps + 2))
+        if y < height - 8:
+            m[y, x0:x1] = M.ROCK
+            m[y - 1, x1 - 1] = M.ROCK  # a lip that holds a puddle before spilling
+    # the tank: full water, top-left, over the first ledge
+    w.water[2:13, 1 : width // 4] = M.CAPACITY
+    w.water[m != M.AIR] = 0
+    w.start = (2, 1)  # the view opens on the tank, where the water flows first
+    w.exit = (width - 3, height - 9) if m[height - 9, width - 3] == M.AIR else None
+    w.validate()
+    return w
+
+
+def _summary(name: str, unit: str, values, target: str, ok: bool | None, **extra) -> dict:
+    v = sorted(values)
+    rec = {
+        "scene": "app",
+        "name": name,
+        "unit": unit,
+        "n": len(v),
+        "median": round(statistics.median(v), 4) if v else None,
+        "p99": round(v[min(len(v) - 1, int(0.99 * len(v)))], 4) if v else None,
+        "min": round(v[0], 4) if v else None,
+        "max": round(v[-1], 4) if v else None,
+        "target": target,
+        "ok": ok,
+    }
+    rec.update(extra)
+    return rec
+
+
+# ---------------------------------------------------------------- headless frame cost
+async def _frame_cost(frames: int) -> dict:
+    from rich.console import Console
+
+    from inprofundis_tui.tui.app import InProfundisApp
+    from inprofundis_tui.tui.options import Options
+
+    world = bench_world(*VIEW)
+    opts = Options(world=world, start="play", title="bench", paused=True, fps=60, rate=60)
+    app = InProfundisApp(opts)
+    console = Console(color_system="256", force_terminal=True, file=open(os.devnull, "w"),
+                      width=VIEW[0] + PANEL, height=VIEW[1] + 1)
+    written = []
+
+    def display(screen, renderable) -> None:  # what the real driver would write
+        if renderable is not None:
+            written.append(len(renderable.render_segments(console).encode("utf-8")))
+
+    size = (VIEW[0] + PANEL, VIEW[1] + 1)
+    async with app.run_test(size=size) as pilot:
+        for _ in range(200):
+            await pilot.pause()
+            if type(app.screen).__name__ == "CaveScreen" and app.screen.map.frames:
+                break
+            await asyncio.sleep(0.02)
+        screen = app.screen
+        assert screen.map.size == VIEW, f"map view is {screen.map.size}, wanted {VIEW}"
+        runner = screen.runner
+        app._display = display
+        timer = screen._timer
+        timer.pause()  # the bench drives the frames itself
+        screen._update_timer.pause()
+        pauses: list[float] = []
+        gc_t = [0.0]
+
+        by_gen = [0, 0, 0]
+
+        def gc_cb(phase, info):
+            if phase == "start":
+                gc_t[0] = time.perf_counter()
+            else:
+                pauses.append((time.perf_counter() - gc_t[0]) * 1000)
+                by_gen[info.get("generation", 0)] += 1
+
+        gc.callbacks.append(gc_cb)
+        tick_ms, strip_ms, compose_ms, frame_ms, changed = [], [], [], [], []
+        try:
+            for i in range(frames):
+                t0 = time.perf_counter()
+                runner.step_now(1)
+                t1 = time.perf_counter()
+                screen.frame()
+                t2 = time.perf_counter()
+                # What the widgets' idle handlers and the screen's update timer do.
+                # (Synchronously: Textual posts messages for this, handled on the next turn.)
+                for node in screen.walk_children(with_self=False):
+                    if node._layout_required:
+                        node._check_refresh()
+                        screen._layout_required = True
+                    elif node._repaint_required:
+                        node._repaint_required = False
+                        screen._dirty_widgets.add(node)
+                if screen._layout_required or screen._dirty_widgets:
+                    screen._on_timer_update()
+                t3 = time.perf_counter()
+                tick_ms.append((t1 - t0) * 1000)
+                strip_ms.append((t2 - t1) * 1000)
+                compose_ms.append((t3 - t2) * 1000)
+                frame_ms.append((t3 - t0) * 1000)
+                changed.append(runner.last_changed)
+                if i % 20 == 0:
+                    await asyncio.sleep(0)  # let the app breathe like a real loop would
+        finally:
+            gc.callbacks.remove(gc_cb)
+        await pilot.press("q")
+    flowing = sum(1 for c in changed if c > 0)
+    med = statistics.median(frame_ms)
+    p99 = sorted(frame_ms)[int(0.99 * len(frame_ms))]
+    recs = [
+        _summary("frame_ms", "ms", frame_ms, "median <= 5, p99 <= 25", med <= 5 and p99 <= 25,
+                 view=f"{VIEW[0]}x{VIEW[1]}", ticks_flowing=flowing,
+                 tick_median=round(statistics.median(tick_ms), 4),
+                 strips_median=round(statistics.median(strip_ms), 4),
+                 compose_median=round(statistics.median(compose_ms), 4),
+                 bytes_per_frame_median=int(statistics.median(written)) if written else 0),
+        _summary("gc_pause_ms", "ms", pauses or [0.0], "informative", None,
+                 collections=len(pauses), by_generation=by_gen,
+                 note="after gc.freeze() at start-up (CaveScreen._first_frame)"),
+    ]
+    return recs
+
+
+# ---------------------------------------------------------------- headless frame rate
+async def _frame_rate(seconds: float) -> dict:
+    from inprofundis_tui.tui.app import InProfundisApp
+    from inprofundis_tui.tui.options import Options
+
+    world = bench_world(*VIEW)
+    app = InProfundisApp(Options(world=world, start="play", title="bench", fps=60, rate=60))
+    size = (VIEW[0] + PANEL, VIEW[1] + 1)
+    async with app.run_test(size=size) as pilot:
+        for _ in range(200):
+            await pilot.pause()
+            if type(app.screen).__name__ == "CaveScreen" and app.screen.map.frames:
+                break
+            await asyncio.sleep(0.02)
+        m = app.screen.map
+        f0, k0, t0 = m.frames, world.tick, time.perf_counter()
+        await asyncio.sleep(seconds)
+        f1, k1, t1 = m.frames, world.tick, time.perf_counter()
+        await pilot.press("q")
+    fps = (f1 - f0) / (t1 - t0)
+    tps = (k1 - k0) / (t1 - t0)
+    # A window of N seconds holds N*60 +- 1 frames: half a frame per second is the counting
+    # boundary, not a missed frame.
+    return _summary("fps", "frames/s", [fps], ">= 60 with --fps 60", fps >= 60 - 0.5,
+                    ticks_per_s=round(tps, 1), asked_fps=60, asked_rate=60,
+                    window_s=round(t1 - t0, 2), frames=f1 - f0)
+
+
+# ---------------------------------------------------------------- real pty
+def _spawn(argv, cols, rows, env):
+    import pty
+
+    pid, fd = pty.fork()
+    if pid == 0:  # child
+        try:
+            os.execve(argv[0], argv, env)
+        finally:
+            os._exit(127)
+    import fcntl
+    import termios
+
+    fcntl.ioctl(fd, termios.TIOCSWINSZ, struct.pack("HHHH", rows, cols, 0, 0))
+    return pid, fd
+
+
+def _read(fd, timeout):
+    r, _, _ = select.select([fd], [], [], timeout)
+    if not r:
+        return b""
+    try:
+        return os.read(fd, 65536)
+    except OSError:
+        return None
+
+
+def pty_run(level: Path, seconds: float, cols=PTY_SIZE[0], rows=PTY_SIZE[1], extra=()):
+    """Run the real program on a pty; returns (start_s, bytes after first frame, secs, rc)."""
+    env = {k: v for k, v in os.environ.items() if k not in ("NO_COLOR", "COLORTERM", "TMUX")}
+    env.update(TERM="xterm-256color", COLUMNS=str(cols), LINES=str(rows))
+    argv = [sys.executable, "-m", "inprofundis_tui", "play", str(level), *extra]
+    t0 = time.perf_counter()
+    pid, fd = _spawn(argv, cols, rows, env)
+    buf = b""
+    first = None
+    counted = 0
+    deadline = t0 + 30
+    try:
+        while time.perf_counter() < deadline:
+            chunk = _read(fd, 0.05)
+            if chunk is None:
+                break
+            if first is None:
+                buf += chunk
+                if b"tick" in buf and b"water" in buf:  # the status bar: the cave is drawn
+                    first = time.perf_counter()
+                    deadline = first + seconds
+            else:
+                counted += len(chunk)
+        measured = time.perf_counter() - (first or t0)
+        os.write(fd, b"q")
+        end = time.perf_counter() + 5
+        while time.perf_counter() < end:
+            if _read(fd, 0.05) is None:
+                break
+        _, status = os.waitpid(pid, 0)
+        rc = os.waitstatus_to_exitcode(status)
+    except BaseException:
+        os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+        raise
+    finally:
+        os.close(fd)
+    start = (first - t0) if first else None
+    return start, counted, measured, rc
+
+
+def _pty_records(quick: bool) -> list[dict]:
+    from inprofundis_tui.core.levelfile import write_level
+    from inprofundis_tui.simulation.engine import compile_kernels
+
+    compile_kernels()  # warm the JIT cache: the start measured is a warm start
+    recs = []
+    with tempfile.TemporaryDirectory() as tmp:
+        level = Path(tmp) / "bench.txt"
+        write_level(bench_world(*VIEW), level)
+        seconds = 3.0 if quick else 8.0
+        start, nbytes, secs, rc = pty_run(level, seconds, extra=("--fps", "30", "--rate", "30"))
+        kib_s = nbytes / 1024 / max(secs, 1e-9)
+        recs.append(_summary("pty_kib_s", "KiB/s", [kib_s], "<= 300 at 120x40, 256 colours",
+                             kib_s <= 300 and rc == 0, seconds=round(secs, 2), bytes=nbytes,
+                             fps=30, rate=30, exit_status=rc))
+        starts = [start] if start is not None else []
+        for _ in range(1 if quick else 4):
+            s, _, _, rc2 = pty_run(level, 0.2)
+            if s is not None:
+                starts.append(s)
+        recs.append(_summary("warm_start_s", "s", starts or [float("inf")], "<= 1",
+                             bool(starts) and statistics.median(starts) <= 1.0))
+    return recs
+
+
+def app_table(quick: bool = False) -> list[dict]:
+    """Every app benchmark record (see module doc).  ``quick``: fewer frames, shorter runs."""
+    recs = asyncio.run(_frame_cost(300 if quick else 1500))
+    recs.append(asyncio.run(_frame_rate(1.5 if quick else 4.0)))
+    recs += _pty_records(quick)
+    return recs
+
+
+_COMMON = ("scene", "name", "unit", "n", "median", "p99", "min", "max", "target", "ok")
+
+
+def format_app(records: list[dict]) -> str:
+    """A Markdown table of the records: the common columns, then each record's extras."""
+
+    def cell(v) -> str:
+        return f"{v:.4g}" if isinstance(v, float) else str(v)
+
+    head = ["measure", "unit", "n", "median", "p99", "min-max", "target", "ok", "details"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in records:
+        extra = ", ".join(f"{k}={cell(v)}" for k, v in r.items() if k not in _COMMON)
+        ok = {True: "yes", False: "NO", None: "-"}[r.get("ok")]
+        lines.append("| " + " | ".join([
+            f"app.{r['name']}", r["unit"], cell(r["n"]), cell(r["median"]), cell(r["p99"]),
+            f"{cell(r['min'])}-{cell(r['max'])}", r["target"], ok, extra,
+        ]) + " |")
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":  # python -m inprofundis_tui.bench.app [--quick] [--json]
+    import json
+
+    recs = app_table(quick="--quick" in sys.argv)
+    if "--json" in sys.argv:
+        for r in recs:
+            print(json.dumps(r))
+    else:
+        print(format_app(recs))

@@ -1,0 +1,174 @@
+"""The Textual app: screens, glyph set, keymap, command palette entries.
+
+Start-up order (so the terminal never looks frozen): the title screen or the loading screen
+shows first; the loading screen compiles the kernels and loads/generates the world in a worker
+thread; then the cave screen replaces it.  The explorer game (a later issue) slots in as
+another screen fed the same World and SimRunner.
+"""
+
+from __future__ import annotations
+
+import secrets
+from pathlib import Path
+
+from textual.app import App, SystemCommand
+
+from inprofundis_tui.tui import keymap
+from inprofundis_tui.tui.options import Options
+from inprofundis_tui.tui.worldsource import Job
+
+#: Command palette entries on the cave screen: (title, help, action on the screen).
+CAVE_COMMANDS = (
+    ("Pause / resume", "Pause or resume the simulation", "pause"),
+    ("Step one tick", "Advance the simulation by exactly one tick", "step"),
+    ("Faster", "More ticks per second", "faster"),
+    ("Slower", "Fewer ticks per second", "slower"),
+    ("Save as level file", "Write the world to a level file (atomic)", "save"),
+    ("Undo", "Undo the last edit", "undo"),
+    ("Look mode", "Show what is under the cursor", "look"),
+    ("Pour water", "Pour water at the cursor (toggle)", "pour"),
+    ("Open dam", "Cut the wall under the cursor", "open_dam"),
+    ("Next material", "Cycle the paint material", "material(1)"),
+    ("Back to title", "Leave this cave for the title screen", "to_title"),
+)
+
+
+def startup_done() -> None:
+    """The first screen is up: freeze what start-up built, then collect as usual.
+
+    Frozen objects are never walked by the collector again; a full collection over them took
+    ~50 ms in a probe, the worst frame by far.  Called on every screen's first frame; cheap.
+    """
+    import gc
+
+    gc.collect()
+    gc.freeze()
+    gc.enable()
+
+
+class InProfundisApp(App, inherit_bindings=False):
+    CSS_PATH = "app.tcss"
+    TITLE = "In Profundis"
+    BINDINGS = keymap.bindings("app")
+
+    def __init__(self, options: Options | None = None, **kwargs) -> None:
+        # ansi_color=True: our colours are all explicit hex, so Textual's ANSI->truecolor line
+        # filter (a pass over every segment of every redrawn line) has nothing to do: skip it.
+        kwargs.setdefault("ansi_color", True)
+        super().__init__(**kwargs)
+        self.options = options or Options()
+        self.glyphs = self.options.glyphs
+        self.effective_keys = keymap.effective_keys(self.options.keymap)
+        seed = self.options.seed
+        self.title_seed = seed if seed is not None else (
+            0 if self.options.deterministic else secrets.randbelow(1_000_000))
+        if self.options.deterministic:
+            self.animation_level = "none"
+
+    # ------------------------------------------------------------ start-up
+    def on_mount(self) -> None:
+        if self.options.keymap:
+            self.set_keymap(self.options.keymap)
+        self.set_class(self.glyphs == "ascii", "-ascii")
+        opts = self.options
+        if opts.start == "play":
+            if opts.world is not None:
+                self._load(Job(world=opts.world, title=opts.title), opts.level)
+            else:
+                self.open_generated(self.title_seed)
+        else:
+            self.push_screen(self._title_screen())
+
+    def _title_screen(self):
+        from inprofundis_tui.tui.screens.title import TitleScreen
+
+        return TitleScreen()
+
+    def _load(self, job: Job, source: str | None = None) -> None:
+        from inprofundis_tui.tui.screens.loading import LoadingScreen
+
+        self._source = source
+        screen = LoadingScreen(job)
+        if len(self.screen_stack) > 1:
+            self.switch_screen(screen)
+        else:
+            self.push_screen(screen)
+
+    def open_generated(self, seed: int) -> None:
+        self._load(Job(seed=seed, size=self.options.cave_size, title=f"cave {seed}"))
+
+    def open_level_file(self, path: str) -> None:
+        from inprofundis_tui.core.levelfile import LevelError, read_level
+
+        try:
+            world = read_level(path)
+        except LevelError as e:
+            self.notify(str(e), title="Cannot open level", severity="error")
+            return
+        self._load(Job(world=world, title=Path(path).stem), path)
+
+    def show_cave(self, world, title: str) -> None:
+        from inprofundis_tui.tui.screens.cave import CaveScreen
+
+        self.switch_screen(CaveScreen(world, title, getattr(self, "_source", None)))
+
+    def loading_failed(self, message: str) -> None:
+        self.notify(message, title="Could not prepare the cave", severity="error", timeout=10)
+        self.back_to_title()
+
+    def back_to_title(self) -> None:
+        screen = self._title_screen()
+        if len(self.screen_stack) > 1:
+            self.switch_screen(screen)
+        else:
+            self.push_screen(screen)
+
+    # ------------------------------------------------------------ app actions
+    def action_help(self) -> None:
+        from inprofundis_tui.tui.screens.help import HelpScreen
+
+        if isinstance(self.screen, HelpScreen):
+            self.screen.dismiss(None)
+            return
+        self.push_screen(HelpScreen())
+
+    def action_toggle_glyphs(self) -> None:
+        from inprofundis_tui.tui.mapview import MapView
+
+        self.glyphs = "ascii" if self.glyphs == "unicode" else "unicode"
+        self.set_class(self.glyphs == "ascii", "-ascii")
+        for screen in self.screen_stack:
+            for m in screen.query(MapView):
+                m.set_glyphs(self.glyphs)
+            if hasattr(screen, "after_change"):
+                from inprofundis_tui.tui.widgets import Quiet, legend_text
+
+                screen.query_one("#legend", Quiet).show(legend_text(screen.map.palette))
+                screen.after_change()
+        self.notify(f"glyphs: {self.glyphs}", timeout=2)
+
+    def action_command_palette(self) -> None:
+        from textual.command import CommandPalette, SearchIcon
+
+        class Palette(CommandPalette):
+            def on_mount(self) -> None:
+                if self.app.glyphs == "ascii":  # the magnifier emoji is not in old fonts
+                    for icon in self.query(SearchIcon):
+                        icon.icon = ">"
+
+        if self.use_command_palette and not CommandPalette.is_open(self):
+            self.push_screen(Palette(id="--command-palette"))
+
+    def get_system_commands(self, screen):
+        from inprofundis_tui.tui.screens.cave import CaveScreen
+
+        yield SystemCommand("Help", "Every key and the glyph legend", self.action_help)
+        yield SystemCommand("Switch glyphs", "unicode <-> ascii", self.action_toggle_glyphs)
+        if isinstance(screen, CaveScreen):
+            for title, help_text, action in CAVE_COMMANDS:
+                yield SystemCommand(title, help_text,
+                                    lambda a=action, s=screen: self.call_next(s.run_action, a))
+        else:
+            yield SystemCommand("New cave", "Generate a cave from a random seed",
+                                lambda: self.open_generated(secrets.randbelow(1_000_000)))
+        yield SystemCommand("Quit", "Quit and restore the terminal", self.exit)

@@ -1,0 +1,1 @@
+"""The app's screens: title, loading, cave (map + panel + status), help, save."""

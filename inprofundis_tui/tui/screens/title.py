@@ -1,0 +1,101 @@
+"""The title screen: a new cave from a seed, a demo level from ``levels/``, or quit."""
+
+from __future__ import annotations
+
+from textual.app import ComposeResult
+from textual.containers import Horizontal, Vertical
+from textual.screen import Screen
+from textual.widgets import Button, Input, Label, OptionList, Static
+from textual.widgets.option_list import Option
+
+from inprofundis_tui.tui import keymap
+from inprofundis_tui.tui.options import list_levels, levels_dir
+
+TITLE_ART = r"""
+ ___         ____            __                _ _
+|_ _|_ __   |  _ \ _ __ ___ / _|_   _ _ __   __| (_)___
+ | || '_ \  | |_) | '__/ _ \ |_| | | | '_ \ / _` | / __|
+ | || | | | |  __/| | | (_) |  _| |_| | | | | (_| | \__ \
+|___|_| |_| |_|   |_|  \___/|_|  \__,_|_| |_|\__,_|_|___/
+"""
+
+
+class TitleScreen(Screen):
+    BINDINGS = keymap.bindings("title")
+
+    def compose(self) -> ComposeResult:
+        app = self.app
+        opts = app.options
+        folder = levels_dir(opts.levels_dir)
+        self._levels = list_levels(folder)
+        with Vertical(id="title-box"):
+            yield Static(TITLE_ART.strip("\n"), id="title-art")
+            yield Static("a cave of water that flows, in your terminal", id="title-sub")
+            with Horizontal(id="seed-row"):
+                yield Label("Seed ", id="seed-label")
+                yield Input(str(app.title_seed), id="seed", restrict=r"[0-9]*", max_length=12)
+                yield Button("New cave", id="new", variant="primary")
+            yield Static("", id="seed-error")
+            yield Label(f"Levels in {folder.name}/" if self._levels else f"No levels in {folder}/",
+                        id="levels-label")
+            options = []
+            for path, desc in self._levels:
+                text = path.stem + (f"  - {desc}" if desc else "")
+                if len(text) > 56:  # one line per level
+                    text = text[:53].rstrip() + "..."
+                options.append(Option(text, id=str(path)))
+            yield OptionList(*options, id="levels")
+            with Horizontal(id="title-buttons"):
+                yield Button("Open level", id="open")
+                yield Button("Quit", id="quit", variant="error")
+            yield Static(self._hints(), id="title-hints")
+
+    def _hints(self) -> str:
+        keys = self.app.effective_keys
+        ascii_only = self.app.glyphs == "ascii"
+        show = lambda i: keymap.display_keys(keys[i], ascii_only).split(" ")[0]  # noqa: E731
+        return (f"{show('title.new')} new cave   {show('title.open')} open level   "
+                f"{show('help')} help   {show('quit')} quit")
+
+    def on_mount(self) -> None:
+        from inprofundis_tui.tui.app import startup_done
+
+        self.call_after_refresh(startup_done)
+        seed = self.query_one("#seed", Input)
+        if self.app.options.deterministic:
+            seed.cursor_blink = False
+        levels = self.query_one("#levels", OptionList)
+        if self._levels:
+            levels.highlighted = 0
+            levels.focus()
+        else:
+            self.query_one("#new", Button).focus()
+
+    # ------------------------------------------------------------ actions
+    def action_new_cave(self) -> None:
+        text = self.query_one("#seed", Input).value.strip()
+        if not text.isdigit():
+            self.query_one("#seed-error", Static).update("The seed must be a whole number.")
+            return
+        self.app.open_generated(int(text))
+
+    def action_open_level(self) -> None:
+        levels = self.query_one("#levels", OptionList)
+        if levels.highlighted is None or not self._levels:
+            self.query_one("#seed-error", Static).update("No level selected.")
+            return
+        self.app.open_level_file(levels.get_option_at_index(levels.highlighted).id)
+
+    def on_option_list_option_selected(self, event: OptionList.OptionSelected) -> None:
+        self.app.open_level_file(event.option.id)
+
+    def on_input_submitted(self, event: Input.Submitted) -> None:
+        self.action_new_cave()
+
+    def on_button_pressed(self, event: Button.Pressed) -> None:
+        if event.button.id == "new":
+            self.action_new_cave()
+        elif event.button.id == "open":
+            self.action_open_level()
+        elif event.button.id == "quit":
+            self.app.exit(0)

@@ -1,0 +1,55 @@
+"""The simulation clock: exact stepping, rate control, and ticks independent of frames."""
+
+import time
+
+from inprofundis_tui.core.levelfile import parse_level
+from inprofundis_tui.tui.runner import RATES, SimRunner
+
+LEVEL = "#######\n#~~~  #\n#     #\n#######\n"
+
+
+def test_step_now_advances_exactly():
+    r = SimRunner(parse_level(LEVEL), threaded=False)
+    r.step_now(1)
+    assert r.world.tick == 1
+    r.step_now(5)
+    assert r.world.tick == 6
+
+
+def test_faster_slower_walk_the_rate_table():
+    r = SimRunner(parse_level(LEVEL), threaded=False, rate=30)
+    assert r.faster() == RATES[RATES.index(30) + 1]
+    r.slower()
+    assert r.slower() == RATES[RATES.index(30) - 1]
+    for _ in range(40):
+        r.slower()
+    assert r.rate == RATES[0]
+
+
+def test_pour_tops_up_every_tick_and_is_booked():
+    r = SimRunner(parse_level(LEVEL), threaded=False)
+    r.pour_at = (5, 1, 1)
+    r.step_now(10)
+    assert r.sandbox.ledger.added > 0
+    assert r.sandbox.check()
+
+
+def test_clock_thread_runs_the_ticks_due_not_the_frames():
+    """At 200 ticks/s for ~0.5 s the thread runs about 100 ticks, whatever else happens."""
+    r = SimRunner(parse_level(LEVEL), threaded=True, rate=200)
+    r.start()
+    try:
+        r.set_paused(False)
+        t0 = time.monotonic()
+        time.sleep(0.5)
+        with r.lock:
+            ticks, elapsed = r.world.tick, time.monotonic() - t0
+        r.set_paused(True)
+    finally:
+        r.stop()
+    expected = 200 * elapsed
+    # loose: a loaded 2-core CI machine; what matters is that it is the tick rate that drives
+    assert 0.5 * expected <= ticks + r.dropped <= 1.1 * expected + 2, (ticks, expected)
+    paused_at = r.world.tick
+    time.sleep(0.1)
+    assert r.world.tick == paused_at
