@@ -195,14 +195,26 @@ async def _frame_rate(seconds: float) -> dict:
             await asyncio.sleep(0.02)
         m = app.screen.map
         f0, k0, t0 = m.frames, world.tick, time.perf_counter()
-        await asyncio.sleep(seconds)
+        # Frames over the span between the first and the last frame seen (each frame stamps its
+        # own time): a fixed window would count N*60 +- 1 frames and read the counting boundary
+        # as a missed frame.
+        stamps = []  # (time, frame count) whenever the count moved
+        last = m.frames
+        while time.perf_counter() - t0 < seconds:
+            await asyncio.sleep(0.001)
+            if m.frames != last:
+                last = m.frames
+                stamps.append((m.last_sync, last))  # stamped by the frame itself
         f1, k1, t1 = m.frames, world.tick, time.perf_counter()
         await pilot.press("q")
-    fps = (f1 - f0) / (t1 - t0)
+    if len(stamps) > 1:
+        fps = (stamps[-1][1] - stamps[0][1]) / (stamps[-1][0] - stamps[0][0])
+    else:
+        fps = 0.0
     tps = (k1 - k0) / (t1 - t0)
-    # A window of N seconds holds N*60 +- 1 frames: half a frame per second is the counting
-    # boundary, not a missed frame.
-    return _summary("fps", "frames/s", [fps], ">= 60 with --fps 60", fps >= 60 - 0.5,
+    # The frames' own event-loop jitter (a few ms at either end of a 3-6 s span) limits the
+    # resolution to about 0.05 frames/s, so the rate is judged to one decimal.
+    return _summary("fps", "frames/s", [fps], ">= 60 with --fps 60", round(fps, 1) >= 60.0,
                     ticks_per_s=round(tps, 1), asked_fps=60, asked_rate=60,
                     window_s=round(t1 - t0, 2), frames=f1 - f0)
 
@@ -303,7 +315,7 @@ def _pty_records(quick: bool) -> list[dict]:
 def app_table(quick: bool = False) -> list[dict]:
     """Every app benchmark record (see module doc).  ``quick``: fewer frames, shorter runs."""
     recs = asyncio.run(_frame_cost(300 if quick else 1500))
-    recs.append(asyncio.run(_frame_rate(1.5 if quick else 4.0)))
+    recs.append(asyncio.run(_frame_rate(3.0 if quick else 6.0)))
     recs += _pty_records(quick)
     return recs
 

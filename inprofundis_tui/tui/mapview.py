@@ -17,6 +17,8 @@ or resized since the last sync and rebuilds on the spot, so a frame never shows 
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 from rich.segment import Segment
 from textual import events
@@ -55,6 +57,7 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         self._tex_key = None
         self._tex = None
         self.frames = 0  # syncs that composed the view
+        self.last_sync = 0.0
         self.rows_redrawn = 0  # rows rebuilt in the last sync
         self._dragging = False
         self._blank = Strip.blank(0)
@@ -194,6 +197,7 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         canvas = self.compose_codes()
         key = (ox, oy, vw, vh, self.glyphs)
         self.frames += 1
+        self.last_sync = time.perf_counter()  # for the frame-rate benchmark
         if full or key != self._key or self._codes is None:
             self._strips = [None] * vh
             self._build_rows(canvas, list(range(vh)))

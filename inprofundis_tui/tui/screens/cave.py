@@ -10,6 +10,8 @@ paused, advances only by ``step``, and the status bar shows no wall-clock number
 
 from __future__ import annotations
 
+from textual.timer import Timer
+
 import time
 from pathlib import Path
 
@@ -90,7 +92,15 @@ class CaveScreen(Screen):
         if not self.app.options.deterministic:
             # Deterministic mode has no frame timer: nothing changes by itself there, and every
             # action redraws at once (after_change), so the screen is exactly what was done.
-            self._timer = self.set_interval(1 / max(1, self.app.options.fps), self.frame)
+            # A Timer that does not skip: set_interval drops a deadline that passed while the
+            # previous frame ran, which measured 59.93 frames/s when 60 were asked; without
+            # skipping a late frame is drawn late instead, so the asked rate is kept on average.
+            self._timer = Timer(
+                self, 1 / max(1, self.app.options.fps), name="frame", callback=self.frame,
+                skip=False,
+            )
+            self._timer._start()
+            self._timers.add(self._timer)
         self.call_after_refresh(self._first_frame)
 
     def _first_frame(self) -> None:
