@@ -88,6 +88,15 @@ def _summary(name: str, unit: str, values, target: str, ok: bool | None, **extra
 
 
 # ---------------------------------------------------------------- headless frame cost
+
+async def _first_frame(app, pilot, tries: int = 200) -> None:
+    """Wait until the cave screen has drawn its first frame (at most ~4 s)."""
+    for _ in range(tries):
+        await pilot.pause()
+        if type(app.screen).__name__ == "CaveScreen" and app.screen.map.frames:
+            return
+        await asyncio.sleep(0.02)
+
 async def _frame_cost(frames: int) -> dict:
     from rich.console import Console
 
@@ -107,11 +116,7 @@ async def _frame_cost(frames: int) -> dict:
 
     size = (VIEW[0] + PANEL, VIEW[1] + 1)
     async with app.run_test(size=size) as pilot:
-        for _ in range(200):
-            await pilot.pause()
-            if type(app.screen).__name__ == "CaveScreen" and app.screen.map.frames:
-                break
-            await asyncio.sleep(0.02)
+        await _first_frame(app, pilot)
         screen = app.screen
         assert screen.map.size == VIEW, f"map view is {screen.map.size}, wanted {VIEW}"
         runner = screen.runner
@@ -188,11 +193,7 @@ async def _frame_rate(seconds: float) -> dict:
     app = InProfundisApp(Options(world=world, start="play", title="bench", fps=60, rate=60))
     size = (VIEW[0] + PANEL, VIEW[1] + 1)
     async with app.run_test(size=size) as pilot:
-        for _ in range(200):
-            await pilot.pause()
-            if type(app.screen).__name__ == "CaveScreen" and app.screen.map.frames:
-                break
-            await asyncio.sleep(0.02)
+        await _first_frame(app, pilot)
         m = app.screen.map
         f0, k0, t0 = m.frames, world.tick, time.perf_counter()
         # Frames over the span between the first and the last frame seen (each frame stamps its

@@ -8,6 +8,7 @@ Speed targets are checked here, not by timed tests: these machines are shared an
 
 from __future__ import annotations
 
+import importlib
 import json
 import os
 import platform
@@ -65,42 +66,23 @@ def run(args) -> int:
         records += rec
         print("\n## Warm start (whole process, JIT cache filled)\n")
         print(E.format_warm(rec))
-    if "warmup" in only:
-        try:
-            from inprofundis_tui.bench import warmup as WU
-        except ImportError:
-            WU = None
-        if WU is not None:
-            rec = WU.warmup_table(args.quick)
-            records += rec
-            print("\n## Warm-up: run time against error\n")
-            print(WU.format_table(rec))
-    if "app" in only:
-        try:
-            from inprofundis_tui.bench import app as AP
-        except ImportError:
-            AP = None
-        if AP is not None:
-            rec = AP.app_table(args.quick)
-            records += rec
-            print("\n## Terminal app\n")
-            print(AP.format_app(rec) if hasattr(AP, "format_app") else _generic(rec))
+    # Tables of the other packages: (name, module, table function, formatter, heading).
+    optional = (
+        ("warmup", "inprofundis_tui.bench.warmup", "warmup_table", "format_table",
+         "Warm-up: run time against error"),
+        ("app", "inprofundis_tui.bench.app", "app_table", "format_app", "Terminal app"),
+    )
+    for name, modname, table_fn, format_fn, heading in optional:
+        if name not in only:
+            continue
+        mod = importlib.import_module(modname)
+        rec = getattr(mod, table_fn)(args.quick)
+        records += rec
+        print(f"\n## {heading}\n")
+        print(getattr(mod, format_fn)(rec))
     print(f"\n(bench took {time.perf_counter() - t_start:.1f} s)")
     if args.json_path:
         payload = dict(machine=info, quick=args.quick, records=records)
         Path(args.json_path).write_text(json.dumps(payload, indent=1) + "\n", encoding="utf-8")
     return 0
 
-
-def _generic(records: list[dict]) -> str:
-    if not records:
-        return "(no records)"
-    keys = [k for k in records[0] if k != "table"]
-    lines = ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
-    for r in records:
-        cells = []
-        for k in keys:
-            v = r.get(k, "")
-            cells.append(f"{v:.4g}" if isinstance(v, float) else str(v))
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines)

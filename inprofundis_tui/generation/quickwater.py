@@ -48,6 +48,19 @@ LAKE_SPILLING = 1
 LAKE_SEALED = 2  # the surface has nothing above it: the lake fills its whole cavity
 
 
+
+def gap_to(x, lo, hi):
+    """Distance from column x to the span [lo, hi] and the span's column nearest to x.
+    Scalars only, so calling it from a kernel's loop costs nothing."""
+    if x < lo:
+        return lo - x, lo
+    if x > hi:
+        return x - hi, hi
+    return 0, x
+
+
+gap_to = kernel(gap_to)
+
 @kernel
 def collect_sources(water, seg_id):
     """The world's water as pour items (units, first segment, arrival x), bottom row first.
@@ -141,15 +154,7 @@ def pour_sources(seg_y, seg_x0, seg_x1, below_start, below, above_start, above, 
                         continue
                     lo = max(seg_x0[s], seg_x0[b])
                     hi = min(seg_x1[s], seg_x1[b])
-                    if x < lo:
-                        d = lo - x
-                        bx = lo
-                    elif x > hi:
-                        d = x - hi
-                        bx = hi
-                    else:
-                        d = 0
-                        bx = x
+                    d, bx = gap_to(x, lo, hi)
                     if d < best_d:  # ties: the leftmost hole (links are in x order)
                         best = b
                         best_d = d
@@ -194,15 +199,7 @@ def pour_sources(seg_y, seg_x0, seg_x1, below_start, below, above_start, above, 
                                     continue
                                 lo = max(seg_x0[u], seg_x0[b])
                                 hi = min(seg_x1[u], seg_x1[b])
-                                if x < lo:
-                                    d = lo - x
-                                    bx = lo
-                                elif x > hi:
-                                    d = x - hi
-                                    bx = hi
-                                else:
-                                    d = 0
-                                    bx = x
+                                d, bx = gap_to(x, lo, hi)
                                 if d < best_d:
                                     best = b
                                     best_d = d
