@@ -57,7 +57,7 @@ def ca_step(cells, birth, survive, out):
                         continue
                     xx = x + dx
                     if 0 <= xx < W:
-                        n += cells[yy, xx]
+                        n += int(cells[yy, xx])  # int(): in plain Python numpy 2 would keep uint8
             if cells[y, x] != 0:
                 out[y, x] = (survive >> n) & 1
             else:

@@ -37,15 +37,15 @@ def _box_blur(src, rx, ry, out, tmp):
         acc = 0
         hi = min(rx, W - 1)
         for x in range(hi + 1):
-            acc += src[y, x]
+            acc += int(src[y, x])  # int(): plain Python would keep src's uint16 and wrap
         lo = 0
         for x in range(W):
             tmp[y, x] = acc // (hi - lo + 1)
             if x + rx + 1 < W:
-                acc += src[y, x + rx + 1]
+                acc += int(src[y, x + rx + 1])
                 hi = x + rx + 1
             if x - rx >= 0:
-                acc -= src[y, x - rx]
+                acc -= int(src[y, x - rx])
                 lo = x - rx + 1
     col = np.zeros(W, np.int64)
     hi = min(ry, H - 1)
