@@ -122,6 +122,17 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
         rtl = ((y + tick) & 1) == 1
         for si in range(nseg):
             g = nseg - 1 - si if rtl else si
+            gx0 = g * SEG
+            gx1 = gx0 + SEG if gx0 + SEG < W else W
+            if gx1 - gx0 == SEG:
+                # A segment holding no water writes nothing and needs no bookkeeping: skip it
+                # before any (its stored sleep state stays valid: water can only arrive by a
+                # write, which wakes it).
+                wsum = 0
+                for k in range(gx0 >> 3, gx1 >> 3):
+                    wsum |= wr64[k]
+                if wsum == 0:
+                    continue
             if quiet[y, g] == 1:
                 if rcnt[y, 0] + rcnt[y + 1, 0] == seen_row[y, g]:
                     continue  # asleep: nothing at all was written in rows y, y+1 since
@@ -133,8 +144,6 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
             writes = 0
             lo_g = g - 1 if g > 0 else 0  # every cell reads its left and right neighbours
             hi_g = g + 1 if g + 1 < nseg else g
-            gx0 = g * SEG
-            gx1 = gx0 + SEG if gx0 + SEG < W else W
             n = gx1 - gx0
             nw = (n + 7) >> 3  # words of this segment (the row's last may be partial)
             for wi in range(nw):
