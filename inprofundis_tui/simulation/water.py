@@ -124,21 +124,29 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
             g = nseg - 1 - si if rtl else si
             gx0 = g * SEG
             gx1 = gx0 + SEG if gx0 + SEG < W else W
+            # Asleep, first test: nothing at all was written in rows y, y+1 since it was quiet.
+            q = quiet[y, g] == 1
+            if q and rcnt[y, 0] + rcnt[y + 1, 0] == seen_row[y, g]:
+                continue
             if gx1 - gx0 == SEG:
-                # A segment holding no water writes nothing and needs no bookkeeping: skip it
-                # before any (its stored sleep state stays valid: water can only arrive by a
-                # write, which wakes it).
+                # A segment holding no water writes nothing: skip it before the reach sums.
                 wsum = 0
                 for k in range(gx0 >> 3, gx1 >> 3):
                     wsum |= wr64[k]
                 if wsum == 0:
+                    if not q:
+                        # Quiet from now on, reading only itself: water arriving is a write
+                        # to this segment, which the reach sum sees.
+                        quiet[y, g] = 1
+                        reach_lo[y, g] = g
+                        reach_hi[y, g] = g
+                        seen[y, g] = wcount[y, g] + wcount[y + 1, g]
+                        seen_row[y, g] = rcnt[y, 0] + rcnt[y + 1, 0]
                     continue
-            if quiet[y, g] == 1:
-                if rcnt[y, 0] + rcnt[y + 1, 0] == seen_row[y, g]:
-                    continue  # asleep: nothing at all was written in rows y, y+1 since
+            if q:
                 tot = 0
-                for q in range(reach_lo[y, g], reach_hi[y, g] + 1):
-                    tot += wcount[y, q] + wcount[y + 1, q]
+                for k in range(reach_lo[y, g], reach_hi[y, g] + 1):
+                    tot += wcount[y, k] + wcount[y + 1, k]
                 if tot == seen[y, g]:
                     continue  # asleep: nothing this segment reads was written since
             writes = 0
