@@ -29,34 +29,26 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(f"{self.prog}: {message}")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(wanted: str | None = None) -> argparse.ArgumentParser:
+    """The parser; only the ``wanted`` subcommand's module is imported (the others get a cheap
+    placeholder so ``--help`` still lists them) -- ``inprofundis sim`` never loads the UI."""
     parser = _Parser(prog="inprofundis", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", parser_class=_Parser)
     for name, (modname, help_text) in SUBCOMMANDS.items():
-        if name not in _wanted:
-            # Register a cheap placeholder so `--help` lists every subcommand.
+        if name != wanted:
             sub.add_parser(name, help=help_text, add_help=False)
             continue
-        mod = importlib.import_module(modname)
-        mod.add_parser(sub, help_text)
+        importlib.import_module(modname).add_parser(sub, help_text)
     return parser
-
-
-_wanted: set[str] = set()
 
 
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv:
+        argv = ["play", "--title"]  # `inprofundis` with no arguments: the title screen
     command = next((a for a in argv if not a.startswith("-")), None)
-    _wanted.clear()
-    if command in SUBCOMMANDS:
-        _wanted.add(command)
     try:
-        parser = build_parser()
-        if not argv:
-            argv = ["play", "--title"]  # `inprofundis` with no arguments: the title screen
-            _wanted.add("play")
-            parser = build_parser()
+        parser = build_parser(command if command in SUBCOMMANDS else None)
         args = parser.parse_args(argv)
         if args.command is None:
             parser.print_help()

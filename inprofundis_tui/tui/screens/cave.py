@@ -346,6 +346,8 @@ class CaveScreen(Screen):
             write_level(snapshot, path)
         except OSError as e:
             return f"cannot write {path}: {e.strerror or e} (nothing was changed)"
+        except ValueError as e:  # a world the level format cannot hold (the writer refuses it)
+            return f"cannot save: {e} (nothing was written)"
         return None
 
     def action_save(self) -> None:
