@@ -2,15 +2,23 @@
 
 from __future__ import annotations
 
+import os
 import re
 import textwrap
 from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import settings
 
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.levelfile import parse_level
+
+# CI (CI=true) explores the same hypothesis examples on every run, so a landing never depends on
+# a lucky draw; local runs keep exploring new examples (and remember failures in .hypothesis/).
+settings.register_profile("ci", derandomize=True, database=None)
+if os.environ.get("CI"):
+    settings.load_profile("ci")
 
 REPO = Path(__file__).resolve().parents[1]
 LEVELS_DIR = REPO / "levels"
