@@ -27,8 +27,8 @@ DEFAULT_RULES = W.DEFAULT_RULES
 DEFAULT_ENGINE = "numba"
 
 
-# The python engine: the kernel's own code object, its hash bound to the plain-Python hash.
-_PY_TICKS = {rid: W.python_tick(rid) for rid in W.RULESET_NAMES.values()}
+# The python engine: the kernels' own code objects, run by the interpreter.
+_water_ticks_py = W.python_ticks()
 
 
 def seed32(seed: int) -> int:
@@ -73,28 +73,13 @@ class Simulator:
         if ticks <= 0:
             return out
         s = seed32(wd.seed)
-        if self.engine == "numba":
-            W.water_ticks_jit(
-                wd.mat, wd.water, wd.flags, self._solid, s, wd.tick, self._rules_id,
-                self._mark, self._touch, self._tcnt, self._segstate, out,
-            )
-        else:
-            tick_fn = _PY_TICKS[self._rules_id]
-            self._segstate[:] = 0  # same bookkeeping resets as water_ticks
-            self._touch[0:2] = 0
-            self._tcnt[:] = 0
-            for i in range(ticks):
-                out[i] = tick_fn(
-                    wd.mat, wd.water, wd.flags, self._solid, s, wd.tick + i,
-                    self._mark, self._touch, self._tcnt, self._segstate, i + 1,
-                )
+        ticks_fn = W.water_ticks_jit if self.engine == "numba" else _water_ticks_py
+        ticks_fn(
+            wd.mat, wd.water, wd.flags, self._solid, s, wd.tick, self._rules_id,
+            self._mark, self._touch, self._tcnt, self._segstate, out,
+        )
         wd.tick += ticks
         return out
-
-    def warm_up(self) -> None:
-        """Compile (or load from cache) the numba kernels on a tiny world."""
-        if self.engine == "numba":
-            compile_kernels()
 
 
 def compile_kernels() -> None:
@@ -104,7 +89,3 @@ def compile_kernels() -> None:
     for rules in RULESETS:
         Simulator(tiny.copy(), rules=rules, engine="numba").step(1)
 
-
-def run(world: World, ticks: int, rules: str = DEFAULT_RULES, engine: str = DEFAULT_ENGINE) -> np.ndarray:
-    """Convenience: step ``world`` in place ``ticks`` times; returns the per-tick changed counts."""
-    return Simulator(world, rules, engine).step(ticks)

@@ -1,7 +1,7 @@
 """numba options in one place (STUMPY style).
 
-Every kernel is written once as plain Python and compiled with ``kernel()``; the compiled
-function keeps the plain one as ``.py_func``, which is the ``--engine python`` engine.
+Every kernel is written once as plain Python and compiled with ``kernel()``; ``rebind`` runs
+the same source with plain-Python callees for the ``--engine python`` engine.
 ``NUMBA_DISABLE_JIT=1`` turns every kernel into its Python source (used for coverage).
 """
 
@@ -18,11 +18,6 @@ JIT_OPTIONS = dict(cache=True, nogil=True, fastmath=False, boundscheck=False, er
 def kernel(fn):
     """Compile ``fn`` with the project's options (lazily, on first call)."""
     return numba.njit(**JIT_OPTIONS)(fn)
-
-
-def python_version(fn):
-    """The uncompiled source of a kernel (itself when the JIT is disabled)."""
-    return getattr(fn, "py_func", fn)
 
 
 def rebind(fn, name=None, **overrides):

@@ -497,15 +497,25 @@ def water_ticks(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt,
 water_ticks_jit = kernel(water_ticks)
 
 
-def python_tick(rules):
-    """The ``python`` engine's tick for a ruleset: the same source, no JIT anywhere."""
+def python_ticks():
+    """The ``python`` engine: ``water_ticks``' own source, calling the same tick source run by
+    the interpreter (hash and bit helpers bound to their plain-Python twins) -- no JIT anywhere,
+    and the call-level bookkeeping (resets, tick numbers) is the very same code."""
     from inprofundis_tui.core import hashing
 
+    def tick(rules):
+        return rebind(
+            water_tick,
+            f"water_tick_py{rules}",
+            RULES=rules,
+            hash5=hashing.hash5,
+            leading_zeros=hashing.leading_zeros64,
+            trailing_zeros=hashing.trailing_zeros64,
+        )
+
     return rebind(
-        water_tick,
-        f"water_tick_py{rules}",
-        RULES=rules,
-        hash5=hashing.hash5,
-        leading_zeros=hashing.leading_zeros64,
-        trailing_zeros=hashing.trailing_zeros64,
+        water_ticks,
+        "water_ticks_py",
+        water_tick_classic=tick(RULES_CLASSIC),
+        water_tick_level=tick(RULES_LEVEL),
     )
