@@ -7,7 +7,8 @@ wetter than any generated cave).  "Cell-updates per second" counts every cell of
 grid once per tick (W x H x ticks / seconds), whether the kernel visited it or proved it
 asleep -- the figure a player feels.  Each row also gives the ratio to a memory-scan floor
 measured in the same run: numpy ``count_nonzero`` over the same number of cells.
-Every timed call also checks mass: the total water is the same after every tick.
+Every timed call also checks mass: the total water after its ticks equals the total before
+(the property tests check it after every single tick).
 """
 
 from __future__ import annotations
@@ -29,15 +30,13 @@ class MassError(AssertionError):
     pass
 
 
-def _timed_ticks(world, rules, engine, ticks, repeats, warm=0):
+def _timed_ticks(world, rules, engine, ticks, repeats):
     """Median seconds per tick over ``repeats`` runs of ``ticks`` ticks from a copy of world."""
     samples = []
     mass = world.total_water()
     for _ in range(repeats):
         w = world.copy()
         sim = Simulator(w, rules=rules, engine=engine)
-        if warm:
-            sim.step(warm)
         t0 = time.perf_counter()
         changed = sim.step(ticks)
         samples.append((time.perf_counter() - t0) / ticks)
@@ -46,7 +45,7 @@ def _timed_ticks(world, rules, engine, ticks, repeats, warm=0):
     return Timing.of(samples), int(changed[-1])
 
 
-def _scenes(width, height, with_rest):
+def _scenes(width, height):
     """(name, world) pairs: the generated cave with its water just released, the same cave
     settled to rest, and the "flood" stress scene (water over the upper half of a cave)."""
     from inprofundis_tui.generation.caves import generate_cave
@@ -54,11 +53,10 @@ def _scenes(width, height, with_rest):
 
     cave = generate_cave(1, width, height)
     yield "cave, flowing", cave
-    if with_rest:
-        rest = cave.copy()
-        settle_fast(rest)
-        rest.tick = 0
-        yield "cave, at rest", rest
+    rest = cave.copy()
+    settle_fast(rest)
+    rest.tick = 0
+    yield "cave, at rest", rest
     yield "flood, flowing", flowing_cave(width, height, seed=1)
 
 
@@ -95,7 +93,7 @@ def engine_table(quick: bool) -> list[dict]:
         cells = width * height
         ticks = max(4, min(50, 25_000_000 // cells))
         floor = memory_floor(cells)
-        for scene_name, world in _scenes(width, height, with_rest=True):
+        for scene_name, world in _scenes(width, height):
             timing, changed = _timed_ticks(world, "level", "numba", ticks, repeats)
             records.append(
                 _record(scene_name, width, height, "numba", "level", ticks, timing, changed,
@@ -168,8 +166,4 @@ def format_warm(records: list[dict]) -> str:
     for r in records:
         lines.append(f"| `{r['command']}` | {r['seconds']:.3f} ({r['s_min']:.3f}-{r['s_max']:.3f}) |")
     return "\n".join(lines)
-
-
-def mass_ok(records) -> bool:
-    return all(r.get("mass_exact", True) for r in records)
 

@@ -20,16 +20,11 @@ class Timing:
     def of(cls, samples: list[float]) -> "Timing":
         return cls(statistics.median(samples), min(samples), max(samples), len(samples))
 
-    def ms(self) -> str:
-        return f"{self.median * 1e3:.3f} ({self.lo * 1e3:.3f}-{self.hi * 1e3:.3f})"
 
-
-def repeat(fn, repeats: int, setup=None) -> Timing:
-    """Median of ``repeats`` runs of ``fn()`` (``setup()`` runs untimed before each)."""
+def repeat(fn, repeats: int) -> Timing:
+    """Median of ``repeats`` runs of ``fn()``."""
     out = []
     for _ in range(repeats):
-        if setup is not None:
-            setup()
         t0 = time.perf_counter()
         fn()
         out.append(time.perf_counter() - t0)
