@@ -263,37 +263,18 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
                         # rock, at a higher cell, and at a cell that received water this tick
                         # (no unit passes over one: nothing is carried along the scan).
                         hl = -1
-                        if lv == v - 1:
-                            k = x - 1
-                            while k >= 0:
-                                wk = int(wr[k])
-                                if wk == 0 and solid[mr[k]] != 0:
-                                    break
-                                if wk <= v - 2:
-                                    hl = k
-                                    break
-                                if wk != v - 1:
-                                    break
-                                if mark[k] == stamp:
-                                    writes += 1  # decided on this tick's marks: stay awake
-                                    break
-                                if has_below and wb[k] < CAP and solid[mb[k]] == 0:
-                                    hl = k  # unsupported: drains
-                                    break
-                                k -= 1
-                            if k < 0:
-                                k = 0
-                            if k // SEG < lo_g:
-                                lo_g = k // SEG  # the scan read this far
                         hr = -1
-                        if rv == v - 1:
-                            k = x + 1
-                            while k < W:
+                        for d in (-1, 1):
+                            if (rv if d == 1 else lv) != v - 1:
+                                continue
+                            hole = -1
+                            k = x + d
+                            while 0 <= k < W:
                                 wk = int(wr[k])
                                 if wk == 0 and solid[mr[k]] != 0:
                                     break
                                 if wk <= v - 2:
-                                    hr = k
+                                    hole = k
                                     break
                                 if wk != v - 1:
                                     break
@@ -301,13 +282,19 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
                                     writes += 1  # decided on this tick's marks: stay awake
                                     break
                                 if has_below and wb[k] < CAP and solid[mb[k]] == 0:
-                                    hr = k
+                                    hole = k  # unsupported: drains
                                     break
-                                k += 1
-                            if k >= W:
-                                k = W - 1
-                            if k // SEG > hi_g:
-                                hi_g = k // SEG
+                                k += d
+                            # The scan read up to k: widen the segment's reach to it.
+                            kg = (k if 0 <= k < W else k - d) // SEG
+                            if d == 1:
+                                hr = hole
+                                if kg > hi_g:
+                                    hi_g = kg
+                            else:
+                                hl = hole
+                                if kg < lo_g:
+                                    lo_g = kg
                         if hl < 0 and hr < 0:
                             continue
                         if hl >= 0 and hr >= 0:
