@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from inprofundis_tui.cli.errors import CliError, choice, nonneg_int
-from inprofundis_tui.core.levelfile import atomic_write_text, format_level, read_level
+from inprofundis_tui.core.levelfile import atomic_write_bytes, read_level, write_level
 from inprofundis_tui.simulation.engine import DEFAULT_ENGINE, DEFAULT_RULES, ENGINES, RULESETS
 
 OUT_SUFFIXES = (".txt", ".npz")
@@ -40,8 +40,8 @@ def check_out_path(out: str) -> Path:
 
 
 def write_npz(world, path: Path) -> None:
+    """The final world as numpy arrays (SPEC 4: at least ``water`` and ``solid``), atomically."""
     import io
-    import os
 
     from inprofundis_tui.core import materials as M
 
@@ -54,13 +54,7 @@ def write_npz(world, path: Path) -> None:
         flags=world.flags,
         tick=np.int64(world.tick),
     )
-    tmp = path.with_name(f".{path.name}.tmp")
-    try:
-        tmp.write_bytes(buf.getvalue())
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    atomic_write_bytes(path, buf.getvalue())
 
 
 def run(args) -> int:
@@ -76,20 +70,17 @@ def run(args) -> int:
     sim = Simulator(world, rules=args.rules, engine=args.engine)
     if args.engine == "numba":
         compile_kernels()  # JIT (or cache load) is start-up, not simulation time
-    changed = 0
     t0 = time.perf_counter()
-    if args.ticks > 1:
-        sim.step(args.ticks - 1)
-    if args.ticks >= 1:
-        changed = int(sim.step(1)[0])
+    per_tick = sim.step(args.ticks)
     seconds = time.perf_counter() - t0
+    changed = int(per_tick[-1]) if args.ticks else 0
 
     if out is not None:
         try:
             if out.suffix.lower() == ".npz":
                 write_npz(world, out)
             else:
-                atomic_write_text(out, format_level(world))
+                write_level(world, out)
         except OSError as e:
             raise CliError(f"{out}: cannot write: {e.strerror or e}") from None
     summary = {
