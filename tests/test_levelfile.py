@@ -413,3 +413,23 @@ def test_shipped_levels_are_documented_and_playable(level_paths):
     for ch in LF.CHAR_TABLE:
         if ch not in " 12345678":
             assert f"`{ch}`" in readme, ch
+
+
+def test_atomic_write_gives_normal_permissions(tmp_path):
+    """A new file gets open()'s mode under the umask (not the temp file's 0600); a replaced
+    file keeps the mode it had."""
+    from inprofundis_tui.core.levelfile import atomic_write_text
+
+    umask = os.umask(0o022)
+    try:
+        new = tmp_path / "new.txt"
+        atomic_write_text(new, "#\n")
+        assert new.stat().st_mode & 0o777 == 0o644
+        old = tmp_path / "old.txt"
+        old.write_text("x\n")
+        old.chmod(0o640)
+        atomic_write_text(old, "#\n")
+        assert old.stat().st_mode & 0o777 == 0o640
+        assert old.read_text() == "#\n"
+    finally:
+        os.umask(umask)

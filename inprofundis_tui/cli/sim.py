@@ -93,7 +93,7 @@ def run(args) -> int:
         "width": world.width,
         "height": world.height,
         "seed": world.seed,
-        "at_rest": changed == 0,
+        "at_rest": changed == 0 if args.ticks else None,  # unknown when no tick ran
         "hash": world.state_hash(),
     }
     print(json.dumps(summary))

@@ -242,8 +242,15 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
     a failed write never leaves a half file nor damages an existing one."""
     p = Path(path)
     folder = p.parent if str(p.parent) else Path(".")
+    try:
+        mode = p.stat().st_mode & 0o7777  # replacing a file keeps its permissions
+    except OSError:
+        umask = os.umask(0)
+        os.umask(umask)
+        mode = 0o666 & ~umask  # a new file gets what open() would give it, not mkstemp's 0600
     fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=folder)
     try:
+        os.fchmod(fd, mode)
         with os.fdopen(fd, "wb") as f:
             f.write(data)
             f.flush()
