@@ -38,7 +38,7 @@ def test_json_summary_has_the_spec_keys_and_true_values(cli):
     assert s["water"] == w.total_water() == read_level(SMALL).total_water()
     assert s["changed"] == int(expect[-1])
     assert (s["width"], s["height"]) == (w.width, w.height) == (20, 17)
-    assert s["rules"] == DEFAULT_RULES == "level"
+    assert s["rules"] == DEFAULT_RULES == "pressure"
     assert s["engine"] == "numba"
     assert isinstance(s["seconds"], float) and 0 <= s["seconds"] < 60
     assert s["hash"] == w.state_hash()
@@ -64,7 +64,7 @@ def read_level_text(path: Path) -> str:
     return format_level(read_level(path))
 
 
-@pytest.mark.parametrize("rules", ["classic", "level"])
+@pytest.mark.parametrize("rules", ["classic", "level", "pressure"])
 def test_changed_reports_the_last_tick(cli, rules):
     s = summary(cli, LEVELS_DIR / "restless.txt", "--ticks", "500", "--rules", rules)
     assert s["rules"] == rules
@@ -151,7 +151,7 @@ def test_real_process_bad_argument():
         capture_output=True, text=True, timeout=120,
     )
     assert r.returncode == 2 and r.stdout == ""
-    assert r.stderr == "error: unknown rules 'nope' (choose from classic, level)\n"
+    assert r.stderr == "error: unknown rules 'nope' (choose from classic, level, pressure)\n"
 
 
 # ------------------------------------------------------------------ determinism, engines
@@ -165,7 +165,7 @@ def run_to_files(cli, tmp_path: Path, tag: str, level: Path, *args) -> tuple[dic
     return s1, txt.read_bytes(), npz.read_bytes()
 
 
-@pytest.mark.parametrize("rules", ["classic", "level"])
+@pytest.mark.parametrize("rules", ["classic", "level", "pressure"])
 def test_same_inputs_same_outputs(cli, tmp_path, rules):
     args = ("--ticks", "80", "--rules", rules, "--seed", "5")
     a = run_to_files(cli, tmp_path, "a", LEVELS_DIR / "waterfall.txt", *args)
@@ -173,7 +173,7 @@ def test_same_inputs_same_outputs(cli, tmp_path, rules):
     assert a == b  # summary, .txt bytes and .npz bytes
 
 
-@pytest.mark.parametrize("rules", ["classic", "level"])
+@pytest.mark.parametrize("rules", ["classic", "level", "pressure"])
 @pytest.mark.parametrize("level", ["u_tube.txt", "bumpy_basin.txt", "staircase.txt", "dam.txt"])
 def test_python_engine_is_bit_identical_to_numba(cli, tmp_path, level, rules):
     args = ("--ticks", "120", "--rules", rules, "--seed", "3")

@@ -19,11 +19,15 @@ into already-processed rows or sideways), so one row of marks is enough.
 
 Rulesets (``rules`` argument):
 - ``RULES_CLASSIC`` (0): the article's rules as written, with its two flaws.
-- ``RULES_LEVEL`` (1, the default "level"): the same falling rules; sideways moves only go
+- ``RULES_LEVEL`` (1, "level"): the same falling rules; sideways moves only go
   down a gradient of at least 2 units, plus a plateau transfer that levels 1-unit steps (and
   lets a lone unit step into a draining gap).
+- ``RULES_PRESSURE`` (2, "pressure", the default): the level rules plus, before each tick's
+  scan, one pressure pass (``simulation/pressure.py``) that levels every connected body of
+  water, U-tubes and communicating vessels included.  Its termination argument extends the
+  one below and is written in that module.
 
-Why the default ruleset always comes to rest (written down so it stays true).  Every move but
+Why the level ruleset always comes to rest (written down so it stays true).  Every move but
 one kind strictly decreases the pair (potential energy, sum of squared levels) in lexicographic
 order: falling and pouring lower water by a row; a sideways unit from level v to a neighbour at
 n <= v-2 changes the sum of squares by 2(n - v + 1) < 0; the plateau transfer moves one unit
@@ -47,12 +51,19 @@ import numpy as np
 
 from inprofundis_tui.simulation.hashjit import hash5, leading_zeros, trailing_zeros
 from inprofundis_tui.simulation.jitconfig import kernel, rebind
+from inprofundis_tui.simulation.pressure import BEST_ROWS, RUN_ROWS
+from inprofundis_tui.simulation.pressure import EVERY as P_EVERY
+from inprofundis_tui.simulation.pressure import UNITS as P_UNITS
+from inprofundis_tui.simulation.pressure import changed_correction_jit as changed_correction
+from inprofundis_tui.simulation.pressure import pressure_pass_jit as pressure_pass
+from inprofundis_tui.simulation.pressure import total_writes_jit as total_writes
 
 RULES_CLASSIC = 0
 RULES_LEVEL = 1
+RULES_PRESSURE = 2
 
-RULESET_NAMES = {"classic": RULES_CLASSIC, "level": RULES_LEVEL}
-DEFAULT_RULES = "level"
+RULESET_NAMES = {"classic": RULES_CLASSIC, "level": RULES_LEVEL, "pressure": RULES_PRESSURE}
+DEFAULT_RULES = "pressure"
 RULES = RULES_LEVEL  # replaced per specialisation by rebind (see the end of this module)
 
 CAP = 8
@@ -458,17 +469,39 @@ water_tick_classic = kernel(rebind(water_tick, "water_tick_classic", RULES=RULES
 water_tick_level = kernel(rebind(water_tick, "water_tick_level", RULES=RULES_LEVEL))
 
 
-def water_ticks(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt, segstate,
-                out_changed):
-    """Run ``len(out_changed)`` ticks from tick ``tick0``; out_changed[i] gets tick i's count.
-
-    The sleep bookkeeping starts from all-awake on every call (``segstate`` is cleared), so
-    edits made to the world between calls (painting, quick settling) need no notification.
+def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt, segstate,
+                     out_changed, p_units, p_every):
+    """``water_ticks`` with the pressure pass's parameters: ``p_units`` units per move at most,
+    a pass on every tick whose number is a multiple of ``p_every`` (``simulation/pressure.py``).
     """
     segstate[:] = 0
     touch[0:2] = 0  # stamps
     tcnt[:] = 0
+    H = water.shape[0]
+    W = water.shape[1]
+    use_pressure = rules == RULES_PRESSURE
+    cap = H * W // 32 + 64 if use_pressure else 1
+    runs = np.empty((RUN_ROWS, cap), np.int64)
+    best = np.empty((BEST_ROWS, cap), np.int64)
+    plog = np.empty((5, 2 * cap), np.int64)
+    pmark = np.zeros((H, W) if use_pressure else (1, 1), np.uint8)
+    quiet_at = -1  # the write total at the last pass that moved nothing (-1: none yet)
     for i in range(out_changed.shape[0]):
+        nlog = 0
+        if use_pressure and (tick0 + i) % p_every == 0:
+            tw = total_writes(segstate)
+            if tw != quiet_at:  # skipped exactly: nothing it reads was written since
+                nlog = pressure_pass(mat, water, flags, solid, segstate, runs, best, plog, pmark,
+                                     p_units)
+                while nlog < 0:  # more runs than room: grow (nothing was written) and redo
+                    cap *= 2
+                    runs = np.empty((RUN_ROWS, cap), np.int64)
+                    best = np.empty((BEST_ROWS, cap), np.int64)
+                    plog = np.empty((5, 2 * cap), np.int64)
+                    nlog = pressure_pass(mat, water, flags, solid, segstate, runs, best, plog,
+                                         pmark, p_units)
+                if nlog == 0:
+                    quiet_at = tw
         if rules == RULES_CLASSIC:
             c = water_tick_classic(
                 mat, water, flags, solid, seed, tick0 + i, mark, touch, tcnt, segstate, i + 1
@@ -477,18 +510,38 @@ def water_ticks(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt,
             c = water_tick_level(
                 mat, water, flags, solid, seed, tick0 + i, mark, touch, tcnt, segstate, i + 1
             )
+        if nlog > 0:
+            c += changed_correction(water, flags, plog, pmark, nlog)
         out_changed[i] = c
     return out_changed.shape[0]
+
+
+water_ticks_with_jit = kernel(water_ticks_with)
+
+
+def water_ticks(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt, segstate,
+                out_changed):
+    """Run ``len(out_changed)`` ticks from tick ``tick0``; out_changed[i] gets tick i's count.
+
+    The sleep bookkeeping starts from all-awake on every call (``segstate`` is cleared), so
+    edits made to the world between calls (painting, quick settling) need no notification.
+    The ``pressure`` rules run the pressure pass (``simulation/pressure.py``) before each
+    tick's ordinary rules, with its default parameters.
+    """
+    return water_ticks_with_jit(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt,
+                                segstate, out_changed, P_UNITS, P_EVERY)
 
 
 water_ticks_jit = kernel(water_ticks)
 
 
-def python_ticks():
+def python_ticks(with_params=False):
     """The ``python`` engine: ``water_ticks``' own source, calling the same tick source run by
     the interpreter (hash and bit helpers bound to their plain-Python twins) -- no JIT anywhere,
-    and the call-level bookkeeping (resets, tick numbers) is the very same code."""
+    and the call-level bookkeeping (resets, tick numbers) is the very same code.
+    ``with_params``: return ``water_ticks_with`` (explicit pressure parameters) instead."""
     from inprofundis_tui.core import hashing
+    from inprofundis_tui.simulation import pressure as P
 
     def tick(rules):
         return rebind(
@@ -500,9 +553,15 @@ def python_ticks():
             trailing_zeros=hashing.trailing_zeros64,
         )
 
-    return rebind(
-        water_ticks,
-        "water_ticks_py",
+    with_py = rebind(
+        water_ticks_with,
+        "water_ticks_with_py",
         water_tick_classic=tick(RULES_CLASSIC),
         water_tick_level=tick(RULES_LEVEL),
+        pressure_pass=rebind(P.pressure_pass, "pressure_pass_py", _find=P._find.py_func),
+        changed_correction=P.changed_correction,
+        total_writes=P.total_writes,
     )
+    if with_params:
+        return with_py
+    return rebind(water_ticks, "water_ticks_py", water_ticks_with_jit=with_py)

@@ -1,0 +1,339 @@
+"""Pressure (the ``pressure`` ruleset, the default): connected water levels out as if pushed.
+
+The article's automaton has no pressure: water only falls and spreads sideways, so the second
+leg of a U-tube never rises above the pipe.  ``pressure_pass`` fixes that with one pass per tick
+over the *bodies* of the world: a body is a 4-connected component of full cells (8 units), built
+from the rows' runs of full cells with a union-find (the same row-run idea as the fast settle's
+segment graph, ``generation/segments.py``, but over water instead of open space, rebuilt from the
+water array each pass so nothing has to be kept in sync).  For each body:
+
+- its *sources* are the cells whose top unit the body's weight can push: a partly filled cell
+  resting on one of the body's full cells (surface ``S = base + level``), or a full cell of the
+  body with rock, the border or an empty open cell above it (``S = base + 8``);
+- its *targets* are the open, not-full cells touching the body from above or from the side
+  (``T = base + level``; an empty cell above counts with level 0);
+- ``base`` is the height of the cell's floor in units: ``8 * (H - 1 - y)``.
+
+If the highest source stands at least 2 units over the lowest target, up to ``units`` units
+(``(S - T) // 2`` at most, so the source never ends below the target) move from that source to
+that target: the deepest open cell the body touches is filled from its highest point, which is
+what pressure does in an incompressible liquid.  A body with an open, not-full cell directly
+under one of its full cells is falling or draining: it is left to the ordinary rules (no
+pressure in free fall; a slab dropping through air is not pushed sideways at its foot).
+
+Choices (kept stable): one move per body per pass; ties go to the first candidate in the scan
+(rows top-down, x increasing, the body's lowest run index), so the pass depends only on the
+water and the rock -- never on the tick, the flags or the hash.  The moved water keeps the
+target's flags (an empty target has none); a source left empty loses its flags.
+
+Why the ruleset still comes to rest (extends the argument in ``water.py``).  The ordinary
+``level`` moves strictly decrease (potential energy, sum of squared levels) in lexicographic
+order, except a transfer into an unsupported cell, which is followed by a strict move.  A
+pressure move of m units from a cell at (row ys, level ls) to one at (row yt, level lt) requires
+``T + m <= S - m``: every unit lands strictly lower than it left.  The target row cannot be
+above the source row (that would need ``lt + m + 8 <= ls - m`` with ``ls <= 8``); if it is
+below, the potential energy drops by ``m * (yt - ys)``; if it is the same row, the sum of
+squares changes by ``2m(lt - ls + m) < 0``.  So pressure moves are strict moves too; the
+pair is a bounded integer; no state repeats; the world comes to rest.  At rest, every body has
+no open cell under it that is not full (the ordinary rules would pour into it), and its highest
+source is within one unit of its lowest target; since every partly filled cell resting on the
+body is both, **every surface of a body is level to within one unit**, across any number of rows
+and legs (a U-tube, communicating vessels of any widths, a reservoir and the basin it drains into
+once they connect).  Pipes do not siphon: a crest of full cells under rock is a source
+(``S = base + 8``), so a crest higher than the surfaces drains until the body splits.
+
+Mass is exact (units are moved, never made), levels stay in 0..8 (``m <= ls`` and
+``m <= 8 - lt``) and water never enters rock (targets are open cells).
+
+Sleeping stays exact: every cell the pass writes bumps its (row, segment) write counter and its
+row counter in ``segstate`` (what the ordinary kernel's sleep tests read).  The pass itself is
+skipped exactly: it reads only the water and the rock, so when nothing was written since a pass
+that moved nothing (the sum of the row counters is unchanged), it would move nothing again.  A
+world at rest therefore pays one pass per ``water_ticks`` call and nothing per further tick.
+
+Changed count: the pass logs each cell's state before its first write (``plog``) and after the
+pass; once the ordinary tick is done, ``changed_correction`` turns the ordinary kernel's count
+(which started from the post-pressure state) into the exact count from the tick's start.
+
+Other liquids (later, by density): the pass takes one liquid's amount array; run it once per
+liquid with "full" meaning full of *that* liquid and, as targets, cells holding nothing or that
+liquid; a denser liquid under a lighter one is a displacement move of the ordinary rules, not a
+pressure move.  Potential energy then weighs units by density, and the same argument holds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from inprofundis_tui.simulation.jitconfig import kernel
+
+CAP = 8
+SEG = 32  # must equal water.SEG (the sleep segment width)
+LOW_BITS = 0x0101010101010101
+FULL8 = 0x0808080808080808
+NO_TARGET = 1 << 40
+#: Units one move may carry at most (a cell's worth), and passes run every tick: the defaults.
+UNITS = 8
+EVERY = 1
+#: Rows of ``runs``: y, x0, x1, union-find parent.  ``best``: S, source pos, T, target pos, falling.
+RUN_ROWS = 4
+BEST_ROWS = 5
+
+
+def _find(parent, r):
+    while parent[r] != r:
+        parent[r] = parent[parent[r]]
+        r = parent[r]
+    return r
+
+
+_find = kernel(_find)
+
+
+def pressure_pass(mat, water, flags, solid, segstate, runs, best, plog, pmark, units):
+    """One pressure pass, in place.  Returns the number of logged (written) cells, or -1 when
+    ``runs`` is too small (nothing has been written then: grow it and call again).
+
+    runs: int64 (RUN_ROWS, cap); best: int64 (BEST_ROWS, cap); plog: int64 (5, >= 2 cap):
+    rows y, x, old water, old flags, post-pass (water | flags << 8) of each written cell.
+    pmark: uint8 (H, W) all zero (cells logged this pass; cleared by ``changed_correction``).
+    """
+    H = water.shape[0]
+    W = water.shape[1]
+    cap = runs.shape[1]
+    nwords = W >> 3
+    ry = runs[0]
+    rx0 = runs[1]
+    rx1 = runs[2]
+    parent = runs[3]
+    wcount = segstate[1]
+    rcnt = segstate[5]
+    # -- 1. Runs of full cells, row by row; each run is joined to the runs above it that it
+    # overlaps (two pointers: both rows' runs are in x order).
+    nr = 0
+    prev_lo = 0
+    prev_hi = 0
+    for y in range(H):
+        cur_lo = nr
+        wr = water[y]
+        wr64 = water[y, : nwords * 8].view(np.int64)
+        start = -1
+        for k in range(nwords):
+            fm = (wr64[k] >> 3) & LOW_BITS  # bit 0 of byte i: cell 8k+i is full (levels <= 8)
+            if fm == 0:
+                if start >= 0:
+                    if nr >= cap:
+                        return -1
+                    ry[nr] = y
+                    rx0[nr] = start
+                    rx1[nr] = 8 * k - 1
+                    parent[nr] = nr
+                    nr += 1
+                    start = -1
+                continue
+            if fm == LOW_BITS:
+                if start < 0:
+                    start = 8 * k
+                continue
+            for i in range(8):
+                x = 8 * k + i
+                if wr[x] == CAP:
+                    if start < 0:
+                        start = x
+                elif start >= 0:
+                    if nr >= cap:
+                        return -1
+                    ry[nr] = y
+                    rx0[nr] = start
+                    rx1[nr] = x - 1
+                    parent[nr] = nr
+                    nr += 1
+                    start = -1
+        for x in range(nwords * 8, W + 1):
+            if x < W and wr[x] == CAP:
+                if start < 0:
+                    start = x
+            elif start >= 0:
+                if nr >= cap:
+                    return -1
+                ry[nr] = y
+                rx0[nr] = start
+                rx1[nr] = x - 1
+                parent[nr] = nr
+                nr += 1
+                start = -1
+        # Union with the overlapping runs of the row above (the lower index becomes the root).
+        a = prev_lo
+        b = cur_lo
+        while a < prev_hi and b < nr:
+            if rx0[a] <= rx1[b] and rx0[b] <= rx1[a]:
+                ra = _find(parent, a)
+                rb = _find(parent, b)
+                if ra < rb:
+                    parent[rb] = ra
+                elif rb < ra:
+                    parent[ra] = rb
+            if rx1[a] < rx1[b]:
+                a += 1
+            else:
+                b += 1
+        prev_lo = cur_lo
+        prev_hi = nr
+    if nr == 0:
+        return 0
+    bs = best[0]
+    bsp = best[1]
+    bt = best[2]
+    btp = best[3]
+    falling = best[4]
+    for r in range(nr):
+        bs[r] = -1
+        bt[r] = NO_TARGET
+        falling[r] = 0
+    # -- 2. Each run's sources and targets, folded into its body's root (first in scan wins ties).
+    for r in range(nr):
+        root = _find(parent, r)
+        y = ry[r]
+        x0 = rx0[r]
+        x1 = rx1[r]
+        base = CAP * (H - 1 - y)
+        s_best = bs[root]
+        s_pos = bsp[root]
+        t_best = bt[root]
+        t_pos = btp[root]
+        if y == 0:
+            if base + CAP > s_best:
+                s_best = base + CAP
+                s_pos = x0
+        else:
+            wa = water[y - 1]
+            ma = mat[y - 1]
+            wa64 = water[y - 1, : nwords * 8].view(np.int64)
+            x = x0
+            while x <= x1:
+                # An aligned word full above: interior of the body, nothing to find there.
+                if (x & 7) == 0 and x + 7 <= x1 and (x >> 3) < nwords:
+                    if wa64[x >> 3] == FULL8:
+                        x += 8
+                        continue
+                av = int(wa[x])
+                if av == CAP:
+                    x += 1
+                    continue
+                if av == 0:
+                    if base + CAP > s_best:
+                        s_best = base + CAP
+                        s_pos = y * W + x
+                    if solid[ma[x]] == 0 and base + CAP < t_best:
+                        t_best = base + CAP
+                        t_pos = (y - 1) * W + x
+                else:
+                    sv = base + CAP + av
+                    if sv > s_best:
+                        s_best = sv
+                        s_pos = (y - 1) * W + x
+                    if sv < t_best:
+                        t_best = sv
+                        t_pos = (y - 1) * W + x
+                x += 1
+        wr = water[y]
+        mr = mat[y]
+        if x0 > 0 and solid[mr[x0 - 1]] == 0 and base + int(wr[x0 - 1]) < t_best:
+            t_best = base + int(wr[x0 - 1])
+            t_pos = y * W + x0 - 1
+        if x1 + 1 < W and solid[mr[x1 + 1]] == 0 and base + int(wr[x1 + 1]) < t_best:
+            t_best = base + int(wr[x1 + 1])
+            t_pos = y * W + x1 + 1
+        bs[root] = s_best
+        bsp[root] = s_pos
+        bt[root] = t_best
+        btp[root] = t_pos
+        if y + 1 < H and falling[root] == 0:
+            wb = water[y + 1]
+            mb = mat[y + 1]
+            wb64 = water[y + 1, : nwords * 8].view(np.int64)
+            x = x0
+            while x <= x1:
+                if (x & 7) == 0 and x + 7 <= x1 and (x >> 3) < nwords:
+                    if wb64[x >> 3] == FULL8:
+                        x += 8
+                        continue
+                if wb[x] < CAP and solid[mb[x]] == 0:
+                    falling[root] = 1
+                    break
+                x += 1
+    # -- 3. One move per resting body, its amount re-read from the current levels (a cell may
+    # belong to two bodies' candidates), so every unit lands strictly lower than it left.
+    nlog = 0
+    for r in range(nr):
+        if parent[r] != r or falling[r] != 0 or bs[r] - bt[r] < 2:
+            continue
+        sy = bsp[r] // W
+        sx = bsp[r] - sy * W
+        ty = btp[r] // W
+        tx = btp[r] - ty * W
+        ls = int(water[sy, sx])
+        lt = int(water[ty, tx])
+        m = (CAP * (H - 1 - sy) + ls - CAP * (H - 1 - ty) - lt) // 2
+        if m > ls:
+            m = ls
+        if m > CAP - lt:
+            m = CAP - lt
+        if m > units:
+            m = units
+        if m <= 0:
+            continue
+        for c in range(2):
+            cy = sy if c == 0 else ty
+            cx = sx if c == 0 else tx
+            if pmark[cy, cx] == 0:
+                pmark[cy, cx] = 1
+                plog[0, nlog] = cy
+                plog[1, nlog] = cx
+                plog[2, nlog] = water[cy, cx]
+                plog[3, nlog] = flags[cy, cx]
+                nlog += 1
+            wcount[cy, cx // SEG] += 1
+            rcnt[cy, 0] += 1
+        water[sy, sx] = ls - m
+        if ls == m:
+            flags[sy, sx] = 0  # an empty cell carries no flags
+        water[ty, tx] = lt + m
+    for i in range(nlog):
+        plog[4, i] = int(water[plog[0, i], plog[1, i]]) | (int(flags[plog[0, i], plog[1, i]]) << 8)
+    return nlog
+
+
+pressure_pass_jit = kernel(pressure_pass)
+
+
+def changed_correction(water, flags, plog, pmark, nlog):
+    """The ordinary tick counted changes from the post-pass state; make the count exact from the
+    tick's start for the cells the pass wrote, and clear their ``pmark``.  Returns the delta."""
+    delta = 0
+    for i in range(nlog):
+        y = plog[0, i]
+        x = plog[1, i]
+        w = int(water[y, x])
+        f = int(flags[y, x])
+        if w != plog[2, i] or f != plog[3, i]:
+            delta += 1
+        if (w | (f << 8)) != plog[4, i]:
+            delta -= 1
+        pmark[y, x] = 0
+    return delta
+
+
+changed_correction_jit = kernel(changed_correction)
+
+
+def total_writes(segstate):
+    """Sum of the row write counters: unchanged means nothing at all was written."""
+    rcnt = segstate[5]
+    t = 0
+    for y in range(rcnt.shape[0]):
+        t += rcnt[y, 0]
+    return t
+
+
+total_writes_jit = kernel(total_writes)
