@@ -240,3 +240,26 @@ def test_random_closed_worlds_come_to_rest_level(level_check, world):
     assert world.total_water() == total
     assert level_check(world) == []
     assert all(d <= 1 for d in body_spreads(world)), body_spreads(world)
+
+
+def test_quiet_certificate_between_calls_sees_every_edit():
+    """A world at rest skips its first pass on the next call only while it still equals the
+    saved quiet state: digging rock or adding water between calls is seen, exactly."""
+    world = read_level(LEVELS / "u_tube.txt")
+    sim = Simulator(world)
+    assert run_to_rest(world) is not None
+    sim.step(2)  # at rest: saves the certificate
+    assert sim.step(5).tolist() == [0] * 5
+    # Dig a side pocket beside the full pipe (rock -> air): pressure must push into it.
+    world.mat[15, 16] = M.AIR
+    fresh = world.copy()
+    got = sim.step(30)
+    want = Simulator(fresh).step(30)
+    assert got.tolist() == want.tolist() and world.same_cells(fresh)
+    assert got[0] > 0
+    # Water added into the right leg (the same rock): seen too.
+    sim.step(500)
+    world.water[5, 14] = CAP
+    fresh = world.copy()
+    assert sim.step(40).tolist() == Simulator(fresh).step(40).tolist()
+    assert world.same_cells(fresh)

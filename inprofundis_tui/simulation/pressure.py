@@ -65,6 +65,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from inprofundis_tui.simulation.hashjit import trailing_zeros
 from inprofundis_tui.simulation.jitconfig import kernel
 
 CAP = 8
@@ -78,16 +79,6 @@ EVERY = 1
 #: Rows of ``runs``: y, x0, x1, union-find parent.  ``best``: S, source pos, T, target pos, falling.
 RUN_ROWS = 4
 BEST_ROWS = 5
-
-
-def _find(parent, r):
-    while parent[r] != r:
-        parent[r] = parent[parent[r]]
-        r = parent[r]
-    return r
-
-
-_find = kernel(_find)
 
 
 def pressure_pass(mat, water, flags, solid, segstate, runs, best, plog, pmark, units):
@@ -108,67 +99,72 @@ def pressure_pass(mat, water, flags, solid, segstate, runs, best, plog, pmark, u
     parent = runs[3]
     wcount = segstate[1]
     rcnt = segstate[5]
-    # -- 1. Runs of full cells, row by row; each run is joined to the runs above it that it
-    # overlaps (two pointers: both rows' runs are in x order).
+    # -- 1. Runs of full cells, row by row, found a word (8 cells) at a time: bit 0 of byte i of
+    # ``fm`` says cell 8k+i is full (levels are <= 8, so that is bit 3 of the byte).  Each run
+    # is joined to the runs of the row above that it overlaps (both rows' runs are in x order).
     nr = 0
     prev_lo = 0
     prev_hi = 0
+    ntail = W - nwords * 8
     for y in range(H):
         cur_lo = nr
         wr = water[y]
         wr64 = water[y, : nwords * 8].view(np.int64)
         start = -1
-        for k in range(nwords):
-            fm = (wr64[k] >> 3) & LOW_BITS  # bit 0 of byte i: cell 8k+i is full (levels <= 8)
-            if fm == 0:
-                if start >= 0:
+        for k in range(nwords + (1 if ntail > 0 else 0)):
+            if k < nwords:
+                wv = wr64[k]
+            else:  # the row's last, partial word, read cell by cell
+                wv = 0
+                for i in range(ntail):
+                    wv |= int(wr[8 * k + i]) << (8 * i)
+            fm = (wv >> 3) & LOW_BITS
+            if start < 0 and fm == 0:
+                continue
+            if start >= 0 and fm == LOW_BITS:
+                continue
+            i = 0  # bit position of the scan inside the word (a multiple of 8)
+            while True:
+                if start < 0:
+                    rest = fm >> i
+                    if rest == 0:
+                        break
+                    i += trailing_zeros(rest)
+                    start = 8 * k + (i >> 3)
+                else:
+                    rest = ((~fm) & LOW_BITS) >> i
+                    if rest == 0:
+                        break
+                    i += trailing_zeros(rest)
                     if nr >= cap:
                         return -1
                     ry[nr] = y
                     rx0[nr] = start
-                    rx1[nr] = 8 * k - 1
+                    rx1[nr] = 8 * k + (i >> 3) - 1
                     parent[nr] = nr
                     nr += 1
                     start = -1
-                continue
-            if fm == LOW_BITS:
-                if start < 0:
-                    start = 8 * k
-                continue
-            for i in range(8):
-                x = 8 * k + i
-                if wr[x] == CAP:
-                    if start < 0:
-                        start = x
-                elif start >= 0:
-                    if nr >= cap:
-                        return -1
-                    ry[nr] = y
-                    rx0[nr] = start
-                    rx1[nr] = x - 1
-                    parent[nr] = nr
-                    nr += 1
-                    start = -1
-        for x in range(nwords * 8, W + 1):
-            if x < W and wr[x] == CAP:
-                if start < 0:
-                    start = x
-            elif start >= 0:
-                if nr >= cap:
-                    return -1
-                ry[nr] = y
-                rx0[nr] = start
-                rx1[nr] = x - 1
-                parent[nr] = nr
-                nr += 1
-                start = -1
+        if start >= 0:
+            if nr >= cap:
+                return -1
+            ry[nr] = y
+            rx0[nr] = start
+            rx1[nr] = W - 1
+            parent[nr] = nr
+            nr += 1
         # Union with the overlapping runs of the row above (the lower index becomes the root).
         a = prev_lo
         b = cur_lo
         while a < prev_hi and b < nr:
             if rx0[a] <= rx1[b] and rx0[b] <= rx1[a]:
-                ra = _find(parent, a)
-                rb = _find(parent, b)
+                ra = a  # find with path halving, inline (array-taking helpers are slow)
+                while parent[ra] != ra:
+                    parent[ra] = parent[parent[ra]]
+                    ra = parent[ra]
+                rb = b
+                while parent[rb] != rb:
+                    parent[rb] = parent[parent[rb]]
+                    rb = parent[rb]
                 if ra < rb:
                     parent[rb] = ra
                 elif rb < ra:
@@ -186,13 +182,47 @@ def pressure_pass(mat, water, flags, solid, segstate, runs, best, plog, pmark, u
     bt = best[2]
     btp = best[3]
     falling = best[4]
+    # -- 2a. Roots (a parent always has a lower index, so one hop after the earlier runs are
+    # resolved), and which bodies are falling: an open, not-full cell under one of their runs.
     for r in range(nr):
-        bs[r] = -1
-        bt[r] = NO_TARGET
-        falling[r] = 0
-    # -- 2. Each run's sources and targets, folded into its body's root (first in scan wins ties).
+        root = parent[parent[r]]
+        parent[r] = root
+        if root == r:
+            bs[r] = -1
+            bt[r] = NO_TARGET
+            falling[r] = 0
+        y = ry[r]
+        if falling[root] != 0 or y + 1 >= H:
+            continue
+        wb = water[y + 1]
+        mb = mat[y + 1]
+        wb64 = water[y + 1, : nwords * 8].view(np.int64)
+        x0 = rx0[r]
+        x1 = rx1[r]
+        for k in range(x0 >> 3, (x1 >> 3) + 1):
+            if k < nwords:
+                wv = wb64[k]
+            else:
+                wv = 0
+                for i in range(ntail):
+                    wv |= int(wb[8 * k + i]) << (8 * i)
+            lo = x0 if x0 > 8 * k else 8 * k
+            hi = x1 if x1 < 8 * k + 7 else 8 * k + 7
+            rm = (LOW_BITS >> (8 * (7 - hi + lo))) << (8 * (lo - 8 * k))
+            cand = (~(wv >> 3)) & rm  # run cells over a cell that is not full
+            while cand != 0:
+                bpos = trailing_zeros(cand)
+                cand &= cand - 1
+                if solid[mb[8 * k + (bpos >> 3)]] == 0:
+                    falling[root] = 1
+                    break
+            if falling[root] != 0:
+                break
+    # -- 2b. Each resting body's sources and targets (first in scan order wins ties).
     for r in range(nr):
-        root = _find(parent, r)
+        root = parent[r]
+        if falling[root] != 0:
+            continue
         y = ry[r]
         x0 = rx0[r]
         x1 = rx1[r]
@@ -209,33 +239,48 @@ def pressure_pass(mat, water, flags, solid, segstate, runs, best, plog, pmark, u
             wa = water[y - 1]
             ma = mat[y - 1]
             wa64 = water[y - 1, : nwords * 8].view(np.int64)
-            x = x0
-            while x <= x1:
-                # An aligned word full above: interior of the body, nothing to find there.
-                if (x & 7) == 0 and x + 7 <= x1 and (x >> 3) < nwords:
-                    if wa64[x >> 3] == FULL8:
-                        x += 8
-                        continue
-                av = int(wa[x])
-                if av == CAP:
-                    x += 1
-                    continue
-                if av == 0:
+            for k in range(x0 >> 3, (x1 >> 3) + 1):
+                if k < nwords:
+                    wv = wa64[k]
+                else:
+                    wv = 0
+                    for i in range(ntail):
+                        wv |= int(wa[8 * k + i]) << (8 * i)
+                lo = x0 if x0 > 8 * k else 8 * k
+                hi = x1 if x1 < 8 * k + 7 else 8 * k + 7
+                rm = (LOW_BITS >> (8 * (7 - hi + lo))) << (8 * (lo - 8 * k))
+                cand = rm & ~(wv >> 3)  # under a cell that is not full
+                if cand == 0:
+                    continue  # the body's interior
+                nz = wv | (wv >> 1)
+                nz = (nz | (nz >> 2)) & LOW_BITS  # the cell above holds water
+                empty = cand & ~nz
+                if empty != 0:
+                    # A full cell under rock, the border or an empty cell: its top is a source.
                     if base + CAP > s_best:
                         s_best = base + CAP
-                        s_pos = y * W + x
-                    if solid[ma[x]] == 0 and base + CAP < t_best:
-                        t_best = base + CAP
-                        t_pos = (y - 1) * W + x
-                else:
-                    sv = base + CAP + av
+                        s_pos = y * W + 8 * k + (trailing_zeros(empty) >> 3)
+                    if base + CAP < t_best:
+                        while empty != 0:  # the first empty *open* cell above is a target
+                            bpos = trailing_zeros(empty)
+                            empty &= empty - 1
+                            xa = 8 * k + (bpos >> 3)
+                            if solid[ma[xa]] == 0:
+                                t_best = base + CAP
+                                t_pos = (y - 1) * W + xa
+                                break
+                part = cand & nz
+                while part != 0:  # partly filled cells resting on the body
+                    bpos = trailing_zeros(part)
+                    part &= part - 1
+                    xa = 8 * k + (bpos >> 3)
+                    sv = base + CAP + int(wa[xa])
                     if sv > s_best:
                         s_best = sv
-                        s_pos = (y - 1) * W + x
+                        s_pos = (y - 1) * W + xa
                     if sv < t_best:
                         t_best = sv
-                        t_pos = (y - 1) * W + x
-                x += 1
+                        t_pos = (y - 1) * W + xa
         wr = water[y]
         mr = mat[y]
         if x0 > 0 and solid[mr[x0 - 1]] == 0 and base + int(wr[x0 - 1]) < t_best:
@@ -248,20 +293,6 @@ def pressure_pass(mat, water, flags, solid, segstate, runs, best, plog, pmark, u
         bsp[root] = s_pos
         bt[root] = t_best
         btp[root] = t_pos
-        if y + 1 < H and falling[root] == 0:
-            wb = water[y + 1]
-            mb = mat[y + 1]
-            wb64 = water[y + 1, : nwords * 8].view(np.int64)
-            x = x0
-            while x <= x1:
-                if (x & 7) == 0 and x + 7 <= x1 and (x >> 3) < nwords:
-                    if wb64[x >> 3] == FULL8:
-                        x += 8
-                        continue
-                if wb[x] < CAP and solid[mb[x]] == 0:
-                    falling[root] = 1
-                    break
-                x += 1
     # -- 3. One move per resting body, its amount re-read from the current levels (a cell may
     # belong to two bodies' candidates), so every unit lands strictly lower than it left.
     nlog = 0
@@ -337,3 +368,33 @@ def total_writes(segstate):
 
 
 total_writes_jit = kernel(total_writes)
+
+
+def same_state(psave, water, mat):
+    """``psave`` (2, H, W) holds exactly this water and rock (compared a word at a time)."""
+    H = water.shape[0]
+    W = water.shape[1]
+    nwords = W >> 3
+    for y in range(H):
+        a = water[y, : nwords * 8].view(np.int64)
+        b = psave[0, y, : nwords * 8].view(np.int64)
+        c = mat[y, : nwords * 8].view(np.int64)
+        d = psave[1, y, : nwords * 8].view(np.int64)
+        for k in range(nwords):
+            if a[k] != b[k] or c[k] != d[k]:
+                return False
+        for x in range(nwords * 8, W):
+            if water[y, x] != psave[0, y, x] or mat[y, x] != psave[1, y, x]:
+                return False
+    return True
+
+
+same_state_jit = kernel(same_state)
+
+
+def save_state(psave, water, mat):
+    psave[0, :, :] = water
+    psave[1, :, :] = mat
+
+
+save_state_jit = kernel(save_state)

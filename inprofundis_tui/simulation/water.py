@@ -47,6 +47,8 @@ cell's row can no longer change.
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 
 from inprofundis_tui.simulation.hashjit import hash5, leading_zeros, trailing_zeros
@@ -56,6 +58,8 @@ from inprofundis_tui.simulation.pressure import EVERY as P_EVERY
 from inprofundis_tui.simulation.pressure import UNITS as P_UNITS
 from inprofundis_tui.simulation.pressure import changed_correction_jit as changed_correction
 from inprofundis_tui.simulation.pressure import pressure_pass_jit as pressure_pass
+from inprofundis_tui.simulation.pressure import same_state_jit as same_state
+from inprofundis_tui.simulation.pressure import save_state_jit as save_state
 from inprofundis_tui.simulation.pressure import total_writes_jit as total_writes
 
 RULES_CLASSIC = 0
@@ -470,9 +474,14 @@ water_tick_level = kernel(rebind(water_tick, "water_tick_level", RULES=RULES_LEV
 
 
 def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt, segstate,
-                     out_changed, p_units, p_every):
+                     out_changed, p_units, p_every, psave, pvalid):
     """``water_ticks`` with the pressure pass's parameters: ``p_units`` units per move at most,
     a pass on every tick whose number is a multiple of ``p_every`` (``simulation/pressure.py``).
+
+    psave: uint8 (2, H, W), pvalid: int64 (1,): kept between calls (see ``pressure_state``).
+    When ``pvalid[0]`` is 1, ``psave`` holds water and rock on which a pass moved nothing; if
+    the world still equals it the first pass is skipped too, so a world at rest pays a compare
+    per call, not a pass.
     """
     segstate[:] = 0
     touch[0:2] = 0  # stamps
@@ -480,16 +489,29 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
     H = water.shape[0]
     W = water.shape[1]
     use_pressure = rules == RULES_PRESSURE
-    cap = H * W // 32 + 64 if use_pressure else 1
+    # The pass's scratch is allocated on its first run (a certified world at rest never runs it).
+    cap = 1
     runs = np.empty((RUN_ROWS, cap), np.int64)
     best = np.empty((BEST_ROWS, cap), np.int64)
     plog = np.empty((5, 2 * cap), np.int64)
-    pmark = np.zeros((H, W) if use_pressure else (1, 1), np.uint8)
+    pmark = np.zeros((1, 1), np.uint8)
+    allocated = False
     quiet_at = -1  # the write total at the last pass that moved nothing (-1: none yet)
+    certified = False
+    if use_pressure and pvalid[0] == 1 and same_state(psave, water, mat):
+        quiet_at = 0  # nothing written yet this call: the saved quiet pass still holds
+        certified = True
     for i in range(out_changed.shape[0]):
         nlog = 0
         if use_pressure and (tick0 + i) % p_every == 0:
             tw = total_writes(segstate)
+            if tw != quiet_at and not allocated:
+                allocated = True
+                cap = H * W // 32 + 64
+                runs = np.empty((RUN_ROWS, cap), np.int64)
+                best = np.empty((BEST_ROWS, cap), np.int64)
+                plog = np.empty((5, 2 * cap), np.int64)
+                pmark = np.zeros((H, W), np.uint8)
             if tw != quiet_at:  # skipped exactly: nothing it reads was written since
                 nlog = pressure_pass(mat, water, flags, solid, segstate, runs, best, plog, pmark,
                                      p_units)
@@ -513,26 +535,59 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
         if nlog > 0:
             c += changed_correction(water, flags, plog, pmark, nlog)
         out_changed[i] = c
+    if use_pressure:
+        tw = total_writes(segstate)
+        if quiet_at == tw:  # the final world is one a pass moved nothing on
+            if not (certified and tw == 0):
+                save_state(psave, water, mat)
+            pvalid[0] = 1
+        else:
+            pvalid[0] = 0
     return out_changed.shape[0]
 
 
 water_ticks_with_jit = kernel(water_ticks_with)
 
 
-def water_ticks(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt, segstate,
-                out_changed):
-    """Run ``len(out_changed)`` ticks from tick ``tick0``; out_changed[i] gets tick i's count.
-
-    The sleep bookkeeping starts from all-awake on every call (``segstate`` is cleared), so
-    edits made to the world between calls (painting, quick settling) need no notification.
-    The ``pressure`` rules run the pressure pass (``simulation/pressure.py``) before each
-    tick's ordinary rules, with its default parameters.
-    """
-    return water_ticks_with_jit(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt,
-                                segstate, out_changed, P_UNITS, P_EVERY)
+_PRESSURE_STATE = {}
+_NO_SAVE = np.zeros((2, 1, 1), np.uint8)
 
 
-water_ticks_jit = kernel(water_ticks)
+def pressure_state(segstate, water):
+    """The arrays a pressure ruleset keeps between calls, one set per ``segstate`` buffer (one
+    per Simulator): the last quiet pass's water and rock, and whether they are valid.  Kept
+    here (not in the engine) so the engine's call stays as it is; dropped with the buffer."""
+    key = id(segstate)
+    ent = _PRESSURE_STATE.get(key)
+    if ent is None or ent[0]() is not segstate or ent[1].shape[1:] != water.shape:
+        ref = weakref.ref(segstate, lambda _r, key=key: _PRESSURE_STATE.pop(key, None))
+        ent = (ref, np.zeros((2,) + water.shape, np.uint8), np.zeros(1, np.int64))
+        _PRESSURE_STATE[key] = ent
+    return ent[1], ent[2]
+
+
+def make_water_ticks(ticks_with):
+    """``water_ticks(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt, segstate,
+    out_changed)``: run ``len(out_changed)`` ticks from tick ``tick0``; out_changed[i] gets tick
+    i's count.  The sleep bookkeeping starts from all-awake on every call (``segstate`` is
+    cleared), so edits made between calls (painting, quick settling) need no notification.  The
+    ``pressure`` rules run the pressure pass before each tick's ordinary rules with the default
+    parameters; its quiet certificate is checked against the world, never trusted."""
+
+    def water_ticks(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt, segstate,
+                    out_changed):
+        if rules == RULES_PRESSURE:
+            psave, pvalid = pressure_state(segstate, water)
+        else:
+            psave, pvalid = _NO_SAVE, np.zeros(1, np.int64)
+        return ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt,
+                          segstate, out_changed, P_UNITS, P_EVERY, psave, pvalid)
+
+    return water_ticks
+
+
+water_ticks_jit = make_water_ticks(water_ticks_with_jit)
+water_ticks = water_ticks_jit
 
 
 def python_ticks(with_params=False):
@@ -558,10 +613,13 @@ def python_ticks(with_params=False):
         "water_ticks_with_py",
         water_tick_classic=tick(RULES_CLASSIC),
         water_tick_level=tick(RULES_LEVEL),
-        pressure_pass=rebind(P.pressure_pass, "pressure_pass_py", _find=P._find.py_func),
+        pressure_pass=rebind(P.pressure_pass, "pressure_pass_py",
+                             trailing_zeros=hashing.trailing_zeros64),
         changed_correction=P.changed_correction,
         total_writes=P.total_writes,
+        same_state=P.same_state,
+        save_state=P.save_state,
     )
     if with_params:
         return with_py
-    return rebind(water_ticks, "water_ticks_py", water_ticks_with_jit=with_py)
+    return make_water_ticks(with_py)
