@@ -1,5 +1,8 @@
 """Engine benchmark: ms per tick and cell-updates per second, numba and pure Python.
 
+Each numba scene runs under ``level`` and under ``pressure`` (the default: level + the pressure
+pass), interleaved run by run; the pressure row gives its time as a multiple of level's.
+
 Scenes: the generated cave of seed 1 (``generation.caves.generate_cave``) with its water just
 released -- the cave a player meets, unsettled -- and the same cave settled to rest; plus the
 "flood" stress scene (``bench.scenes.flowing_cave``: water over the upper half of a cave, far
@@ -43,6 +46,24 @@ def _timed_ticks(world, rules, engine, ticks, repeats):
         if w.total_water() != mass:
             raise MassError(f"mass changed: {mass} -> {w.total_water()}")
     return Timing.of(samples), int(changed[-1])
+
+
+def _timed_pair(world, rules_pair, ticks, repeats):
+    """``_timed_ticks`` for two rulesets, alternating run by run (numba)."""
+    samples = ([], [])
+    last = [0, 0]
+    mass = world.total_water()
+    for _ in range(repeats):
+        for j, rules in enumerate(rules_pair):
+            w = world.copy()
+            sim = Simulator(w, rules=rules, engine="numba")
+            t0 = time.perf_counter()
+            changed = sim.step(ticks)
+            samples[j].append((time.perf_counter() - t0) / ticks)
+            last[j] = int(changed[-1])
+            if w.total_water() != mass:
+                raise MassError(f"mass changed: {mass} -> {w.total_water()}")
+    return (Timing.of(samples[0]), last[0]), (Timing.of(samples[1]), last[1])
 
 
 def _scenes(width, height):
@@ -94,10 +115,16 @@ def engine_table(quick: bool) -> list[dict]:
         ticks = max(4, min(50, 25_000_000 // cells))
         floor = memory_floor(cells)
         for scene_name, world in _scenes(width, height):
-            timing, changed = _timed_ticks(world, "level", "numba", ticks, repeats)
+            # level and pressure (the default) interleaved, so both see the same machine state.
+            (timing, changed), (pt, pchanged) = _timed_pair(world, ("level", "pressure"),
+                                                            ticks, repeats)
             records.append(
                 _record(scene_name, width, height, "numba", "level", ticks, timing, changed,
                         floor, world)
+            )
+            records.append(
+                _record(scene_name, width, height, "numba", "pressure", ticks, pt, pchanged,
+                        floor, world, x_level=pt.median / timing.median)
             )
             if cells <= 256 * 128 and scene_name.endswith("flowing"):
                 # The pure-Python engine on the small scenes, both rulesets, against numba on
@@ -153,6 +180,8 @@ def format_engine(records: list[dict]) -> str:
         extra = ""
         if "numba_speedup" in r:
             extra = f" (numba {r['numba_speedup']:.0f}x faster)"
+        if "x_level" in r:
+            extra = f" ({r['x_level']:.2f}x level)"
         lines.append(
             f"| {r['scene']} | {r['width']}x{r['height']} | {r['engine']}{extra} | {r['rules']} | "
             f"{r['ms_per_tick']:.3f} ({r['ms_min']:.3f}-{r['ms_max']:.3f}) | "

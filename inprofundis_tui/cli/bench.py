@@ -2,7 +2,8 @@
 
 Tables: the engine (numba and pure Python, flowing cave and the same cave at rest, ratio to a
 memory-scan floor), the warm start of ``inprofundis sim``, the warm-up methods' run time against
-error (generation), and the terminal app's frame costs.  ``--quick`` keeps it under ~30 s.
+error (generation), pressure's run time against error (with a text plot; ``--plot DIR`` also
+writes DIR/pressure.svg), and the terminal app's frame costs.  ``--quick`` keeps it under ~30 s.
 Speed targets are checked here, not by timed tests: these machines are shared and noisy.
 """
 
@@ -17,7 +18,7 @@ from pathlib import Path
 
 from inprofundis_tui.cli.errors import CliError
 
-TABLES = ("engine", "warm", "warmup", "app")
+TABLES = ("engine", "warm", "warmup", "pressure", "app")
 
 
 def add_parser(sub, help_text: str) -> None:
@@ -25,6 +26,8 @@ def add_parser(sub, help_text: str) -> None:
     p.add_argument("--quick", action="store_true", help="small scenes only (under ~30 s)")
     p.add_argument("--json", dest="json_path", default=None, help="also write the records here")
     p.add_argument("--only", default=None, help=f"comma-separated subset of: {', '.join(TABLES)}")
+    p.add_argument("--plot", dest="plot_dir", default=None, metavar="DIR",
+                   help="also draw the pressure table's curves into DIR/pressure.svg")
 
 
 def machine() -> dict:
@@ -49,6 +52,18 @@ def run(args) -> int:
         if out.is_dir() or not (out.parent if str(out.parent) else Path(".")).is_dir():
             raise CliError(f"{args.json_path}: cannot write the records there")
 
+    plot_dir = None
+    if args.plot_dir is not None:
+        plot_dir = Path(args.plot_dir)
+        if plot_dir.exists() and not plot_dir.is_dir():
+            raise CliError(f"{args.plot_dir}: not a directory")
+        try:
+            plot_dir.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise CliError(f"{args.plot_dir}: cannot create the directory ({e.strerror})") from None
+        if "pressure" not in only:
+            only.add("pressure")  # the plot draws the pressure table's curves
+
     from inprofundis_tui.bench import engine as E
 
     records: list[dict] = []
@@ -59,7 +74,7 @@ def run(args) -> int:
     if "engine" in only:
         rec = E.engine_table(args.quick)
         records += rec
-        print("\n## Engine (numba one thread unless noted; level rules)\n")
+        print("\n## Engine (numba one thread unless noted; level and pressure rules)\n")
         print(E.format_engine(rec))
     if "warm" in only:
         rec = E.warm_start_table()
@@ -70,6 +85,8 @@ def run(args) -> int:
     optional = (
         ("warmup", "inprofundis_tui.bench.warmup", "warmup_table", "format_table",
          "Warm-up: run time against error"),
+        ("pressure", "inprofundis_tui.bench.pressure", "pressure_table", "format_table",
+         "Pressure: run time against error"),
         ("app", "inprofundis_tui.bench.app", "app_table", "format_app", "Terminal app"),
     )
     for name, modname, table_fn, format_fn, heading in optional:
@@ -80,6 +97,11 @@ def run(args) -> int:
         records += rec
         print(f"\n## {heading}\n")
         print(getattr(mod, format_fn)(rec))
+        if name == "pressure":
+            print()
+            print(mod.text_plot(rec))
+            if plot_dir is not None:
+                print(f"\nwrote {mod.write_svg(rec, plot_dir / 'pressure.svg')}")
     print(f"\n(bench took {time.perf_counter() - t_start:.1f} s)")
     if args.json_path:
         payload = dict(machine=info, quick=args.quick, records=records)

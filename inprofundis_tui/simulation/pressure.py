@@ -81,10 +81,11 @@ RUN_ROWS = 4
 BEST_ROWS = 5
 
 
-def pressure_pass(mat, water, flags, solid, segstate, runs, best, plog, pmark, units):
+def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units):
     """One pressure pass, in place.  Returns the number of logged (written) cells, or -1 when
     ``runs`` is too small (nothing has been written then: grow it and call again).
 
+    opn: uint8 (H, W), 1 where the cell is open (``open_mask``).
     runs: int64 (RUN_ROWS, cap); best: int64 (BEST_ROWS, cap); plog: int64 (5, >= 2 cap):
     rows y, x, old water, old flags, post-pass (water | flags << 8) of each written cell.
     pmark: uint8 (H, W) all zero (cells logged this pass; cleared by ``changed_correction``).
@@ -182,6 +183,11 @@ def pressure_pass(mat, water, flags, solid, segstate, runs, best, plog, pmark, u
     bt = best[2]
     btp = best[3]
     falling = best[4]
+    view_y = -1
+    wb = water[0]
+    ob = opn[0]
+    wb64 = water[0, : nwords * 8].view(np.int64)
+    ob64 = opn[0, : nwords * 8].view(np.int64)
     # -- 2a. Roots (a parent always has a lower index, so one hop after the earlier runs are
     # resolved), and which bodies are falling: an open, not-full cell under one of their runs.
     for r in range(nr):
@@ -194,31 +200,36 @@ def pressure_pass(mat, water, flags, solid, segstate, runs, best, plog, pmark, u
         y = ry[r]
         if falling[root] != 0 or y + 1 >= H:
             continue
-        wb = water[y + 1]
-        mb = mat[y + 1]
-        wb64 = water[y + 1, : nwords * 8].view(np.int64)
+        if y != view_y:  # row views once per row, not per run (making a view costs)
+            view_y = y
+            wb = water[y + 1]
+            ob = opn[y + 1]
+            wb64 = water[y + 1, : nwords * 8].view(np.int64)
+            ob64 = opn[y + 1, : nwords * 8].view(np.int64)
         x0 = rx0[r]
         x1 = rx1[r]
         for k in range(x0 >> 3, (x1 >> 3) + 1):
             if k < nwords:
                 wv = wb64[k]
+                ov = ob64[k]
             else:
                 wv = 0
+                ov = 0
                 for i in range(ntail):
                     wv |= int(wb[8 * k + i]) << (8 * i)
+                    ov |= int(ob[8 * k + i]) << (8 * i)
             lo = x0 if x0 > 8 * k else 8 * k
             hi = x1 if x1 < 8 * k + 7 else 8 * k + 7
             rm = (LOW_BITS >> (8 * (7 - hi + lo))) << (8 * (lo - 8 * k))
-            cand = (~(wv >> 3)) & rm  # run cells over a cell that is not full
-            while cand != 0:
-                bpos = trailing_zeros(cand)
-                cand &= cand - 1
-                if solid[mb[8 * k + (bpos >> 3)]] == 0:
-                    falling[root] = 1
-                    break
-            if falling[root] != 0:
+            if (~(wv >> 3)) & rm & ov != 0:  # a run cell over an open cell that is not full
+                falling[root] = 1
                 break
     # -- 2b. Each resting body's sources and targets (first in scan order wins ties).
+    view_y = -1
+    wa = water[0]
+    oa = opn[0]
+    wa64 = water[0, : nwords * 8].view(np.int64)
+    oa64 = opn[0, : nwords * 8].view(np.int64)
     for r in range(nr):
         root = parent[r]
         if falling[root] != 0:
@@ -236,16 +247,22 @@ def pressure_pass(mat, water, flags, solid, segstate, runs, best, plog, pmark, u
                 s_best = base + CAP
                 s_pos = x0
         else:
-            wa = water[y - 1]
-            ma = mat[y - 1]
-            wa64 = water[y - 1, : nwords * 8].view(np.int64)
+            if y != view_y:
+                view_y = y
+                wa = water[y - 1]
+                oa = opn[y - 1]
+                wa64 = water[y - 1, : nwords * 8].view(np.int64)
+                oa64 = opn[y - 1, : nwords * 8].view(np.int64)
             for k in range(x0 >> 3, (x1 >> 3) + 1):
                 if k < nwords:
                     wv = wa64[k]
+                    ov = oa64[k]
                 else:
                     wv = 0
+                    ov = 0
                     for i in range(ntail):
                         wv |= int(wa[8 * k + i]) << (8 * i)
+                        ov |= int(oa[8 * k + i]) << (8 * i)
                 lo = x0 if x0 > 8 * k else 8 * k
                 hi = x1 if x1 < 8 * k + 7 else 8 * k + 7
                 rm = (LOW_BITS >> (8 * (7 - hi + lo))) << (8 * (lo - 8 * k))
@@ -260,15 +277,10 @@ def pressure_pass(mat, water, flags, solid, segstate, runs, best, plog, pmark, u
                     if base + CAP > s_best:
                         s_best = base + CAP
                         s_pos = y * W + 8 * k + (trailing_zeros(empty) >> 3)
-                    if base + CAP < t_best:
-                        while empty != 0:  # the first empty *open* cell above is a target
-                            bpos = trailing_zeros(empty)
-                            empty &= empty - 1
-                            xa = 8 * k + (bpos >> 3)
-                            if solid[ma[xa]] == 0:
-                                t_best = base + CAP
-                                t_pos = (y - 1) * W + xa
-                                break
+                    eo = empty & ov  # an empty *open* cell above is a target
+                    if eo != 0 and base + CAP < t_best:
+                        t_best = base + CAP
+                        t_pos = (y - 1) * W + 8 * k + (trailing_zeros(eo) >> 3)
                 part = cand & nz
                 while part != 0:  # partly filled cells resting on the body
                     bpos = trailing_zeros(part)
@@ -282,11 +294,11 @@ def pressure_pass(mat, water, flags, solid, segstate, runs, best, plog, pmark, u
                         t_best = sv
                         t_pos = (y - 1) * W + xa
         wr = water[y]
-        mr = mat[y]
-        if x0 > 0 and solid[mr[x0 - 1]] == 0 and base + int(wr[x0 - 1]) < t_best:
+        orow = opn[y]
+        if x0 > 0 and orow[x0 - 1] != 0 and base + int(wr[x0 - 1]) < t_best:
             t_best = base + int(wr[x0 - 1])
             t_pos = y * W + x0 - 1
-        if x1 + 1 < W and solid[mr[x1 + 1]] == 0 and base + int(wr[x1 + 1]) < t_best:
+        if x1 + 1 < W and orow[x1 + 1] != 0 and base + int(wr[x1 + 1]) < t_best:
             t_best = base + int(wr[x1 + 1])
             t_pos = y * W + x1 + 1
         bs[root] = s_best
@@ -370,31 +382,33 @@ def total_writes(segstate):
 total_writes_jit = kernel(total_writes)
 
 
-def same_state(psave, water, mat):
-    """``psave`` (2, H, W) holds exactly this water and rock (compared a word at a time)."""
-    H = water.shape[0]
-    W = water.shape[1]
+def same_bytes(a, b):
+    """Two uint8 (H, W) arrays are equal (compared a word at a time)."""
+    H = a.shape[0]
+    W = a.shape[1]
     nwords = W >> 3
     for y in range(H):
-        a = water[y, : nwords * 8].view(np.int64)
-        b = psave[0, y, : nwords * 8].view(np.int64)
-        c = mat[y, : nwords * 8].view(np.int64)
-        d = psave[1, y, : nwords * 8].view(np.int64)
+        a64 = a[y, : nwords * 8].view(np.int64)
+        b64 = b[y, : nwords * 8].view(np.int64)
         for k in range(nwords):
-            if a[k] != b[k] or c[k] != d[k]:
+            if a64[k] != b64[k]:
                 return False
         for x in range(nwords * 8, W):
-            if water[y, x] != psave[0, y, x] or mat[y, x] != psave[1, y, x]:
+            if a[y, x] != b[y, x]:
                 return False
     return True
 
 
-same_state_jit = kernel(same_state)
+same_bytes_jit = kernel(same_bytes)
 
 
-def save_state(psave, water, mat):
-    psave[0, :, :] = water
-    psave[1, :, :] = mat
+def open_mask(mat, solid, opn):
+    """opn[y, x] = 1 where the cell's material lets liquid in."""
+    H = mat.shape[0]
+    W = mat.shape[1]
+    for y in range(H):
+        for x in range(W):
+            opn[y, x] = 1 if solid[mat[y, x]] == 0 else 0
 
 
-save_state_jit = kernel(save_state)
+open_mask_jit = kernel(open_mask)

@@ -58,8 +58,8 @@ from inprofundis_tui.simulation.pressure import EVERY as P_EVERY
 from inprofundis_tui.simulation.pressure import UNITS as P_UNITS
 from inprofundis_tui.simulation.pressure import changed_correction_jit as changed_correction
 from inprofundis_tui.simulation.pressure import pressure_pass_jit as pressure_pass
-from inprofundis_tui.simulation.pressure import same_state_jit as same_state
-from inprofundis_tui.simulation.pressure import save_state_jit as save_state
+from inprofundis_tui.simulation.pressure import open_mask_jit as open_mask
+from inprofundis_tui.simulation.pressure import same_bytes_jit as same_bytes
 from inprofundis_tui.simulation.pressure import total_writes_jit as total_writes
 
 RULES_CLASSIC = 0
@@ -478,10 +478,11 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
     """``water_ticks`` with the pressure pass's parameters: ``p_units`` units per move at most,
     a pass on every tick whose number is a multiple of ``p_every`` (``simulation/pressure.py``).
 
-    psave: uint8 (2, H, W), pvalid: int64 (1,): kept between calls (see ``pressure_state``).
-    When ``pvalid[0]`` is 1, ``psave`` holds water and rock on which a pass moved nothing; if
-    the world still equals it the first pass is skipped too, so a world at rest pays a compare
-    per call, not a pass.
+    psave: uint8 (3, H, W), pvalid: int64 (2,): kept between calls (see ``pressure_state``):
+    psave[1] a copy of ``mat`` and psave[2] its open mask (valid when pvalid[1] is 1 and ``mat``
+    still equals the copy); psave[0] water on which a pass moved nothing, with that rock (valid
+    when pvalid[0] is 1).  If the world still equals it the first pass is skipped too, so a
+    world at rest pays two compares per call, not a pass.
     """
     segstate[:] = 0
     touch[0:2] = 0  # stamps
@@ -498,9 +499,15 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
     allocated = False
     quiet_at = -1  # the write total at the last pass that moved nothing (-1: none yet)
     certified = False
-    if use_pressure and pvalid[0] == 1 and same_state(psave, water, mat):
-        quiet_at = 0  # nothing written yet this call: the saved quiet pass still holds
-        certified = True
+    if use_pressure:
+        if pvalid[1] == 0 or not same_bytes(psave[1], mat):
+            psave[1, :, :] = mat  # new or edited rock: a new open mask, no certificate
+            open_mask(mat, solid, psave[2])
+            pvalid[1] = 1
+            pvalid[0] = 0
+        if pvalid[0] == 1 and same_bytes(psave[0], water):
+            quiet_at = 0  # nothing written yet this call: the saved quiet pass still holds
+            certified = True
     for i in range(out_changed.shape[0]):
         nlog = 0
         if use_pressure and (tick0 + i) % p_every == 0:
@@ -513,14 +520,14 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
                 plog = np.empty((5, 2 * cap), np.int64)
                 pmark = np.zeros((H, W), np.uint8)
             if tw != quiet_at:  # skipped exactly: nothing it reads was written since
-                nlog = pressure_pass(mat, water, flags, solid, segstate, runs, best, plog, pmark,
+                nlog = pressure_pass(psave[2], water, flags, segstate, runs, best, plog, pmark,
                                      p_units)
                 while nlog < 0:  # more runs than room: grow (nothing was written) and redo
                     cap *= 2
                     runs = np.empty((RUN_ROWS, cap), np.int64)
                     best = np.empty((BEST_ROWS, cap), np.int64)
                     plog = np.empty((5, 2 * cap), np.int64)
-                    nlog = pressure_pass(mat, water, flags, solid, segstate, runs, best, plog,
+                    nlog = pressure_pass(psave[2], water, flags, segstate, runs, best, plog,
                                          pmark, p_units)
                 if nlog == 0:
                     quiet_at = tw
@@ -539,7 +546,7 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
         tw = total_writes(segstate)
         if quiet_at == tw:  # the final world is one a pass moved nothing on
             if not (certified and tw == 0):
-                save_state(psave, water, mat)
+                psave[0, :, :] = water
             pvalid[0] = 1
         else:
             pvalid[0] = 0
@@ -550,18 +557,18 @@ water_ticks_with_jit = kernel(water_ticks_with)
 
 
 _PRESSURE_STATE = {}
-_NO_SAVE = np.zeros((2, 1, 1), np.uint8)
+_NO_SAVE = np.zeros((3, 1, 1), np.uint8)
 
 
 def pressure_state(segstate, water):
     """The arrays a pressure ruleset keeps between calls, one set per ``segstate`` buffer (one
-    per Simulator): the last quiet pass's water and rock, and whether they are valid.  Kept
+    per Simulator): the rock, its open mask, the last quiet pass's water, and their validity.  Kept
     here (not in the engine) so the engine's call stays as it is; dropped with the buffer."""
     key = id(segstate)
     ent = _PRESSURE_STATE.get(key)
     if ent is None or ent[0]() is not segstate or ent[1].shape[1:] != water.shape:
         ref = weakref.ref(segstate, lambda _r, key=key: _PRESSURE_STATE.pop(key, None))
-        ent = (ref, np.zeros((2,) + water.shape, np.uint8), np.zeros(1, np.int64))
+        ent = (ref, np.zeros((3,) + water.shape, np.uint8), np.zeros(2, np.int64))
         _PRESSURE_STATE[key] = ent
     return ent[1], ent[2]
 
@@ -579,7 +586,7 @@ def make_water_ticks(ticks_with):
         if rules == RULES_PRESSURE:
             psave, pvalid = pressure_state(segstate, water)
         else:
-            psave, pvalid = _NO_SAVE, np.zeros(1, np.int64)
+            psave, pvalid = _NO_SAVE, np.zeros(2, np.int64)
         return ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt,
                           segstate, out_changed, P_UNITS, P_EVERY, psave, pvalid)
 
@@ -617,8 +624,8 @@ def python_ticks(with_params=False):
                              trailing_zeros=hashing.trailing_zeros64),
         changed_correction=P.changed_correction,
         total_writes=P.total_writes,
-        same_state=P.same_state,
-        save_state=P.save_state,
+        same_bytes=P.same_bytes,
+        open_mask=P.open_mask,
     )
     if with_params:
         return with_py
