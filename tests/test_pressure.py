@@ -263,3 +263,37 @@ def test_quiet_certificate_between_calls_sees_every_edit():
     fresh = world.copy()
     assert sim.step(40).tolist() == Simulator(fresh).step(40).tolist()
     assert world.same_cells(fresh)
+
+
+# ------------------------------------------------------------------ the bench's runner and plots
+def test_bench_runner_with_default_parameters_is_the_default_ruleset():
+    from inprofundis_tui.bench.pressure import ParamSim
+
+    a, b = read_level(LEVELS / "vessels.txt"), read_level(LEVELS / "vessels.txt")
+    ca = ParamSim(a, "pressure", 8, 1).step(150)
+    cb = Simulator(b).step(150)
+    assert ca.tolist() == cb.tolist() and a.same_cells(b)
+    c = read_level(LEVELS / "vessels.txt")
+    ParamSim(c, "pressure", 8, 4).step(150)  # a pass every 4th tick: a different path
+    assert not c.same_cells(b) and c.total_water() == b.total_water()
+
+
+def test_bench_plots_from_records(tmp_path):
+    from inprofundis_tui.bench import pressure as BP
+
+    start = read_level(LEVELS / "tall_u_tube.txt")
+    recs = [BP._run("tall_u_tube", "14x30", start, m,
+                    lambda w: BP.leg_difference(w, SCENES["tall_u_tube.txt"]), 400, 10, 10.0)
+            for m in BP.METHODS[:2]]
+    assert recs[0]["difference"] > 100 and recs[1]["difference"] <= 1 and recs[1]["at_rest"]
+    text = BP.text_plot(recs)
+    assert "tall U-tube" in text and "L=level" in text
+    svg = BP.write_svg(recs, tmp_path / "p.svg").read_text()
+    assert svg.startswith("<svg") and svg.count("<polyline") == 2
+    assert "| tall_u_tube | 14x30 | level |" in BP.format_table(recs)
+
+
+def test_bench_plot_dir_that_is_a_file_is_refused(tmp_path, cli_error):
+    f = tmp_path / "file"
+    f.write_text("x")
+    cli_error("bench", "--plot", str(f), match="not a directory")

@@ -48,8 +48,13 @@ Mass is exact (units are moved, never made), levels stay in 0..8 (``m <= ls`` an
 Sleeping stays exact: every cell the pass writes bumps its (row, segment) write counter and its
 row counter in ``segstate`` (what the ordinary kernel's sleep tests read).  The pass itself is
 skipped exactly: it reads only the water and the rock, so when nothing was written since a pass
-that moved nothing (the sum of the row counters is unchanged), it would move nothing again.  A
-world at rest therefore pays one pass per ``water_ticks`` call and nothing per further tick.
+that moved nothing (the sum of the row counters is unchanged), it would move nothing again.
+Between calls ``water.pressure_state`` keeps a *quiet certificate*: the water of the last pass
+that moved nothing (when nothing was written after it), with the rock it saw.  A call whose
+world still equals it, word for word, skips its first pass too, so a world at rest pays two
+memory compares per call and no pass at all.  The same kept copy of the rock carries the open
+mask the pass reads (recomputed whenever the rock differs), so the pass never looks up a
+material per cell.
 
 Changed count: the pass logs each cell's state before its first write (``plog``) and after the
 pass; once the ordinary tick is done, ``changed_correction`` turns the ordinary kernel's count
@@ -76,12 +81,13 @@ NO_TARGET = 1 << 40
 #: Units one move may carry at most (a cell's worth), and passes run every tick: the defaults.
 UNITS = 8
 EVERY = 1
-#: Rows of ``runs``: y, x0, x1, union-find parent.  ``best``: S, source pos, T, target pos, falling.
+#: Rows of ``runs``: y, x0, x1, union-find parent.  ``best``: S, source pos, T, target pos,
+#: state (0 resting, 1 falling, 2 clean: skipped).
 RUN_ROWS = 4
 BEST_ROWS = 5
 
 
-def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units):
+def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, seg_seen):
     """One pressure pass, in place.  Returns the number of logged (written) cells, or -1 when
     ``runs`` is too small (nothing has been written then: grow it and call again).
 
@@ -89,6 +95,8 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units):
     runs: int64 (RUN_ROWS, cap); best: int64 (BEST_ROWS, cap); plog: int64 (5, >= 2 cap):
     rows y, x, old water, old flags, post-pass (water | flags << 8) of each written cell.
     pmark: uint8 (H, W) all zero (cells logged this pass; cleared by ``changed_correction``).
+    seg_seen: int64 (H, nseg): each (row, segment) write counter when the previous pass read
+    it (-1: no previous pass); updated here.
     """
     H = water.shape[0]
     W = water.shape[1]
@@ -189,14 +197,36 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units):
     wb64 = water[0, : nwords * 8].view(np.int64)
     ob64 = opn[0, : nwords * 8].view(np.int64)
     # -- 2a. Roots (a parent always has a lower index, so one hop after the earlier runs are
-    # resolved), and which bodies are falling: an open, not-full cell under one of their runs.
+    # resolved) and *clean* bodies: none of the cells a body's runs read (their own row and the
+    # rows above and below, one cell wider) lies in a (row, segment) written since the previous
+    # pass.  A clean body is the very same body around the very same cells, so the previous
+    # pass's verdict stands -- and that was "no move" (a move writes inside those segments).
+    nseg = wcount.shape[1]
     for r in range(nr):
         root = parent[parent[r]]
         parent[r] = root
         if root == r:
             bs[r] = -1
             bt[r] = NO_TARGET
-            falling[r] = 0
+            falling[r] = 2
+        if falling[root] == 2:
+            y = ry[r]
+            g0 = (rx0[r] - 1 if rx0[r] > 0 else 0) // SEG
+            g1 = (rx1[r] + 1 if rx1[r] + 1 < W else W - 1) // SEG
+            for yy in range(y - 1 if y > 0 else 0, y + 2 if y + 2 <= H else H):
+                for g in range(g0, g1 + 1):
+                    if wcount[yy, g] != seg_seen[yy, g]:
+                        falling[root] = 0
+                        break
+                if falling[root] == 0:
+                    break
+    # What this pass reads (a pass that ran out of room above is redone from the same counts).
+    for y in range(H):
+        for g in range(nseg):
+            seg_seen[y, g] = wcount[y, g]
+    # Which bodies are falling: an open, not-full cell under one of their runs.
+    for r in range(nr):
+        root = parent[r]
         y = ry[r]
         if falling[root] != 0 or y + 1 >= H:
             continue
@@ -293,19 +323,17 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units):
                     if sv < t_best:
                         t_best = sv
                         t_pos = (y - 1) * W + xa
-        wr = water[y]
-        orow = opn[y]
-        if x0 > 0 and orow[x0 - 1] != 0 and base + int(wr[x0 - 1]) < t_best:
-            t_best = base + int(wr[x0 - 1])
+        if x0 > 0 and opn[y, x0 - 1] != 0 and base + int(water[y, x0 - 1]) < t_best:
+            t_best = base + int(water[y, x0 - 1])
             t_pos = y * W + x0 - 1
-        if x1 + 1 < W and orow[x1 + 1] != 0 and base + int(wr[x1 + 1]) < t_best:
-            t_best = base + int(wr[x1 + 1])
+        if x1 + 1 < W and opn[y, x1 + 1] != 0 and base + int(water[y, x1 + 1]) < t_best:
+            t_best = base + int(water[y, x1 + 1])
             t_pos = y * W + x1 + 1
         bs[root] = s_best
         bsp[root] = s_pos
         bt[root] = t_best
         btp[root] = t_pos
-    # -- 3. One move per resting body, its amount re-read from the current levels (a cell may
+    # -- 3. One move per resting body (state 0), its amount re-read from the current levels (a cell may
     # belong to two bodies' candidates), so every unit lands strictly lower than it left.
     nlog = 0
     for r in range(nr):

@@ -496,6 +496,7 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
     best = np.empty((BEST_ROWS, cap), np.int64)
     plog = np.empty((5, 2 * cap), np.int64)
     pmark = np.zeros((1, 1), np.uint8)
+    seg_seen = np.full((H, segstate.shape[2]), -1, np.int64)  # no previous pass: all written
     allocated = False
     quiet_at = -1  # the write total at the last pass that moved nothing (-1: none yet)
     certified = False
@@ -508,6 +509,7 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
         if pvalid[0] == 1 and same_bytes(psave[0], water):
             quiet_at = 0  # nothing written yet this call: the saved quiet pass still holds
             certified = True
+            seg_seen[:, :] = 0  # ...and it read these very cells (counters are 0 at the start)
     for i in range(out_changed.shape[0]):
         nlog = 0
         if use_pressure and (tick0 + i) % p_every == 0:
@@ -521,14 +523,14 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
                 pmark = np.zeros((H, W), np.uint8)
             if tw != quiet_at:  # skipped exactly: nothing it reads was written since
                 nlog = pressure_pass(psave[2], water, flags, segstate, runs, best, plog, pmark,
-                                     p_units)
+                                     p_units, seg_seen)
                 while nlog < 0:  # more runs than room: grow (nothing was written) and redo
                     cap *= 2
                     runs = np.empty((RUN_ROWS, cap), np.int64)
                     best = np.empty((BEST_ROWS, cap), np.int64)
                     plog = np.empty((5, 2 * cap), np.int64)
                     nlog = pressure_pass(psave[2], water, flags, segstate, runs, best, plog,
-                                         pmark, p_units)
+                                         pmark, p_units, seg_seen)
                 if nlog == 0:
                     quiet_at = tw
         if rules == RULES_CLASSIC:
