@@ -19,6 +19,7 @@ SUBCOMMANDS = {
     "generate": ("inprofundis_tui.cli.generate", "write a procedurally generated cave"),
     "play": ("inprofundis_tui.cli.play", "start the terminal app on a level or a new cave"),
     "bench": ("inprofundis_tui.cli.bench", "print the benchmark tables"),
+    "life": ("inprofundis_tui.cli.life", "run Conway's Life on a .cells or RLE pattern"),
 }
 
 

@@ -1,0 +1,95 @@
+"""Life benchmark: the article's two ways of updating every cell "at once", on one thread.
+
+A 1024x1024 random soup (density 1/2, seed 1: ``simulation.life.random_soup``), run by the
+in-place placeholder kernel (``LifeBoard``, what ``inprofundis life`` runs) and by the plain
+double-buffered kernel (``DoubleBufferedBoard``), with a dead border and on a torus.  Both kernels
+share the same eight-cells-a-word arithmetic, so the table compares the two tricks, not two
+levels of care.  Cell-updates/s counts every cell once per tick (W x H x ticks / s).  Each
+timed call also checks that the two kernels' boards are equal after the same ticks (the run
+stops otherwise), so a fast wrong kernel cannot appear in the table.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from inprofundis_tui.bench.timing import Timing
+from inprofundis_tui.simulation.life import (
+    DoubleBufferedBoard,
+    LifeBoard,
+    compile_kernels,
+    random_soup,
+)
+
+SIZE = 1024
+TARGET = 1e9  # cell-updates/s on one thread (the project's issue)
+KERNELS = (("in place, placeholders", LifeBoard), ("double-buffered", DoubleBufferedBoard))
+
+
+class LifeMismatch(AssertionError):
+    pass
+
+
+def _one_sample(cls, soup, wrap, ticks):
+    b = cls(soup, wrap=wrap)
+    t0 = time.perf_counter()
+    b.step(ticks)
+    return (time.perf_counter() - t0) / ticks, b.board()
+
+
+def life_table(quick: bool) -> list[dict]:
+    compile_kernels()
+    ticks = 50 if quick else 200
+    repeats = 5 if quick else 9
+    soup = random_soup(SIZE, SIZE, seed=1)
+    records = []
+    for wrap in (False, True):
+        samples = {name: [] for name, _ in KERNELS}
+        boards = {}
+        # The kernels take turns, sample by sample, so a burst of load from the machine's other
+        # users falls on both alike and the ratio between them stays meaningful.
+        for _ in range(repeats):
+            for name, cls in KERNELS:
+                seconds, boards[name] = _one_sample(cls, soup, wrap, ticks)
+                samples[name].append(seconds)
+        first, second = (boards[n] for n, _ in KERNELS)
+        if not np.array_equal(first, second):
+            raise LifeMismatch(f"the two kernels disagree after {ticks} ticks (wrap={wrap})")
+        for name, _ in KERNELS:
+            timing = Timing.of(samples[name])
+            records.append(dict(
+                table="life",
+                kernel=name,
+                border="torus (--wrap)" if wrap else "dead",
+                width=SIZE,
+                height=SIZE,
+                ticks=ticks,
+                ms_per_tick=timing.median * 1e3,
+                ms_min=timing.lo * 1e3,
+                ms_max=timing.hi * 1e3,
+                cells_per_s=SIZE * SIZE / timing.median,
+                meets_target=SIZE * SIZE / timing.median >= TARGET,
+                population=int(np.count_nonzero(boards[name])),
+                repeats=timing.n,
+            ))
+    return records
+
+
+def format_life(records: list[dict]) -> str:
+    lines = [
+        f"| kernel | border | size | ms/tick median (min-max) | cell-updates/s | >= {TARGET:.0e} |"
+        " population after |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in records:
+        if r["table"] != "life":
+            continue
+        lines.append(
+            f"| {r['kernel']} | {r['border']} | {r['width']}x{r['height']} | "
+            f"{r['ms_per_tick']:.3f} ({r['ms_min']:.3f}-{r['ms_max']:.3f}) | "
+            f"{r['cells_per_s']:.3g} | {'yes' if r['meets_target'] else 'NO'} | "
+            f"{r['population']} ({r['ticks']} ticks) |"
+        )
+    return "\n".join(lines)
