@@ -21,6 +21,7 @@ from inprofundis_tui.core.lifefile import (
 )
 from inprofundis_tui.simulation.life import (
     DoubleBufferedBoard,
+    FixupBoard,
     LifeBoard,
     board_hash,
     random_soup,
@@ -85,6 +86,7 @@ def on_board(pattern, w, h, x0=None, y0=None):
 
 KERNELS = {
     "in place": lambda b, wrap: LifeBoard(b, wrap),
+    "fix-up": lambda b, wrap: FixupBoard(b, wrap),
     "double": lambda b, wrap: DoubleBufferedBoard(b, wrap),
 }
 
@@ -130,12 +132,13 @@ def test_python_twin_runs_the_same_source_identically(wrap):
     nb = LifeBoard(soup, wrap)
     py = LifeBoard(soup, wrap, engine="python")
     dpy = DoubleBufferedBoard(soup, wrap, engine="python")
+    fpy = FixupBoard(soup, wrap, engine="python")
     for _ in range(5):
-        nb.step(1)
-        py.step(1)
-        dpy.step(1)
+        for k in (nb, py, dpy, fpy):
+            k.step(1)
         assert np.array_equal(nb.board(), py.board())
         assert np.array_equal(nb.board(), dpy.board())
+        assert np.array_equal(nb.board(), fpy.board())
         assert np.array_equal(nb.cells, py.cells)  # placeholders included: bit for bit
 
 

@@ -1,12 +1,14 @@
 """Life benchmark: the article's two ways of updating every cell "at once", on one thread.
 
-A 1024x1024 random soup (density 1/2, seed 1: ``simulation.life.random_soup``), run by the
-in-place placeholder kernel (``LifeBoard``, what ``inprofundis life`` runs) and by the plain
-double-buffered kernel (``DoubleBufferedBoard``), with a dead border and on a torus.  Both kernels
-share the same eight-cells-a-word arithmetic, so the table compares the two tricks, not two
-levels of care.  Cell-updates/s counts every cell once per tick (W x H x ticks / s).  Each
-timed call also checks that the two kernels' boards are equal after the same ticks (the run
-stops otherwise), so a fast wrong kernel cannot appear in the table.
+A 1024x1024 random soup (density 1/2, seed 1: ``simulation.life.random_soup``) with a dead
+border and on a torus, run by three kernels that share the same eight-cells-a-word arithmetic
+(so the table compares the tricks, not two levels of care):
+- in place with placeholders, the two bits swapping roles each tick (``LifeBoard``, what
+  ``inprofundis life`` runs);
+- in place with placeholders and the article's fix-up pass after each tick (``FixupBoard``);
+- the plain double-buffered kernel (``DoubleBufferedBoard``).
+Cell-updates/s counts every cell once per tick (W x H x ticks / s).  The kernels' boards must be
+equal after the same ticks (the run stops otherwise), so a fast wrong kernel cannot appear.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import numpy as np
 from inprofundis_tui.bench.timing import Timing
 from inprofundis_tui.simulation.life import (
     DoubleBufferedBoard,
+    FixupBoard,
     LifeBoard,
     compile_kernels,
     random_soup,
@@ -25,7 +28,11 @@ from inprofundis_tui.simulation.life import (
 
 SIZE = 1024
 TARGET = 1e9  # cell-updates/s on one thread (the project's issue)
-KERNELS = (("in place, placeholders", LifeBoard), ("double-buffered", DoubleBufferedBoard))
+KERNELS = (
+    ("in place, placeholders, phase swap", LifeBoard),
+    ("in place, placeholders, fix-up pass", FixupBoard),
+    ("double-buffered", DoubleBufferedBoard),
+)
 
 
 class LifeMismatch(AssertionError):
@@ -54,9 +61,9 @@ def life_table(quick: bool) -> list[dict]:
             for name, cls in KERNELS:
                 seconds, boards[name] = _one_sample(cls, soup, wrap, ticks)
                 samples[name].append(seconds)
-        first, second = (boards[n] for n, _ in KERNELS)
-        if not np.array_equal(first, second):
-            raise LifeMismatch(f"the two kernels disagree after {ticks} ticks (wrap={wrap})")
+        first = boards[KERNELS[0][0]]
+        if not all(np.array_equal(first, b) for b in boards.values()):
+            raise LifeMismatch(f"the kernels disagree after {ticks} ticks (wrap={wrap})")
         for name, _ in KERNELS:
             timing = Timing.of(samples[name])
             records.append(dict(

@@ -156,6 +156,19 @@ def life_run_inplace(cells, words, vbuf, width, height, wrap, phase, ticks):
     return phase
 
 
+def life_run_fixup(cells, words, vbuf, width, height, wrap, ticks):
+    """``ticks`` in-place ticks the article's literal way: the placeholders are always written in
+    bit 1 and a second pass over the grid turns them into plain states (``>> 1``).  Kept to
+    measure what the phase swap of ``life_run_inplace`` saves."""
+    nw = words.shape[1]
+    for _ in range(ticks):
+        life_tick_inplace(cells, words, vbuf, width, height, wrap, 0)
+        for y in range(1, height + 1):
+            for k in range(nw):
+                words[y, k] = words[y, k] >> B1
+    return 0
+
+
 def life_run_double(a, b, awords, bwords, vbuf, width, height, wrap, ticks):
     """``ticks`` double-buffered ticks; returns 0 if the result is in ``a``, 1 if in ``b``."""
     which = 0
@@ -172,6 +185,7 @@ life_tick_inplace_jit = kernel(life_tick_inplace)
 life_tick_double_jit = kernel(life_tick_double)
 life_run_inplace_jit = kernel(rebind(life_run_inplace, life_tick_inplace=life_tick_inplace_jit))
 life_run_double_jit = kernel(rebind(life_run_double, life_tick_double=life_tick_double_jit))
+life_run_fixup_jit = kernel(rebind(life_run_fixup, life_tick_inplace=life_tick_inplace_jit))
 
 
 def _python_twin(fn, name):
@@ -187,6 +201,8 @@ life_tick_inplace_py = _python_twin(life_tick_inplace, "life_tick_inplace_py")
 life_tick_double_py = _python_twin(life_tick_double, "life_tick_double_py")
 life_run_inplace_py = rebind(life_run_inplace, "life_run_inplace_py",
                              life_tick_inplace=life_tick_inplace_py)
+life_run_fixup_py = rebind(life_run_fixup, "life_run_fixup_py",
+                           life_tick_inplace=life_tick_inplace_py)
 life_run_double_py = rebind(life_run_double, "life_run_double_py",
                             life_tick_double=life_tick_double_py)
 
@@ -228,6 +244,16 @@ class LifeBoard:
 
     def population(self) -> int:
         return int(np.count_nonzero(self.board()))
+
+
+class FixupBoard(LifeBoard):
+    """The same in-place kernel with a fix-up pass after every tick instead of the phase swap
+    (the article's wording, for the speed comparison; ``phase`` stays 0)."""
+
+    def step(self, ticks: int = 1) -> None:
+        run = life_run_fixup_jit if self.engine == "numba" else life_run_fixup_py
+        run(self.cells, self.words, self.vbuf, self.width, self.height, self.wrap, int(ticks))
+        self.tick += int(ticks)
 
 
 class DoubleBufferedBoard:
@@ -277,4 +303,5 @@ def compile_kernels() -> None:
     tiny = np.zeros((3, 3), np.uint8)
     for wrap in (False, True):
         LifeBoard(tiny, wrap).step(1)
+        FixupBoard(tiny, wrap).step(1)
         DoubleBufferedBoard(tiny, wrap).step(1)
