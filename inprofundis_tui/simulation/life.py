@@ -14,8 +14,16 @@ the cells still to be visited can read as the current state.  Both are here:
   placeholders into plain states, the two bits swap roles at the end of the tick (``phase``):
   the "next" bit simply *is* the next tick's "now" bit, and the stale bit is overwritten when the
   cell is decided again.  One pass, one grid, no copy.
+- ``FixupBoard``: the same placeholders the article's literal way -- "next" always in bit 1,
+  then a second pass over the grid turns placeholders into plain states.  Kept for the bench.
 - ``life_tick_double`` (the reference for speed): reads grid A (0/1 bytes), writes grid B,
   the caller swaps them.
+
+Which is faster (``inprofundis bench --only life``, 1024x1024 soup, one thread, a shared
+machine): the phase swap and double buffering run within a few percent of each other (both
+~0.095 ms a tick, ~1.1e10 cell-updates/s); the fix-up pass costs ~20% more.  Placeholders
+cost a mask per neighbour row read and a merge per write, double buffering a second grid's
+worth of memory traffic; at 1 MiB a grid both fit the cache, so they come out even.
 
 Speed (target: a 1024x1024 soup at >= 1e9 cell-updates/s on one thread).  Cells are bytes, but
 the kernels work on 64-bit words, eight cells at a time (SWAR): a neighbour count never exceeds
@@ -85,9 +93,9 @@ shift_right_cells = kernel(_shift_right_cells)
 zero_bytes = kernel(_zero_bytes)
 
 
-def _halo(cells, width, height, wrap, phase):
+def _halo(cells, width, height, wrap):
     """Set the halo (row 0, row height+1, column 0, column width+1) before a tick: copies of the
-    opposite edges for a torus, else dead.  Only the "now" bit (``phase``) matters to a tick."""
+    opposite edges for a torus, else dead (whole bytes: only the "now" bit matters to a tick)."""
     if wrap:
         for y in range(1, height + 1):
             cells[y, 0] = cells[y, width]
@@ -104,15 +112,19 @@ def _halo(cells, width, height, wrap, phase):
 halo = kernel(_halo)
 
 
-def life_tick_inplace(cells, words, vbuf, width, height, wrap, phase):
-    """One B3/S23 tick in place: reads bit ``phase`` of every byte (the state now), writes bit
-    ``1 - phase`` (the state next) and keeps bit ``phase``.  ``words`` is ``cells`` viewed as
-    uint64 (same memory); ``vbuf`` is a uint64 row buffer of ``words.shape[1] + 2`` words whose
-    ends stay 0.  The caller flips ``phase`` afterwards."""
-    halo(cells, width, height, wrap, phase)
+NOW = B0  # the bit holding the state now; folded into a constant per specialisation (below)
+
+
+def life_tick_inplace(cells, words, vbuf, width, height, wrap):
+    """One B3/S23 tick in place: reads bit ``NOW`` of every byte (the state now), writes the
+    other bit (the state next) and keeps bit ``NOW``.  ``words`` is ``cells`` viewed as uint64
+    (same memory); ``vbuf`` is a uint64 row buffer of ``words.shape[1] + 2`` words whose ends
+    stay 0.  Compiled once per value of ``NOW`` (a constant shift measured ~8% faster than a
+    variable one on the 1024x1024 soup); the caller alternates them."""
+    halo(cells, width, height, wrap)
     nw = words.shape[1]
-    p = U(phase)
-    q = U(1 - phase)
+    p = NOW
+    q = B1 - NOW
     keep = M01 << p
     for y in range(1, height + 1):
         # Column sums of the three rows' "now" bits; row y-1 is already decided this tick, but
@@ -135,7 +147,7 @@ def life_tick_inplace(cells, words, vbuf, width, height, wrap, phase):
 def life_tick_double(src, dst, swords, dwords, vbuf, width, height, wrap):
     """One B3/S23 tick double-buffered: ``src`` (0/1 bytes) -> ``dst``; ``swords``/``dwords``
     are the uint64 views.  The reference the placeholder kernel is compared with."""
-    halo(src, width, height, wrap, 0)
+    halo(src, width, height, wrap)
     nw = swords.shape[1]
     for y in range(1, height + 1):
         for k in range(nw):
@@ -151,7 +163,10 @@ def life_tick_double(src, dst, swords, dwords, vbuf, width, height, wrap):
 def life_run_inplace(cells, words, vbuf, width, height, wrap, phase, ticks):
     """``ticks`` in-place ticks; returns the final phase."""
     for _ in range(ticks):
-        life_tick_inplace(cells, words, vbuf, width, height, wrap, phase)
+        if phase == 0:
+            life_tick_now0(cells, words, vbuf, width, height, wrap)
+        else:
+            life_tick_now1(cells, words, vbuf, width, height, wrap)
         phase = 1 - phase
     return phase
 
@@ -162,7 +177,7 @@ def life_run_fixup(cells, words, vbuf, width, height, wrap, ticks):
     measure what the phase swap of ``life_run_inplace`` saves."""
     nw = words.shape[1]
     for _ in range(ticks):
-        life_tick_inplace(cells, words, vbuf, width, height, wrap, 0)
+        life_tick_now0(cells, words, vbuf, width, height, wrap)
         for y in range(1, height + 1):
             for k in range(nw):
                 words[y, k] = words[y, k] >> B1
@@ -181,28 +196,30 @@ def life_run_double(a, b, awords, bwords, vbuf, width, height, wrap, ticks):
     return which
 
 
-life_tick_inplace_jit = kernel(life_tick_inplace)
+life_tick_now0_jit = kernel(rebind(life_tick_inplace, "life_tick_now0", NOW=B0))
+life_tick_now1_jit = kernel(rebind(life_tick_inplace, "life_tick_now1", NOW=B1))
 life_tick_double_jit = kernel(life_tick_double)
-life_run_inplace_jit = kernel(rebind(life_run_inplace, life_tick_inplace=life_tick_inplace_jit))
+life_run_inplace_jit = kernel(rebind(life_run_inplace, life_tick_now0=life_tick_now0_jit,
+                                     life_tick_now1=life_tick_now1_jit))
 life_run_double_jit = kernel(rebind(life_run_double, life_tick_double=life_tick_double_jit))
-life_run_fixup_jit = kernel(rebind(life_run_fixup, life_tick_inplace=life_tick_inplace_jit))
+life_run_fixup_jit = kernel(rebind(life_run_fixup, life_tick_now0=life_tick_now0_jit))
 
 
-def _python_twin(fn, name):
+def _python_twin(fn, name, **overrides):
     """``fn``'s source run by the interpreter, every callee its plain-Python source too."""
     helpers = dict(
         shift_left_cells=_shift_left_cells, shift_right_cells=_shift_right_cells,
         zero_bytes=_zero_bytes, halo=_halo,
     )
-    return rebind(fn, name, **helpers)
+    return rebind(fn, name, **helpers, **overrides)
 
 
-life_tick_inplace_py = _python_twin(life_tick_inplace, "life_tick_inplace_py")
+life_tick_now0_py = _python_twin(life_tick_inplace, "life_tick_now0_py", NOW=B0)
+life_tick_now1_py = _python_twin(life_tick_inplace, "life_tick_now1_py", NOW=B1)
 life_tick_double_py = _python_twin(life_tick_double, "life_tick_double_py")
 life_run_inplace_py = rebind(life_run_inplace, "life_run_inplace_py",
-                             life_tick_inplace=life_tick_inplace_py)
-life_run_fixup_py = rebind(life_run_fixup, "life_run_fixup_py",
-                           life_tick_inplace=life_tick_inplace_py)
+                             life_tick_now0=life_tick_now0_py, life_tick_now1=life_tick_now1_py)
+life_run_fixup_py = rebind(life_run_fixup, "life_run_fixup_py", life_tick_now0=life_tick_now0_py)
 life_run_double_py = rebind(life_run_double, "life_run_double_py",
                             life_tick_double=life_tick_double_py)
 
