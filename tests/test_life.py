@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numba
 import numpy as np
 import pytest
 
@@ -217,6 +218,7 @@ def test_gosper_gun_matches_the_reference_and_fires_a_glider_every_30_ticks(wrap
             assert k.population() == 36 + 5 * n
 
 
+@pytest.mark.skipif(numba.config.DISABLE_JIT, reason="1103 ticks of 1024x1024: hours uncompiled")
 def test_r_pentomino_reaches_its_known_final_population():
     # LifeWiki: the R-pentomino settles at generation 1103 with 116 cells (gliders included)
     # on an unbounded plane; 1024x1024 is big enough that its gliders meet nothing by then.

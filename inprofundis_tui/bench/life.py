@@ -1,7 +1,7 @@
 """Life benchmark: the article's two ways of updating every cell "at once", on one thread.
 
-A 1024x1024 random soup (density 1/2, seed 1: ``simulation.life.random_soup``) with a dead
-border and on a torus, run by three kernels that share the same eight-cells-a-word arithmetic
+A 1024x1024 random soup (density 1/2, seed 1: ``simulation.life.random_soup``; the full run
+adds 4096x4096) with a dead border and on a torus, run by three kernels that share the same eight-cells-a-word arithmetic
 (so the table compares the tricks, not two levels of care):
 - in place with placeholders, the two bits swapping roles each tick (``LifeBoard``, what
   ``inprofundis life`` runs);
@@ -48,39 +48,48 @@ def _one_sample(cls, soup, wrap, ticks):
 
 def life_table(quick: bool) -> list[dict]:
     compile_kernels()
-    ticks = 50 if quick else 200
-    repeats = 5 if quick else 9
-    soup = random_soup(SIZE, SIZE, seed=1)
+    # (size, ticks, repeats): 1024x1024 is the target's board (1 MiB, fits this machine's L2);
+    # the full run adds 4096x4096 (16 MiB a grid), where memory traffic starts to count.
+    runs = [(SIZE, 50, 5)] if quick else [(SIZE, 200, 9), (4096, 20, 5)]
     records = []
-    for wrap in (False, True):
-        samples = {name: [] for name, _ in KERNELS}
-        boards = {}
-        # The kernels take turns, sample by sample, so a burst of load from the machine's other
-        # users falls on both alike and the ratio between them stays meaningful.
-        for _ in range(repeats):
-            for name, cls in KERNELS:
-                seconds, boards[name] = _one_sample(cls, soup, wrap, ticks)
-                samples[name].append(seconds)
-        first = boards[KERNELS[0][0]]
-        if not all(np.array_equal(first, b) for b in boards.values()):
-            raise LifeMismatch(f"the kernels disagree after {ticks} ticks (wrap={wrap})")
-        for name, _ in KERNELS:
-            timing = Timing.of(samples[name])
-            records.append(dict(
-                table="life",
-                kernel=name,
-                border="torus (--wrap)" if wrap else "dead",
-                width=SIZE,
-                height=SIZE,
-                ticks=ticks,
-                ms_per_tick=timing.median * 1e3,
-                ms_min=timing.lo * 1e3,
-                ms_max=timing.hi * 1e3,
-                cells_per_s=SIZE * SIZE / timing.median,
-                meets_target=SIZE * SIZE / timing.median >= TARGET,
-                population=int(np.count_nonzero(boards[name])),
-                repeats=timing.n,
-            ))
+    for size, ticks, repeats in runs:
+        soup = random_soup(size, size, seed=1)
+        for wrap in (False, True):
+            records += _compare(soup, wrap, ticks, repeats)
+    return records
+
+
+def _compare(soup, wrap, ticks, repeats) -> list[dict]:
+    h, w = soup.shape
+    samples = {name: [] for name, _ in KERNELS}
+    boards = {}
+    # The kernels take turns, sample by sample, so a burst of load from the machine's other
+    # users falls on all of them alike and the ratios stay meaningful.
+    for _ in range(repeats):
+        for name, cls in KERNELS:
+            seconds, boards[name] = _one_sample(cls, soup, wrap, ticks)
+            samples[name].append(seconds)
+    first = boards[KERNELS[0][0]]
+    if not all(np.array_equal(first, b) for b in boards.values()):
+        raise LifeMismatch(f"the kernels disagree after {ticks} ticks (wrap={wrap})")
+    records = []
+    for name, _ in KERNELS:
+        timing = Timing.of(samples[name])
+        records.append(dict(
+            table="life",
+            kernel=name,
+            border="torus (--wrap)" if wrap else "dead",
+            width=w,
+            height=h,
+            ticks=ticks,
+            ms_per_tick=timing.median * 1e3,
+            ms_min=timing.lo * 1e3,
+            ms_max=timing.hi * 1e3,
+            cells_per_s=w * h / timing.median,
+            meets_target=w * h / timing.median >= TARGET,
+            population=int(np.count_nonzero(boards[name])),
+            repeats=timing.n,
+        ))
     return records
 
 

@@ -72,7 +72,7 @@ def run(args) -> int:
          "Warm-up: run time against error"),
         ("app", "inprofundis_tui.bench.app", "app_table", "format_app", "Terminal app"),
         ("life", "inprofundis_tui.bench.life", "life_table", "format_life",
-         "Life: 1024x1024 soup, in place (placeholders) vs double-buffered, one thread"),
+         "Life: random soup, in place (placeholders) vs double-buffered, one thread"),
     )
     for name, modname, table_fn, format_fn, heading in optional:
         if name not in only:
