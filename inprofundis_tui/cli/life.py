@@ -5,6 +5,7 @@ The board is W x H (default: the pattern plus 16 dead cells on every side); the 
 corner goes to column (W - pw) // 2, row (H - ph) // 2.  Cells beyond the board are dead unless
 ``--wrap`` joins opposite edges.  The run uses the in-place placeholder kernel
 (``simulation.life.LifeBoard``); ``seconds`` is simulation only (loading and JIT excluded).
+``--watch`` then opens a small viewer (``tui.screens.life``) on the board.
 """
 
 from __future__ import annotations
@@ -33,6 +34,10 @@ def add_parser(sub, help_text: str) -> None:
                    help=f"board height (default: the pattern's + {2 * MARGIN})")
     p.add_argument("--wrap", action="store_true", help="join opposite edges (a torus)")
     p.add_argument("--out", default=None, help="write the final board as FILE.cells")
+    p.add_argument("--watch", action="store_true",
+                   help="then watch it run in the terminal; on quitting, the summary (ticks counts "
+                        "the watched ticks too, seconds only the --ticks run) and --out "
+                        "describe the board shown")
 
 
 def check_out_path(out: str) -> Path:
@@ -79,6 +84,10 @@ def run(args) -> int:
     t0 = time.perf_counter()
     life.step(args.ticks)
     seconds = time.perf_counter() - t0
+    if args.watch:
+        from inprofundis_tui.tui.screens.life import LifeApp
+
+        LifeApp(life, name=Path(args.pattern).name).run()  # seconds stays the headless ticks'
     final = life.board()
 
     if out is not None:
@@ -87,7 +96,7 @@ def run(args) -> int:
         except OSError as e:
             raise CliError(f"{out}: cannot write: {e.strerror or e}") from None
     summary = {
-        "ticks": args.ticks,
+        "ticks": life.tick,
         "population": int(np.count_nonzero(final)),
         "width": life.width,
         "height": life.height,

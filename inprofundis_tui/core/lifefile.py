@@ -45,7 +45,7 @@ RULE_NAMES = ("b3/s23", "23/3")
 
 _HEADER = re.compile(
     r"\s*x\s*=\s*(?P<x>\d+)\s*,\s*y\s*=\s*(?P<y>\d+)\s*(?:,\s*rule\s*=\s*(?P<rule>\S*)\s*)?$",
-    re.IGNORECASE,
+    re.IGNORECASE | re.ASCII,
 )
 
 
