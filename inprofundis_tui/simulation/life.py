@@ -28,23 +28,25 @@ worth of memory traffic; at 1 MiB a grid both fit the cache, so they come out ev
 Speed (target: a 1024x1024 soup at >= 1e9 cell-updates/s on one thread).  Cells are bytes, but
 the kernels work on 64-bit words, eight cells at a time (SWAR): a neighbour count never exceeds
 9, so eight counts add side by side in one word without carries, and "count == 3" is an exact
-per-byte zero test.  Each row is two loops that LLVM vectorises further (AVX2/AVX-512 here):
+per-byte zero test.  Each row is two loops that LLVM vectorises further (here into 256-bit AVX2 code, 32 cells an
+instruction, as numba's ``inspect_asm`` shows):
 column sums of three rows into a row buffer, then the horizontal sum of three neighbouring
 columns (the running neighbour sum of a row) and the rule, branch-free.  Nothing in the inner
-loop depends on the board's contents, so a tick costs the same for any pattern.
+loop depends on the board's contents, so a tick costs the same for any pattern (skipping dead
+regions was not needed for the target and is not done: a sparse board costs as much as a soup).
 
 Borders.  The grid carries a one-cell halo all round (plus padding to a whole word on the
 right).  Dead border: the halo is cleared before each tick (the kernel writes "next" bits into
 it like into any other byte).  ``--wrap``: before each tick the halo columns and rows are
 copied from the opposite edges, which makes the board a torus.
 
-Byte order: a word's lowest byte is the leftmost cell on a little-endian machine; ``LEFT`` and
-``RIGHT`` (the shifts that bring in the left and right neighbours) are swapped on a big-endian
-one, so the result is the same everywhere.
+Byte order: a word's lowest byte is the leftmost cell on a little-endian machine;
+``shift_left_cells`` and ``shift_right_cells`` (which bring in the left and right neighbours)
+swap their shifts on a big-endian one, so the result is the same everywhere.
 
-Every kernel is plain Python in numba's subset; ``python_tick`` is the same source run by the
-interpreter (numpy uint64 scalars wrap exactly like machine words), used by the tests to check
-that the source itself, not only its compilation, is right.
+Every kernel is plain Python in numba's subset; the ``*_py`` functions are the same source run
+by the interpreter (numpy uint64 scalars wrap exactly like machine words; ``engine="python"``),
+used by the tests to check that the source itself, not only its compilation, is right.
 """
 
 from __future__ import annotations
