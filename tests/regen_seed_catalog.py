@@ -46,7 +46,8 @@ def summarise(seed: int, width: int, height: int, depth: int) -> dict:
         "state_hash": world.state_hash(),
         "level_sha256": hashlib.sha256(text.encode("utf-8")).hexdigest()[:16],
         "materials": {str(M.MATERIALS["name"][i]): int(counts[i])
-                      for i in range(len(M.MATERIALS)) if M.MATERIALS["kind"][i] == "cell"},
+                      for i in range(len(M.MATERIALS)) if counts[i]},
+        "units": {k: v for k, v in world.units().items() if v},
         "water_units": world.total_water(),
         "water_cells": int((world.water > 0).sum()),
         "start": list(world.start),

@@ -9,7 +9,8 @@ from pathlib import Path
 import numpy as np
 
 from inprofundis_tui.cli.errors import CliError, choice, nonneg_int
-from inprofundis_tui.core.levelfile import atomic_write_bytes, read_level, write_level
+from inprofundis_tui.core.levelfile import write_level
+from inprofundis_tui.core.npzfile import read_world, write_npz
 from inprofundis_tui.simulation.engine import DEFAULT_ENGINE, DEFAULT_RULES, ENGINES, RULESETS
 
 OUT_SUFFIXES = (".txt", ".npz")
@@ -18,7 +19,7 @@ MAX_TICKS = 10**9
 
 def add_parser(sub, help_text: str) -> None:
     p = sub.add_parser("sim", help=help_text, description=help_text)
-    p.add_argument("level", help="level file (SPEC section 3)")
+    p.add_argument("level", help="level file (SPEC section 3) or a world written by --out FILE.npz")
     p.add_argument("--ticks", type=nonneg_int("--ticks"), default=100)
     p.add_argument("--rules", type=choice("rules", RULESETS), default=DEFAULT_RULES)
     p.add_argument("--seed", type=nonneg_int("--seed"), default=None,
@@ -39,34 +40,32 @@ def check_out_path(out: str) -> Path:
     return p
 
 
-def write_npz(world, path: Path) -> None:
-    """The final world as numpy arrays (SPEC 4: at least ``water`` and ``solid``), atomically."""
-    import io
-
+def ledger(start: dict, end: dict, made) -> dict:
+    """SPEC 7: per fluid, start + created - destroyed == end (checked here, not assumed)."""
     from inprofundis_tui.core import materials as M
 
-    buf = io.BytesIO()
-    np.savez_compressed(
-        buf,
-        water=world.water,
-        solid=M.MATERIALS["solid"][world.mat],
-        mat=world.mat,
-        flags=world.flags,
-        tick=np.int64(world.tick),
-    )
-    atomic_write_bytes(path, buf.getvalue())
+    out = {}
+    for f, name in enumerate(M.FLUID_NAMES):
+        created, destroyed = int(made[f, 0]), int(made[f, 1])
+        if start[name] + created - destroyed != end[name]:
+            raise RuntimeError(f"ledger broken for {name}: {start[name]} + {created} - "
+                               f"{destroyed} != {end[name]}")
+        out[name] = {"start": start[name], "created": created, "destroyed": destroyed,
+                     "end": end[name]}
+    return out
 
 
 def run(args) -> int:
     if args.ticks > MAX_TICKS:
         raise CliError(f"--ticks must be at most {MAX_TICKS}, got {args.ticks}")
     out = check_out_path(args.out) if args.out else None
-    world = read_level(args.level)  # LevelError -> one line, exit 2, nothing written
+    world = read_world(args.level)  # LevelError -> one line, exit 2, nothing written
     if args.seed is not None:
         world.seed = args.seed
 
     from inprofundis_tui.simulation.engine import Simulator, compile_kernels
 
+    units_start = world.units()
     sim = Simulator(world, rules=args.rules, engine=args.engine)
     if args.engine == "numba":
         compile_kernels()  # JIT (or cache load) is start-up, not simulation time
@@ -95,6 +94,8 @@ def run(args) -> int:
         "seed": world.seed,
         "at_rest": changed == 0 if args.ticks else None,  # unknown when no tick ran
         "hash": world.state_hash(),
+        "units": world.units(),
+        "ledger": ledger(units_start, world.units(), sim.ledger),
     }
     print(json.dumps(summary))
     return 0

@@ -9,6 +9,12 @@ can never contain such a line.  Recognised keys:
 - ``; start X Y`` / ``; exit X Y`` -- the marker positions.  The writer emits them only when a
   marker's cell holds water (then the grid shows the water digit), so the round trip stays exact.
 - ``; seed S`` -- the world's seed (written when non-zero).
+- ``; cell X Y NAME=UNITS ...`` -- the exact fluid contents of one cell whose mixture has no
+  one-character form (several liquids, a partial oil cell, gas over water...).  The grid shows
+  the most plentiful fluid's character there, so a reader that ignores metadata still sees a
+  sensible cave; with the line the round trip is exact.
+Level files hold the material and fluid layers; flags and timers start at zero on load (the
+``.npz`` form, ``core.npzfile``, holds every layer).
 Other ``;`` lines are comments and are ignored.
 
 Reading never returns a half-loaded world: every check runs before the World is built.
@@ -24,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from inprofundis_tui.core import materials as M
-from inprofundis_tui.core.world import World
+from inprofundis_tui.core.world import FLUID_LAYERS, LAYER_INDEX, LAYER_NAMES, World
 
 #: Documented size limit (also in levels/README.md).
 MAX_WIDTH = 8192
@@ -51,14 +57,17 @@ class LevelError(Exception):
         super().__init__(f"{where}: {message}")
 
 
-def _char_table() -> dict[str, tuple[int, int]]:
-    """char -> (material id, water units) for every plain cell character."""
-    table = {c: (m, 0) for c, m in M.CHAR_TO_MATERIAL.items()}
+def _char_table() -> dict[str, tuple[int, int, int]]:
+    """char -> (material id, fluid layer index or 0, units) for every plain cell character."""
+    water = LAYER_INDEX["water"]
+    table = {c: (m, 0, 0) for c, m in M.CHAR_TO_MATERIAL.items()}
     for units in range(1, M.CAPACITY + 1):
-        table[str(units)] = (M.AIR, units)
-    table[FULL_WATER_CHAR] = (M.AIR, M.CAPACITY)
-    table[START_CHAR] = (M.AIR, 0)
-    table[EXIT_CHAR] = (M.AIR, 0)
+        table[str(units)] = (M.AIR, water, units)
+    table[FULL_WATER_CHAR] = (M.AIR, water, M.CAPACITY)
+    for c, f in M.CHAR_TO_FLUID.items():
+        table[c] = (M.AIR, FLUID_LAYERS[f], M.CAPACITY)
+    table[START_CHAR] = (M.AIR, 0, 0)
+    table[EXIT_CHAR] = (M.AIR, 0, 0)
     return table
 
 
@@ -103,8 +112,8 @@ def parse_level(text: str, path: str = "<string>") -> World:
             MAX_WIDTH + 1,
         )
 
-    mat = np.zeros((height, width), np.uint8)
-    water = np.zeros((height, width), np.uint8)
+    cells = np.zeros((len(LAYER_NAMES), height, width), np.uint8)
+    mat = cells[LAYER_INDEX["mat"]]
     start = meta.get("start")
     exit_ = meta.get("exit")
     start_at = exit_at = None
@@ -119,9 +128,10 @@ def parse_level(text: str, path: str = "<string>") -> World:
                 if c not in table:
                     raise LevelError(path, _describe(c), first_row + y + 1, x + 1) from None
             raise
-        arr = np.array(codes, np.uint8).reshape(-1, 2)
+        arr = np.array(codes, np.int64).reshape(-1, 3)
+        xs = np.arange(len(row))
         mat[y, : len(row)] = arr[:, 0]
-        water[y, : len(row)] = arr[:, 1]
+        cells[arr[:, 1], y, xs] += arr[:, 2].astype(np.uint8)  # plane 0 (mat) gets += 0
         for marker in (START_CHAR, EXIT_CHAR):
             x = row.find(marker)
             while x >= 0:
@@ -146,8 +156,21 @@ def parse_level(text: str, path: str = "<string>") -> World:
                 raise LevelError(path, f"metadata {key} {x} {y} lies outside the grid")
             if M.SOLID[mat[y, x]]:
                 raise LevelError(path, f"metadata {key} {x} {y} lies inside a solid cell")
+    for (x, y, lineno, values) in meta.get("cells", ()):
+        if not (0 <= x < width and 0 <= y < height):
+            raise LevelError(path, f"metadata cell {x} {y} lies outside the grid", lineno, 1)
+        if M.SOLID[mat[y, x]]:
+            raise LevelError(path, f"metadata cell {x} {y} lies inside a solid cell", lineno, 1)
+        cells[list(FLUID_LAYERS), y, x] = 0  # the line gives the cell's whole contents
+        for name, units in values.items():
+            cells[LAYER_INDEX[name], y, x] = units
     seed = int(meta.get("seed", 0))
-    return World(mat, water, np.zeros_like(mat), seed=seed, tick=0, start=start, exit=exit_)
+    world = World.from_cells(cells, seed=seed, tick=0, start=start, exit=exit_)
+    try:
+        world.validate()
+    except ValueError as e:
+        raise LevelError(path, str(e)) from None
+    return world
 
 
 def _parse_meta(line: str, lineno: int, path: str, meta: dict) -> None:
@@ -161,6 +184,18 @@ def _parse_meta(line: str, lineno: int, path: str, meta: dict) -> None:
         if key in meta:
             raise LevelError(path, f"metadata '{key}' given twice", lineno, 1)
         meta[key] = (int(words[1]), int(words[2]))
+    elif key == "cell":
+        # ; cell X Y NAME=UNITS ...  -- the exact fluid contents of one cell whose mixture has
+        # no one-character form (format_level writes these; the grid shows an approximation).
+        if len(words) < 4 or not all(w.isdigit() for w in words[1:3]):
+            raise LevelError(path, "metadata 'cell' needs X Y then NAME=UNITS pairs", lineno, 1)
+        values = {}
+        for pair in words[3:]:
+            name, _, units = pair.partition("=")
+            if name not in M.FLUID_NAMES or not units.isdigit() or int(units) > M.CAPACITY:
+                raise LevelError(path, f"metadata 'cell': bad fluid amount {pair!r}", lineno, 1)
+            values[name] = int(units)
+        meta.setdefault("cells", []).append((int(words[1]), int(words[2]), lineno, values))
     elif key == "seed":
         if len(words) != 2 or not words[1].isdigit():
             raise LevelError(path, "metadata 'seed' needs one whole number", lineno, 1)
@@ -215,9 +250,26 @@ def format_level(world: World) -> str:
     chars[:] = char_of_mat[world.mat]
     if np.any(chars == "?"):
         raise ValueError("the mat array holds a material without a level-file character")
+    fl = world.cells[list(FLUID_LAYERS)]  # (NFLUID, H, W)
     wet = world.water > 0
     digits = np.array([" "] + [str(i) for i in range(1, M.CAPACITY)] + [FULL_WATER_CHAR])
     chars[wet] = digits[world.water[wet]]
+    others = fl.sum(axis=0) - world.water  # units of fluids other than water
+    exact = others == 0  # water-only cells: the digit says it all
+    for c, f in M.CHAR_TO_FLUID.items():
+        full = (fl[f] == M.CAPACITY) & (fl.sum(axis=0) == M.CAPACITY)
+        chars[full] = c
+        exact |= full
+    cell_lines = []
+    for y, x in zip(*np.nonzero(~exact)):
+        # A mixture (or a partial non-water fluid) has no one-character form: the grid shows
+        # the most plentiful fluid's character, a `; cell` line gives the exact contents.
+        top = int(np.argmax(fl[:, y, x]))
+        chars[y, x] = digits[min(fl[top, y, x], M.CAPACITY)] if top == M.WATER else (
+            M.FLUIDS["char"][top])
+        pairs = " ".join(f"{M.FLUID_NAMES[f]}={int(fl[f, y, x])}" for f in range(M.NFLUID)
+                         if fl[f, y, x])
+        cell_lines.append(f"; cell {x} {y} {pairs}")
     meta_lines = []
     marked = None  # the cell already showing a marker character
     for key, pos, ch in (("start", world.start, START_CHAR), ("exit", world.exit, EXIT_CHAR)):
@@ -226,13 +278,14 @@ def format_level(world: World) -> str:
         x, y = pos
         # A marker goes in the grid only on a dry cell not already showing the other marker;
         # otherwise as a metadata line (a wet cell keeps its digit, a shared cell keeps '@').
-        if world.water[y, x] == 0 and marked != (x, y):
+        if not fl[:, y, x].any() and marked != (x, y):
             chars[y, x] = ch
             marked = (x, y)
         else:
             meta_lines.append(f"; {key} {x} {y}")
     if world.seed:
         meta_lines.insert(0, f"; seed {world.seed}")
+    meta_lines += cell_lines
     rows = ["".join(r) for r in chars]
     return "".join(m + "\n" for m in meta_lines) + "".join(r + "\n" for r in rows)
 

@@ -506,3 +506,21 @@ def python_ticks():
         water_tick_classic=tick(RULES_CLASSIC),
         water_tick_level=tick(RULES_LEVEL),
     )
+
+
+_PY_TICK = {}
+
+
+def tick_function(rules, engine):
+    """The one-tick kernel of ruleset id ``rules`` for ``engine`` (the tick pipeline's water
+    pass; ``water_ticks`` is the multi-tick loop of water-only worlds)."""
+    if engine == "numba":
+        return water_tick_classic if rules == RULES_CLASSIC else water_tick_level
+    if rules not in _PY_TICK:
+        from inprofundis_tui.core import hashing
+
+        _PY_TICK[rules] = rebind(
+            water_tick, f"water_tick_py{rules}", RULES=rules, hash5=hashing.hash5,
+            leading_zeros=hashing.leading_zeros64, trailing_zeros=hashing.trailing_zeros64,
+        )
+    return _PY_TICK[rules]

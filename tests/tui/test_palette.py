@@ -22,7 +22,8 @@ def test_ascii_palette_has_only_ascii_in_every_layer():
 def test_few_distinct_styles_and_texture_by_glyph_not_style():
     pal = P.build_palette("unicode")
     normal = pal.style_id[: pal.n]
-    assert len(set(normal.tolist())) <= 12  # few styles: cheap over SSH
+    # few styles (cheap over SSH): one per cell material, water's depth bands and the markers
+    assert len(set(normal.tolist())) <= M.NCELL + 7
     rock = [int(pal.base_code[M.ROCK]) + v for v in range(P.VARIANTS)]
     assert len({int(pal.style_id[c]) for c in rock}) == 1  # one style for all rock
     assert len({pal.glyph_of(c) for c in rock}) > 1  # but textured glyphs

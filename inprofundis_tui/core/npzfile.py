@@ -1,0 +1,100 @@
+"""The ``.npz`` form of a world: every layer of ``core.world.LAYERS`` as a uint8 H x W array,
+plus what SPEC 4 and 7 name (``solid``, ``mat_names``) and the world's seed, tick and markers.
+
+Exact: ``read_npz(write_npz(w))`` gives back every layer (flags and timers included), so any
+world state -- mixtures, partial fluids, fire timers -- round-trips through ``sim --out``.
+Format version ``NPZ_VERSION``; a file from another version, or one whose arrays break the
+world's invariants, is refused with a one-line ``LevelError``.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+from inprofundis_tui.core import materials as M
+from inprofundis_tui.core.levelfile import MAX_HEIGHT, MAX_WIDTH, LevelError, atomic_write_bytes
+from inprofundis_tui.core.world import LAYER_NAMES, World
+
+NPZ_VERSION = 2  # 1: water, solid, mat, flags, tick (before the schema); 2: every layer
+
+
+def npz_bytes(world: World) -> bytes:
+    buf = io.BytesIO()
+    arrays = {name: np.ascontiguousarray(a) for name, a in world.layers().items()}
+    np.savez_compressed(
+        buf,
+        **arrays,
+        solid=M.MATERIALS["solid"][world.mat],
+        mat_names=np.array([str(n) for n in M.MATERIALS["name"]]),
+        fluid_names=np.array(M.FLUID_NAMES),
+        tick=np.int64(world.tick),
+        seed=np.int64(world.seed),
+        start=np.int64(world.start if world.start is not None else (-1, -1)),
+        exit=np.int64(world.exit if world.exit is not None else (-1, -1)),
+        npz_version=np.int64(NPZ_VERSION),
+    )
+    return buf.getvalue()
+
+
+def write_npz(world: World, path: str | os.PathLike) -> None:
+    """Write every layer, atomically (OSError on failure, an old file untouched)."""
+    atomic_write_bytes(path, npz_bytes(world))
+
+
+def read_npz(path: str | os.PathLike) -> World:
+    """Load a world written by ``write_npz``; any failure is a one-line LevelError."""
+    shown = str(path)
+    p = Path(path)
+    if not p.exists():
+        raise LevelError(shown, "no such file")
+    if p.is_dir():
+        raise LevelError(shown, "is a directory, not a world file")
+    try:
+        with np.load(p, allow_pickle=False) as z:
+            data = {k: z[k] for k in z.files}
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as e:
+        raise LevelError(shown, f"not a readable .npz world: {e}") from None
+    version = int(data.get("npz_version", 1))
+    if version != NPZ_VERSION:
+        raise LevelError(shown, f".npz world version {version}; this build reads {NPZ_VERSION}")
+    names = [str(n) for n in data.get("mat_names", [])]
+    if names != [str(n) for n in M.MATERIALS["name"]][: len(names)]:
+        raise LevelError(shown, "material table differs from this build's")
+    missing = [n for n in LAYER_NAMES if n not in data]
+    if missing:
+        raise LevelError(shown, f"missing layer {missing[0]!r}")
+    shape = data["mat"].shape
+    if len(shape) != 2 or not (1 <= shape[0] <= MAX_HEIGHT and 1 <= shape[1] <= MAX_WIDTH):
+        raise LevelError(shown, f"grid shape {shape} is outside the size limit")
+    for n in LAYER_NAMES:
+        if data[n].shape != shape or data[n].dtype != np.uint8:
+            raise LevelError(shown, f"layer {n!r}: shape {data[n].shape} dtype {data[n].dtype}")
+    cells = np.stack([data[n] for n in LAYER_NAMES])
+
+    def marker(key):
+        v = [int(a) for a in np.asarray(data.get(key, (-1, -1))).ravel()]
+        return None if len(v) != 2 or v[0] < 0 else (v[0], v[1])
+
+    world = World.from_cells(
+        cells, seed=int(data.get("seed", 0)), tick=int(data.get("tick", 0)),
+        start=marker("start"), exit=marker("exit"),
+    )
+    try:
+        world.validate()
+    except ValueError as e:
+        raise LevelError(shown, str(e)) from None
+    return world
+
+
+def read_world(path: str | os.PathLike) -> World:
+    """A level file (text) or an ``.npz`` world, by suffix."""
+    from inprofundis_tui.core.levelfile import read_level
+
+    if str(path).lower().endswith(".npz"):
+        return read_npz(path)
+    return read_level(path)

@@ -1,0 +1,81 @@
+"""The tick pipeline: one entry per phenomenon, in the order a tick runs them.
+
+Each pass is an in-place scan of its own (SPEC 5 style: bottom-up for what falls, top-down
+for what rises, nocalc marks, alternating scan direction) in its own module, compiled once
+for numba and run uncompiled for the python engine.  A pass is switched on for a ``step``
+call when any layer or cell material it acts on is present (``wakes``), or when a pass that
+is on can create one (``makes``) -- so a scene pays only for what it holds.
+
+``run(ctx)`` advances its phenomenon by one tick and returns how many writes it made to the
+``mat`` layer or a liquid layer (a non-zero count wakes the water kernel's sleeping
+segments).  It adds reaction amounts to ``ctx.sim.ledger`` (created, destroyed per fluid) and
+appends impacts to ``ctx.sim.hits``.
+
+To add a phenomenon: a module with its kernel and a ``run(ctx)``, and one ``Pass`` line below.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+
+@dataclass
+class TickContext:
+    sim: object  # the Simulator (world, rules, engine, ledger, hits, scratch)
+    tick: int  # the world tick being computed
+    tc: int  # this tick's number within the current step call (1, 2, ...)
+
+
+@dataclass(frozen=True)
+class Pass:
+    name: str
+    run: Callable[[TickContext], int]
+    wakes: tuple[str, ...]  # layer or material names whose presence switches the pass on
+    makes: tuple[str, ...] = ()  # what it can create (switches on the passes that act on it)
+
+
+def _water_pass(ctx: TickContext) -> int:
+    """The water kernel, one tick (its sleep state kept across the call by the engine)."""
+    from inprofundis_tui.simulation import water as W
+
+    sim = ctx.sim
+    wd = sim.world
+    fn = W.tick_function(sim._rules_id, sim.engine)
+    fn(wd.mat, wd.water, wd.flags, sim._solid, sim.seed32, ctx.tick, sim._mark, sim._touch,
+       sim._tcnt, sim._segstate, ctx.tc)
+    return 0
+
+
+PASSES: list[Pass] = [
+    Pass("water", _water_pass, wakes=("water",)),
+]
+
+
+def active(present: dict[str, bool]) -> list[Pass]:
+    """The passes to run for a world whose present layers/materials are ``present``."""
+    on = {name for name, here in present.items() if here}
+    chosen: list[Pass] = []
+    changed = True
+    while changed:  # close over ``makes``: a pass that can create steam switches steam on
+        changed = False
+        for p in PASSES:
+            if p not in chosen and any(w in on for w in p.wakes):
+                chosen.append(p)
+                on.update(p.makes)
+                changed = True
+    return [p for p in PASSES if p in chosen]
+
+
+def compile_all() -> None:
+    """Compile (or load from cache) every pass's kernels on a tiny world."""
+    from inprofundis_tui.core.world import World
+    from inprofundis_tui.simulation.engine import Simulator
+
+    for p in PASSES:
+        if p.name == "water":
+            continue
+        tiny = World.empty(6, 5)
+        sim = Simulator(tiny, engine="numba")
+        sim.force_pipeline = True
+        p.run(TickContext(sim, 0, 1))
