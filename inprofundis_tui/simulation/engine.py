@@ -28,6 +28,7 @@ from inprofundis_tui.core import hashing
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import World
 from inprofundis_tui.simulation import passes as P
+from inprofundis_tui.simulation import presence
 from inprofundis_tui.simulation import water as W
 from inprofundis_tui.simulation.jitconfig import kernel
 
@@ -122,8 +123,7 @@ class Simulator:
     def active_passes(self) -> list:
         """The passes this world needs now (a pass is on when anything it acts on is present,
         or when a pass that is on can create it)."""
-        present = self.world.present()
-        return P.active(present)
+        return P.active(presence.present(self.world, self.engine))
 
     def step(self, ticks: int = 1) -> np.ndarray:
         """Advance ``ticks`` ticks; returns the changed-cell count of each tick (int64 array)."""
