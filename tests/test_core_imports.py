@@ -68,3 +68,17 @@ def test_probe_detects_textual():
     )
     assert r.returncode == 0, r.stderr
     assert "textual" in json.loads(r.stdout.strip().splitlines()[-1])["ui"]
+
+
+def test_import_linter_contracts_are_kept():
+    """pyproject's import-linter contracts: layers core -> simulation -> generation -> game ->
+    tui -> cli point one way, and only tui imports textual or rich."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    exe = Path(sys.executable).parent / "lint-imports"
+    root = Path(__file__).resolve().parents[1]
+    r = subprocess.run([str(exe), "--no-cache"], cwd=root, capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-2000:]
+    assert "2 kept, 0 broken" in r.stdout

@@ -111,7 +111,7 @@ def run(args) -> int:
     # would never reach the app.  The tty knows the truth.
     os.environ.pop("COLUMNS", None)
     os.environ.pop("LINES", None)
-    from inprofundis_tui.tui.worldsource import start_warmup
+    from inprofundis_tui.game.worldsource import start_warmup
 
     start_warmup()  # JIT work overlaps the UI's imports and start-up
     from inprofundis_tui.tui.app import InProfundisApp

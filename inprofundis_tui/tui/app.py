@@ -15,7 +15,7 @@ from textual.app import App, SystemCommand
 
 from inprofundis_tui.tui import keymap
 from inprofundis_tui.tui.options import Options
-from inprofundis_tui.tui.worldsource import Job
+from inprofundis_tui.game.worldsource import Job
 
 #: Command palette entries on the cave screen: (title, help, action on the screen).
 CAVE_COMMANDS = (

@@ -28,7 +28,7 @@ from textual.scroll_view import ScrollView
 from textual.strip import Strip
 
 from inprofundis_tui.tui import palette as P
-from inprofundis_tui.tui.runner import SimRunner
+from inprofundis_tui.game.clock import SimRunner
 
 
 class MapView(ScrollView, can_focus=True, inherit_bindings=False):

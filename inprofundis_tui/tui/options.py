@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 # No numba/engine import here: the loading screen must show before the JIT stack loads.
-DEFAULT_RATE = 30  # ticks per second at start
+from inprofundis_tui.game.defaults import DEFAULT_RATE
 DEFAULT_FPS = 30
 #: Over SSH (``SSH_CONNECTION`` set) fewer frames: each frame costs bytes on a slow link.
 SSH_FPS = 20

@@ -3,7 +3,7 @@
 import time
 
 from inprofundis_tui.core.levelfile import parse_level
-from inprofundis_tui.tui.runner import RATES, SimRunner
+from inprofundis_tui.game.clock import RATES, SimRunner
 
 LEVEL = "#######\n#~~~  #\n#     #\n#######\n"
 

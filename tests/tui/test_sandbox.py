@@ -6,7 +6,7 @@ import pytest
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.levelfile import parse_level
 from inprofundis_tui.simulation.engine import Simulator
-from inprofundis_tui.tui.sandbox import DAM_REACH, Sandbox
+from inprofundis_tui.game.sandbox import DAM_REACH, Sandbox
 
 BOX = """\
 ##########

@@ -26,8 +26,8 @@ from inprofundis_tui.core.levelfile import write_level
 from inprofundis_tui.tui import keymap
 from inprofundis_tui.tui.mapview import MapView
 from inprofundis_tui.tui.options import MIN_SIZE, PANEL_MIN_WIDTH
-from inprofundis_tui.tui.runner import SimRunner
-from inprofundis_tui.tui.sandbox import BRUSH_SIZES, TOOLS
+from inprofundis_tui.game.clock import SimRunner
+from inprofundis_tui.game.sandbox import BRUSH_SIZES, TOOLS
 from inprofundis_tui.tui.widgets import (
     Quiet,
     StatusBar,

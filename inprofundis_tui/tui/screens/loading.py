@@ -14,7 +14,7 @@ from textual.containers import Vertical
 from textual.screen import Screen
 from textual.widgets import ProgressBar, Static
 
-from inprofundis_tui.tui.worldsource import Job, prepare
+from inprofundis_tui.game.worldsource import Job, prepare
 
 
 class LoadingScreen(Screen):

@@ -28,8 +28,8 @@ from collections import deque
 
 from inprofundis_tui.core.world import World
 from inprofundis_tui.simulation.engine import DEFAULT_ENGINE, DEFAULT_RULES, Simulator
-from inprofundis_tui.tui.options import DEFAULT_RATE
-from inprofundis_tui.tui.sandbox import Sandbox
+from inprofundis_tui.game.defaults import DEFAULT_RATE
+from inprofundis_tui.game.sandbox import Sandbox
 
 #: Speeds offered by + and - (ticks per second).
 RATES = (1, 2, 5, 10, 15, 20, 30, 45, 60, 90, 120, 240, 480, 960)
