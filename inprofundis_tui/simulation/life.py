@@ -21,7 +21,7 @@ the cells still to be visited can read as the current state.  Both are here:
 
 Which is faster (``inprofundis bench --only life``, 1024x1024 soup, one thread, a shared
 machine): the phase swap and double buffering run within a few percent of each other (both
-~0.095 ms a tick, ~1.1e10 cell-updates/s); the fix-up pass costs ~20% more.  Placeholders
+~0.095 ms a tick, ~1.1e10 cell-updates/s); the fix-up pass costs 15-30% more.  Placeholders
 cost a mask per neighbour row read and a merge per write, double buffering a second grid's
 worth of memory traffic; at 1 MiB a grid both fit the cache, so they come out even.
 
