@@ -390,3 +390,17 @@ def test_out_round_trip_continues_the_run(cli, tmp_path):
     rest = life_json(cli, out, "--ticks", "40", "--wrap", "--width", half["width"],
                      "--height", half["height"])
     assert rest["hash"] == whole["hash"] and rest["population"] == whole["population"]
+
+
+def test_headless_life_never_loads_the_ui():
+    import subprocess
+    import sys
+
+    probe = (
+        "import sys; from inprofundis_tui.cli.main import main; "
+        f"rc = main(['life', {str(GLIDER)!r}, '--ticks', '3']); "
+        "ui = [m for m in sys.modules if m.split('.')[0] in ('textual', 'rich')]; "
+        "print(rc, len(ui))"
+    )
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
+    assert out.stdout.splitlines()[-1] == "0 0", out.stdout
