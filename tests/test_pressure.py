@@ -297,3 +297,16 @@ def test_bench_plot_dir_that_is_a_file_is_refused(tmp_path, cli_error):
     f = tmp_path / "file"
     f.write_text("x")
     cli_error("bench", "--plot", str(f), match="not a directory")
+
+
+@pytest.mark.parametrize("engine", ["numba", "python"])
+def test_tick_pipeline_runs_pressure_too(engine):
+    """With other passes on (``force_pipeline``), the water pass is the pressure tick: the same
+    world and counts as the water-only loop."""
+    a, b = read_level(LEVELS / "u_tube.txt"), read_level(LEVELS / "u_tube.txt")
+    ca = Simulator(a, engine=engine).step(90)
+    sb = Simulator(b, engine=engine)
+    sb.force_pipeline = True
+    cb = sb.step(90)
+    assert ca.tolist() == cb.tolist() and a.same_cells(b)
+    assert ca[-1] == 0 and column_surface(b, 4) == column_surface(b, 14)

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from inprofundis_tui.cli.errors import CliError
 
-TABLES = ("engine", "warm", "warmup", "pressure", "app")
+TABLES = ("engine", "warm", "warmup", "pressure", "app", "life")
 
 
 def add_parser(sub, help_text: str) -> None:
@@ -88,6 +88,8 @@ def run(args) -> int:
         ("pressure", "inprofundis_tui.bench.pressure", "pressure_table", "format_table",
          "Pressure: run time against error"),
         ("app", "inprofundis_tui.bench.app", "app_table", "format_app", "Terminal app"),
+        ("life", "inprofundis_tui.bench.life", "life_table", "format_life",
+         "Life: random soup, in place (placeholders) vs double-buffered, one thread"),
     )
     for name, modname, table_fn, format_fn, heading in optional:
         if name not in only:

@@ -632,3 +632,60 @@ def python_ticks(with_params=False):
     if with_params:
         return with_py
     return make_water_ticks(with_py)
+
+
+def water_tick_pressure(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate, tc):
+    """One tick of the pressure rules on its own (the tick pipeline's water pass, used when
+    other materials are present): the pressure pass, then the level rules.  Other passes may
+    change the rock between ticks, so nothing is kept: a fresh open mask, every body counted
+    as written.  Returns the tick's exact changed count like ``water_tick``."""
+    H = water.shape[0]
+    W = water.shape[1]
+    opn = np.empty((H, W), np.uint8)
+    open_mask(mat, solid, opn)
+    cap = H * W // 32 + 64
+    nlog = -1
+    while nlog < 0:
+        runs = np.empty((RUN_ROWS, cap), np.int64)
+        best = np.empty((BEST_ROWS, cap), np.int64)
+        plog = np.empty((5, 2 * cap), np.int64)
+        pmark = np.zeros((H, W), np.uint8)
+        seg_seen = np.full((H, segstate.shape[2]), -1, np.int64)
+        nlog = pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, P_UNITS,
+                             seg_seen)
+        cap *= 2
+    c = water_tick_level(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate, tc)
+    if nlog > 0:
+        c += changed_correction(water, flags, plog, pmark, nlog)
+    return c
+
+
+water_tick_pressure_jit = kernel(water_tick_pressure)
+_PY_TICK = {}
+
+
+def tick_function(rules, engine):
+    """The one-tick kernel of ruleset id ``rules`` for ``engine`` (the tick pipeline's water
+    pass; ``water_ticks`` is the multi-tick loop of water-only worlds)."""
+    if engine == "numba":
+        if rules == RULES_PRESSURE:
+            return water_tick_pressure_jit
+        return water_tick_classic if rules == RULES_CLASSIC else water_tick_level
+    if rules not in _PY_TICK:
+        from inprofundis_tui.core import hashing
+        from inprofundis_tui.simulation import pressure as P
+
+        plain = RULES_LEVEL if rules == RULES_PRESSURE else rules
+        one = rebind(
+            water_tick, f"water_tick_py{plain}", RULES=plain, hash5=hashing.hash5,
+            leading_zeros=hashing.leading_zeros64, trailing_zeros=hashing.trailing_zeros64,
+        )
+        if rules == RULES_PRESSURE:
+            one = rebind(
+                water_tick_pressure, "water_tick_pressure_py", water_tick_level=one,
+                pressure_pass=rebind(P.pressure_pass, "pressure_pass_py",
+                                     trailing_zeros=hashing.trailing_zeros64),
+                changed_correction=P.changed_correction, open_mask=P.open_mask,
+            )
+        _PY_TICK[rules] = one
+    return _PY_TICK[rules]
