@@ -82,7 +82,7 @@ class ParamSim:
         self.touch = np.zeros((8, w), np.int64)
         self.tcnt = np.zeros(2, np.int64)
         self.segstate = np.zeros((7, h + 1, (w + W.SEG - 1) // W.SEG), np.int64)
-        self.psave = np.zeros((3, h, w), np.uint8)
+        self.psave = np.zeros((4, h, w), np.uint8)
         self.pvalid = np.zeros(2, np.int64)
 
     def step(self, n: int) -> np.ndarray:

@@ -478,11 +478,12 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
     """``water_ticks`` with the pressure pass's parameters: ``p_units`` units per move at most,
     a pass on every tick whose number is a multiple of ``p_every`` (``simulation/pressure.py``).
 
-    psave: uint8 (3, H, W), pvalid: int64 (2,): kept between calls (see ``pressure_state``):
+    psave: uint8 (4, H, W), pvalid: int64 (2,): kept between calls (see ``pressure_state``):
     psave[1] a copy of ``mat`` and psave[2] its open mask (valid when pvalid[1] is 1 and ``mat``
     still equals the copy); psave[0] water on which a pass moved nothing, with that rock (valid
     when pvalid[0] is 1).  If the world still equals it the first pass is skipped too, so a
-    world at rest pays two compares per call, not a pass.
+    world at rest pays two compares per call, not a pass.  psave[3] is the pass's all-zero
+    mark plane (kept, so no call clears H x W bytes).
     """
     segstate[:] = 0
     touch[0:2] = 0  # stamps
@@ -495,7 +496,7 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
     runs = np.empty((RUN_ROWS, cap), np.int64)
     best = np.empty((BEST_ROWS, cap), np.int64)
     plog = np.empty((5, 2 * cap), np.int64)
-    pmark = np.zeros((1, 1), np.uint8)
+    pmark = psave[3]  # all zero between passes (changed_correction clears what a pass set)
     seg_seen = np.full((H, segstate.shape[2]), -1, np.int64)  # no previous pass: all written
     allocated = False
     quiet_at = -1  # the write total at the last pass that moved nothing (-1: none yet)
@@ -520,7 +521,6 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
                 runs = np.empty((RUN_ROWS, cap), np.int64)
                 best = np.empty((BEST_ROWS, cap), np.int64)
                 plog = np.empty((5, 2 * cap), np.int64)
-                pmark = np.zeros((H, W), np.uint8)
             if tw != quiet_at:  # skipped exactly: nothing it reads was written since
                 nlog = pressure_pass(psave[2], water, flags, segstate, runs, best, plog, pmark,
                                      p_units, seg_seen)
@@ -559,7 +559,7 @@ water_ticks_with_jit = kernel(water_ticks_with)
 
 
 _PRESSURE_STATE = {}
-_NO_SAVE = np.zeros((3, 1, 1), np.uint8)
+_NO_SAVE = np.zeros((4, 1, 1), np.uint8)
 
 
 def pressure_state(segstate, water):
@@ -570,7 +570,7 @@ def pressure_state(segstate, water):
     ent = _PRESSURE_STATE.get(key)
     if ent is None or ent[0]() is not segstate or ent[1].shape[1:] != water.shape:
         ref = weakref.ref(segstate, lambda _r, key=key: _PRESSURE_STATE.pop(key, None))
-        ent = (ref, np.zeros((3,) + water.shape, np.uint8), np.zeros(2, np.int64))
+        ent = (ref, np.zeros((4,) + water.shape, np.uint8), np.zeros(2, np.int64))
         _PRESSURE_STATE[key] = ent
     return ent[1], ent[2]
 
