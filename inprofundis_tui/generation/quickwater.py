@@ -23,10 +23,13 @@ state is computed directly, on the segment graph of ``generation.segments``:
 5. Write back: full segments get 8 units per cell; each lake's surface gets its units spread as
    evenly as whole units allow (every cell L or L+1), first cells first.
 
-Why the result is at rest under the default ("level") rules, whatever the flags or the tick:
-every water cell with open space below sits on a full cell (no fall, no pour), and every row of
-open cells connected to water holds levels within one unit of each other, bounded by solid cells
-(no sideways move needs a 2-unit gradient, no plateau transfer finds a cell two units lower).
+Why the result is at rest under the "level" rules and the default "pressure" rules, whatever
+the flags or the tick: every water cell with open space below sits on a full cell (no fall, no
+pour), and every row of open cells connected to water holds levels within one unit of each
+other, bounded by solid cells (no sideways move needs a 2-unit gradient, no plateau transfer
+finds a cell two units lower).  Pressure moves nothing either: a body's full rows lie under its
+lake's surface row, whose cells hold L or L+1, so no source stands two units over a target (a
+full cell under rock below the surface row is no higher than the surface row's floor).
 ``tests/test_settle.py`` checks this on random worlds.
 
 Mass: units are moved, never created: the kernel returns any units it could not place
