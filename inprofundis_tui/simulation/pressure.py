@@ -49,7 +49,10 @@ Sleeping stays exact: every cell the pass writes bumps its (row, segment) write 
 row counter in ``segstate`` (what the ordinary kernel's sleep tests read).  The pass itself is
 skipped exactly: it reads only the water and the rock, so when nothing was written since a pass
 that moved nothing (the sum of the row counters is unchanged), it would move nothing again.
-Between calls ``water.pressure_state`` keeps a *quiet certificate*: the water of the last pass
+Body by body as well: a body none of whose runs' cells, nor the cells above, below and beside
+them, lies in a (row, segment) written since the previous pass (``seg_seen``) is the very same
+body around the very same cells, so it keeps that pass's verdict, which was "no move" (a move
+writes inside those segments); its sources and targets are not searched.  Between calls ``water.pressure_state`` keeps a *quiet certificate*: the water of the last pass
 that moved nothing (when nothing was written after it), with the rock it saw.  A call whose
 world still equals it, word for word, skips its first pass too, so a world at rest pays two
 memory compares per call and no pass at all.  The same kept copy of the rock carries the open
@@ -120,6 +123,15 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, s
         wr = water[y]
         wr64 = water[y, : nwords * 8].view(np.int64)
         start = -1
+        acc = 0
+        for k in range(nwords):  # a row with no full cell at all (the common case) is skipped
+            acc |= wr64[k]
+        for x in range(nwords * 8, W):
+            acc |= int(wr[x])
+        if (acc >> 3) & LOW_BITS == 0:  # no byte with bit 3 set: no level-8 cell
+            prev_lo = nr
+            prev_hi = nr
+            continue
         for k in range(nwords + (1 if ntail > 0 else 0)):
             if k < nwords:
                 wv = wr64[k]
