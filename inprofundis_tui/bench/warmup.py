@@ -42,9 +42,15 @@ def _changing(world) -> int:
     return int(Simulator(world.copy()).step(1)[0])
 
 
-def _misplaced(world, reference) -> int:
-    diff = world.water.astype(np.int64) - reference.water.astype(np.int64)
+def misplaced_units(water, reference_water) -> int:
+    """Water units not where the reference has them: the positive part of the difference, so
+    each misplaced unit counts once (arrays of the same shape; also used by bench/region.py)."""
+    diff = water.astype(np.int64) - reference_water.astype(np.int64)
     return int(diff[diff > 0].sum())
+
+
+def _misplaced(world, reference) -> int:
+    return misplaced_units(world.water, reference.water)
 
 
 def _record(size, method, budget, report, world, reference, ref_at_rest) -> dict:

@@ -1,0 +1,164 @@
+"""Region mode (simulation/region.py): the view plus a margin simulated, the rest frozen."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from inprofundis_tui.bench.warmup import misplaced_units
+from inprofundis_tui.generation.caves import generate_cave
+from inprofundis_tui.generation.settle import settle_fast
+from inprofundis_tui.simulation.engine import Simulator
+from inprofundis_tui.simulation.region import (
+    ALIGN_X,
+    ALIGN_Y,
+    Rect,
+    RegionSimulator,
+    region_for,
+    stale_boxes,
+)
+
+W, H = 160, 80
+
+
+@pytest.fixture(scope="module")
+def cave():
+    return generate_cave(3, W, H)  # water released, not settled: it flows
+
+
+def _path(rng, n):
+    """A random walk of views (x, y, w, h), some partly outside the world, with step sizes."""
+    x, y = 40, 20
+    out = []
+    for _ in range(n):
+        x += int(rng.integers(-12, 13))
+        y += int(rng.integers(-6, 7))
+        out.append(((x, y, 48, 24), int(rng.integers(1, 6))))
+    return out
+
+
+def _run_path(world, path, margin, strategy, engine="numba", check=None):
+    rs = RegionSimulator(world, margin=margin, catch_up=strategy, catch_ticks=30,
+                         settle=settle_fast, engine=engine)
+    for view, n in path:
+        rs.set_view(*view)
+        before = world.cells.copy()
+        r = rs.region
+        rs.step(n)
+        if check is not None:
+            check(before, r, rs)
+    return rs
+
+
+def test_region_over_the_whole_world_is_the_full_simulation(cave):
+    full = cave.copy()
+    reg = cave.copy()
+    rs = RegionSimulator(reg, margin=0)
+    rs.set_view(0, 0, W, H)
+    assert rs.region == Rect(0, 0, W, H)
+    sim = Simulator(full)
+    for n in (1, 7, 1, 30, 2):
+        c_full = sim.step(n)
+        c_reg = rs.step(n)
+        assert np.array_equal(c_full, c_reg)
+        assert reg.same_cells(full) and reg.tick == full.tick
+    assert rs.catchups == []
+
+
+def test_margin_covering_the_world_has_no_error_and_small_margins_do(cave):
+    full = cave.copy()
+    Simulator(full).step(120)
+    errors = {}
+    for margin in (0, 8, max(W, H)):
+        w = cave.copy()
+        rs = RegionSimulator(w, margin=margin)
+        rs.set_view(56, 28, 48, 24)
+        rs.step(120)
+        errors[margin] = misplaced_units(w.water, full.water)
+    assert errors[max(W, H)] == 0
+    assert errors[0] > 0  # a flowing cave frozen outside a small region differs
+    assert errors[0] >= errors[8]
+
+
+@pytest.mark.parametrize("strategy", ["none", "ticks", "settle", "auto"])
+def test_mass_exact_frozen_part_untouched_world_valid(cave, strategy):
+    total = cave.total_water()
+
+    def check(before, r, rs):
+        w = rs.world
+        assert w.total_water() == total
+        w.validate()
+        # Outside this step's region nothing changed: not by the step, not by a catch-up
+        # (catch-ups only touch stale tiles of the region).
+        mask = np.ones((H, W), bool)
+        mask[r.y0:r.y1, r.x0:r.x1] = False
+        assert np.array_equal(w.cells[:, mask], before[:, mask])
+
+    path = _path(np.random.default_rng(5), 40)
+    rs = _run_path(cave.copy(), path, 8, strategy, check=check)
+    assert len(rs.catchups) > 0
+    if strategy != "none":
+        assert all(c["strategy"] in ("ticks", "settle") for c in rs.catchups)
+    assert not rs.total_ledger().any()  # water only: no reaction made or used up fluid
+
+
+def test_moving_view_is_deterministic_and_engines_agree(cave):
+    path = _path(np.random.default_rng(11), 25)
+    a = cave.copy()
+    b = cave.copy()
+    _run_path(a, path, 8, "ticks")
+    _run_path(b, path, 8, "ticks")
+    assert a.same_cells(b)
+    assert not a.same_cells(cave)
+    small = generate_cave(4, 80, 24)
+    p = [((x, 4, 24, 12), 2) for x in range(0, 60, 6)]
+    c, d = small.copy(), small.copy()
+    _run_path(c, p, 4, "auto")
+    _run_path(d, p, 4, "auto", engine="python")
+    assert c.same_cells(d)
+
+
+def test_catch_up_runs_on_what_comes_into_view(cave):
+    w = cave.copy()
+    rs = RegionSimulator(w, margin=0, catch_up="ticks", catch_ticks=10)
+    rs.set_view(0, 0, 64, 32)
+    rs.step(20)
+    rs.set_view(32, 0, 64, 32)  # 32 new columns come into view, 20 ticks behind
+    rs.step(1)
+    assert [c["box"] for c in rs.catchups] == [(64, 0, 96, 32)]
+    assert rs.catchups[0]["lag"] == 20 and rs.catchups[0]["ticks"] == 10
+    # Only the region is current; the columns left behind (0..32) are 1 tick behind now.
+    assert rs.stale_tiles() == rs.stamp.size - (64 // ALIGN_X) * (32 // ALIGN_Y)
+
+
+def test_region_alignment_and_clipping():
+    assert region_for(100, 50, (13, 7, 10, 10), 0) == Rect(8, 6, 24, 18)
+    assert region_for(100, 50, (-20, -20, 30, 30), 4) == Rect(0, 0, 16, 14)
+    assert region_for(100, 50, (90, 45, 30, 30), 4) == Rect(80, 40, 100, 50)
+    assert region_for(100, 50, (300, 300, 5, 5), 0).empty()
+    r = region_for(1024, 512, (412, 227, 200, 60), 16)
+    assert r.x0 % ALIGN_X == 0 and r.y0 % ALIGN_Y == 0
+
+
+def test_stale_boxes_cover_exactly_a_rectangle_minus_a_rectangle():
+    rng = np.random.default_rng(2)
+    for _ in range(200):
+        th, tw = int(rng.integers(1, 9)), int(rng.integers(1, 9))
+        stale = np.ones((th, tw), bool)
+        y0, x0 = int(rng.integers(0, th + 1)), int(rng.integers(0, tw + 1))
+        y1, x1 = int(rng.integers(y0, th + 1)), int(rng.integers(x0, tw + 1))
+        stale[y0:y1, x0:x1] = False
+        cover = np.zeros_like(stale, int)
+        for a, b, c, d in stale_boxes(stale):
+            cover[a:c, b:d] += 1
+        assert np.array_equal(cover, stale.astype(int))
+
+
+def test_bad_arguments():
+    w = generate_cave(1, 80, 24)
+    with pytest.raises(ValueError):
+        RegionSimulator(w, catch_up="sometimes")
+    with pytest.raises(ValueError):
+        RegionSimulator(w, catch_up="settle")  # needs settle=
+    with pytest.raises(ValueError):
+        RegionSimulator(w, rules="nope")
