@@ -44,7 +44,9 @@ def _run_path(world, path, margin, strategy, engine="numba", check=None):
         rs.set_view(*view)
         before = world.cells.copy()
         r = rs.region
+        k = len(rs.catchups)
         rs.step(n)
+        rs.step_boxes = [Rect(*c["box"]) for c in rs.catchups[k:]]
         if check is not None:
             check(before, r, rs)
     return rs
@@ -88,10 +90,10 @@ def test_mass_exact_frozen_part_untouched_world_valid(cave, strategy):
         w = rs.world
         assert w.total_water() == total
         w.validate()
-        # Outside this step's region nothing changed: not by the step, not by a catch-up
-        # (catch-ups only touch stale tiles of the region).
+        # Outside this step's region and its catch-up boxes nothing changed.
         mask = np.ones((H, W), bool)
-        mask[r.y0:r.y1, r.x0:r.x1] = False
+        for b in [r] + rs.step_boxes:
+            mask[b.y0:b.y1, b.x0:b.x1] = False
         assert np.array_equal(w.cells[:, mask], before[:, mask])
 
     path = _path(np.random.default_rng(5), 40)
@@ -120,7 +122,7 @@ def test_moving_view_is_deterministic_and_engines_agree(cave):
 
 def test_catch_up_runs_on_what_comes_into_view(cave):
     w = cave.copy()
-    rs = RegionSimulator(w, margin=0, catch_up="ticks", catch_ticks=10)
+    rs = RegionSimulator(w, margin=0, catch_up="ticks", catch_ticks=10, catch_margin=0)
     rs.set_view(0, 0, 64, 32)
     rs.step(20)
     rs.set_view(32, 0, 64, 32)  # 32 new columns come into view, 20 ticks behind
@@ -129,6 +131,16 @@ def test_catch_up_runs_on_what_comes_into_view(cave):
     assert rs.catchups[0]["lag"] == 20 and rs.catchups[0]["ticks"] == 10
     # Only the region is current; the columns left behind (0..32) are 1 tick behind now.
     assert rs.stale_tiles() == rs.stamp.size - (64 // ALIGN_X) * (32 // ALIGN_Y)
+    # Grown by catch_margin over tiles that are stale too, never over current ones nor past
+    # the world's edge: region 40..104, stale 96..104, grown right to 120 and down to 48.
+    rs.catch_margin = 16
+    rs.set_view(40, 0, 64, 32)
+    rs.step(1)
+    assert rs.catchups[-1]["box"] == (96, 0, 120, 48)
+    # Back left: 0..40 is behind (0..32 by 21 ticks, 32..40 by 1), 40..56 is current.
+    rs.set_view(0, 0, 64, 32)
+    rs.step(1)
+    assert rs.catchups[-1]["box"] == (0, 0, 40, 48)
 
 
 def test_region_alignment_and_clipping():
@@ -162,3 +174,28 @@ def test_bad_arguments():
         RegionSimulator(w, catch_up="settle")  # needs settle=
     with pytest.raises(ValueError):
         RegionSimulator(w, rules="nope")
+
+
+def test_bench_table_plot_and_svg(tmp_path):
+    import xml.dom.minidom
+
+    from inprofundis_tui.bench import region as B
+
+    cases = [("flowing", 256, 128, 20, "moving", B.MOVING), ("settled", 256, 128, 10, "static",
+                                                             B.STATIC)]
+    records = B.region_table(cases=cases)
+    # Per case: the frozen row, then one row per strategy and margin.
+    assert len(records) == 2 + len(B.MARGINS) * (len(B.MOVING) + len(B.STATIC))
+    for r in records:
+        assert 0 <= r["misplaced_view"] <= r["misplaced_world"]
+        if r["margin"] is not None:
+            assert r["ms_tick"] > 0 and r["catchups"] >= 0
+    moving = [r for r in records if r["path"] == "moving" and r["margin"] is not None]
+    assert {r["strategy"] for r in moving} == {label for label, _, _ in B.MOVING}
+    assert all(r["catchups"] > 0 for r in moving if r["margin"] == 0)  # moved onto frozen tiles
+    text = B.format_table(records)
+    assert text.count("\n| ") == len(records)  # a row per record after the header and rule
+    assert "m= 64" in text
+    svg = B.write_svg(tmp_path / "region.svg", records)
+    doc = xml.dom.minidom.parse(svg)
+    assert len(doc.getElementsByTagName("polyline")) == len(B.MOVING) + len(B.STATIC)

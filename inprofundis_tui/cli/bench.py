@@ -17,7 +17,7 @@ from pathlib import Path
 
 from inprofundis_tui.cli.errors import CliError
 
-TABLES = ("engine", "warm", "warmup", "app", "life")
+TABLES = ("engine", "warm", "warmup", "app", "life", "region")
 
 
 def add_parser(sub, help_text: str) -> None:
@@ -73,6 +73,8 @@ def run(args) -> int:
         ("app", "inprofundis_tui.bench.app", "app_table", "format_app", "Terminal app"),
         ("life", "inprofundis_tui.bench.life", "life_table", "format_life",
          "Life: random soup, in place (placeholders) vs double-buffered, one thread"),
+        ("region", "inprofundis_tui.bench.region", "region_table", "format_table",
+         "Region mode: the view plus a margin simulated, the rest frozen (run time against error)"),
     )
     for name, modname, table_fn, format_fn, heading in optional:
         if name not in only:

@@ -38,7 +38,8 @@ Catching up what comes into view.  Every 8x2 tile remembers the tick it was last
 (``stamp``).  When a ``step`` finds tiles of the region behind the world's tick (they were
 frozen and the view moved onto them), it first catches them up, on the stale part only (split
 into strips: the columns and rows that are entirely stale, then the bounding box of what is
-left), each strip as a walled sub-world of its own:
+left), each strip grown by up to ``catch_margin`` cells into tiles outside the region that are
+stale too, and run as a walled sub-world of its own:
 
 - ``"ticks"``: run the skipped ticks, at most ``catch_ticks`` of them (the last ones: ticks
   ``now - k .. now - 1``);
@@ -74,6 +75,7 @@ ALIGN_Y = 2
 STRATEGIES = ("auto", "ticks", "settle", "none")
 DEFAULT_MARGIN = 32
 DEFAULT_CATCH_TICKS = 200
+DEFAULT_CATCH_MARGIN = 32
 
 
 class Rect(NamedTuple):
@@ -170,7 +172,8 @@ class RegionSimulator:
 
     def __init__(self, world: World, rules: str = DEFAULT_RULES, engine: str = DEFAULT_ENGINE,
                  margin: int = DEFAULT_MARGIN, catch_up: str = "ticks",
-                 catch_ticks: int = DEFAULT_CATCH_TICKS, settle=None):
+                 catch_ticks: int = DEFAULT_CATCH_TICKS, settle=None,
+                 catch_margin: int = DEFAULT_CATCH_MARGIN):
         if catch_up not in STRATEGIES:
             raise ValueError(f"unknown catch-up {catch_up!r} (choose from {', '.join(STRATEGIES)})")
         if catch_up in ("auto", "settle") and settle is None:
@@ -182,6 +185,7 @@ class RegionSimulator:
         self.margin = int(margin)
         self.catch_up = catch_up
         self.catch_ticks = int(catch_ticks)
+        self.catch_margin = int(catch_margin)
         #: settle(world, max_ticks=, rules=) -> report with ``.ticks``; settles in place.
         self.settle = settle
         self.view: tuple[int, int, int, int] = (0, 0, world.width, world.height)
@@ -266,21 +270,50 @@ class RegionSimulator:
 
     # ------------------------------------------------------------ catching up
     def _catch_up(self, r: Rect) -> None:
+        """Catch up the stale tiles of ``r``, one box at a time (each grown into stale tiles
+        outside, see ``_grow``), until none is left."""
         wd = self.world
+        now = wd.tick
         sl = self._tiles(r)
-        stamps = self.stamp[sl]
-        stale = stamps < wd.tick
-        if not stale.any():
-            return
         ty0, tx0 = sl[0].start, sl[1].start
-        for by0, bx0, by1, bx1 in stale_boxes(stale):
-            box = Rect(
-                (tx0 + bx0) * ALIGN_X, (ty0 + by0) * ALIGN_Y,
-                min((tx0 + bx1) * ALIGN_X, wd.width), min((ty0 + by1) * ALIGN_Y, wd.height),
-            )
-            lag = int(wd.tick - stamps[by0:by1, bx0:bx1].min())
+        while True:
+            stamps = self.stamp[sl]
+            stale = stamps < now
+            if not stale.any():
+                return
+            by0, bx0, by1, bx1 = stale_boxes(stale)[0]
+            tiles = self._grow(ty0 + by0, tx0 + bx0, ty0 + by1, tx0 + bx1)
+            gy0, gx0, gy1, gx1 = tiles
+            box = Rect(gx0 * ALIGN_X, gy0 * ALIGN_Y,
+                       min(gx1 * ALIGN_X, wd.width), min(gy1 * ALIGN_Y, wd.height))
+            lag = int(now - self.stamp[gy0:gy1, gx0:gx1].min())
             self.catchups.append(self.catch_up_box(box, lag))
-        stamps[...] = wd.tick
+            self.stamp[gy0:gy1, gx0:gx1] = now
+
+    def _grow(self, y0: int, x0: int, y1: int, x1: int) -> tuple[int, int, int, int]:
+        """Grow a tile box by up to ``catch_margin`` cells on each side over tiles that are
+        stale too: a catch-up box's edge is a wall, and water that really flows out of a thin
+        strip cannot leave it, so a wider box (of cells that were frozen anyway) puts the wall
+        further from what comes into view; it also catches up the next strips in one go."""
+        now = self.world.tick
+        st = self.stamp
+        th, tw = st.shape
+        kx = max(self.catch_margin, 0) // ALIGN_X
+        ky = max(self.catch_margin, 0) // ALIGN_Y
+
+        def run(flags) -> int:  # leading Trues
+            n = 0
+            for f in flags.tolist():
+                if not f:
+                    break
+                n += 1
+            return n
+
+        x0 -= run((st[y0:y1, max(x0 - kx, 0):x0] < now).all(axis=0)[::-1])
+        x1 += run((st[y0:y1, x1:min(x1 + kx, tw)] < now).all(axis=0))
+        y0 -= run((st[max(y0 - ky, 0):y0, x0:x1] < now).all(axis=1)[::-1])
+        y1 += run((st[y1:min(y1 + ky, th), x0:x1] < now).all(axis=1))
+        return y0, x0, y1, x1
 
     def catch_up_box(self, box: Rect, lag: int, strategy: str | None = None) -> dict:
         """Bring the cells of ``box`` (frozen ``lag`` ticks) up to date by ``strategy`` (default:
