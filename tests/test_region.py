@@ -199,3 +199,42 @@ def test_bench_table_plot_and_svg(tmp_path):
     svg = B.write_svg(tmp_path / "region.svg", records)
     doc = xml.dom.minidom.parse(svg)
     assert len(doc.getElementsByTagName("polyline")) == len(B.MOVING) + len(B.STATIC)
+
+
+def test_runner_region_mode_on_steps_only_the_view():
+    from inprofundis_tui.game.clock import REGION_MARGIN, SimRunner
+
+    world = generate_cave(3, W, H)
+    r = SimRunner(world, threaded=False, region="on")
+    assert r.region_parts((0, 0, 40, 20)) == [f"simulating view \u00b1 {REGION_MARGIN}"]
+    before = world.cells.copy()
+    total = world.total_water()
+    r.step_now(30)
+    reg = r.regional.region
+    mask = np.ones((H, W), bool)
+    mask[reg.y0:reg.y1, reg.x0:reg.x1] = False
+    assert np.array_equal(world.cells[:, mask], before[:, mask])
+    assert world.tick == 30 and world.total_water() == total
+    assert not world.same_cells(generate_cave(3, W, H))  # the region did run
+
+
+def test_runner_switches_to_region_mode_when_the_world_does_not_fit_the_rate():
+    from inprofundis_tui.game.clock import REGION_SAMPLES, REGION_SHARE, SimRunner
+
+    r = SimRunner(generate_cave(3, W, H), threaded=False, rate=30)
+    assert r.region_parts((0, 0, 40, 20)) == []
+    fits = 0.5 * REGION_SHARE / 30
+    for _ in range(REGION_SAMPLES):
+        r._judge(fits)  # what the clock thread does after each batch, with its measured cost
+    assert not r.region_active
+    for _ in range(20):
+        r._judge(4 * REGION_SHARE / 30)  # the whole world takes 4x its share: too big
+    assert r.region_active and r.region_parts((0, 0, 40, 20)) != []
+    r.step_now(3)
+    assert r.regional.catchups == []  # switching on marked the whole world current
+    r.set_rate(1)  # the last measured cost fits one tick a second: the whole world again
+    assert not r.region_active and r.region_label == ""
+    off = SimRunner(generate_cave(3, W, H), threaded=False, region="off")
+    for _ in range(20):
+        off._judge(1.0)
+    assert not off.region_active

@@ -188,8 +188,8 @@ def region_table(quick: bool = True, cases=None) -> list[dict]:
                     base, strategy=label, margin=margin, region=f"{r.width}x{r.height}",
                     region_share=r.cells / (width * height), ms_tick=1000 * sec / n,
                     speedup=full_s / sec if sec > 0 else None,
-                    speedup_same=same_s / sec if sec > 0 else None, catchups=len(rs.catchups),
-                    catchup_ms=1000 * sum(c["seconds"] for c in rs.catchups),
+                    speedup_same=same_s / sec if sec > 0 else None, catchups=rs.catchup_count,
+                    catchup_ms=1000 * rs.catchup_seconds,
                     **_errors(w, full, final_view),
                 ))
     return records
@@ -252,67 +252,74 @@ def text_plot(records: list[dict], width: int = 40) -> str:
 
 
 def write_svg(path, records: list[dict] | None = None) -> str:
-    """An SVG plot of the view's misplaced share (y, log) against ms/tick (x, log), one line per
-    series, points labelled by margin; the full simulation's ms/tick as a dashed line.
-    ``records`` default: a fresh ``region_table(quick=True)``.  Returns the path written."""
+    """An SVG plot of the view's misplaced share (y, log) against ms/tick (x, log): one panel
+    per scene, size and tick count, one line per view path and catch-up, points labelled by
+    margin, the full simulation's ms/tick as a dashed line.  ``records`` default: a fresh
+    ``region_table(quick=True)``.  Returns the path written."""
     from pathlib import Path
 
     records = region_table(True) if records is None else records
     series = _series(records)
-    W_, H_, L, R, T, B = 900, 520, 70, 250, 40, 50
+    panels: dict = {}
+    for key, recs in series.items():
+        panels.setdefault(key[:3], []).append((key, recs))
+    W_, PH, L, R, T, B = 900, 260, 80, 250, 46, 40
+    H_ = 30 + PH * len(panels)
     xs = [r["ms_tick"] for recs in series.values() for r in recs if r["ms_tick"] > 0]
     xs += [r["full_ms_tick"] for r in records]
     lo, hi = np.log10(min(xs) / 1.5), np.log10(max(xs) * 1.5)
     floor = 1e-4  # shares below 0.01% (0 included) are drawn on the axis: log scale
-
-    def py(v):
-        y = (np.log10(max(v, floor)) - np.log10(floor)) / -np.log10(floor)
-        return H_ - B - y * (H_ - T - B)
+    colours = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e")
 
     def px(v):
         return L + (np.log10(max(v, 1e-9)) - lo) / (hi - lo) * (W_ - L - R)
 
-    colours = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2",
-               "#7f7f7f", "#17becf", "#bcbd22")
     out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W_}" height="{H_}" '
            f'font-family="sans-serif" font-size="11">',
            f'<rect width="{W_}" height="{H_}" fill="white"/>',
-           f'<text x="{L}" y="20" font-size="14">Region mode: misplaced water in the 200x60 view'
-           f' against run time (margins 0..64)</text>',
-           f'<line x1="{L}" y1="{H_ - B}" x2="{W_ - R}" y2="{H_ - B}" stroke="black"/>',
-           f'<line x1="{L}" y1="{T}" x2="{L}" y2="{H_ - B}" stroke="black"/>',
-           f'<text x="{(L + W_ - R) / 2 - 60}" y="{H_ - 12}">ms per tick (log scale)</text>',
-           f'<text x="14" y="{T - 8}">misplaced / view water (log scale)</text>']
-    for e in range(int(np.floor(lo)), int(np.ceil(hi)) + 1):
-        for m in (1, 2, 5):
-            v = m * 10.0 ** e
-            if lo <= np.log10(v) <= hi:
-                x = px(v)
-                out.append(f'<line x1="{x:.1f}" y1="{H_ - B}" x2="{x:.1f}" y2="{H_ - B + 4}" '
-                           f'stroke="black"/><text x="{x - 10:.1f}" y="{H_ - B + 16}">{v:g}</text>')
-    for v in (floor, 1e-3, 1e-2, 1e-1, 1.0):
-        y = py(v)
-        label = "&lt;=0.01%" if v == floor else f"{100 * v:g}%"
-        out.append(f'<line x1="{L - 4}" y1="{y:.1f}" x2="{L}" y2="{y:.1f}" stroke="black"/>'
-                   f'<text x="{L - 62}" y="{y + 4:.1f}">{label}</text>')
-    for i, (key, recs) in enumerate(series.items()):
-        c = colours[i % len(colours)]
-        pts = [(px(r["ms_tick"]), py(r["misplaced_view"] / max(r["view_water"], 1)), r["margin"])
-               for r in recs if r["ms_tick"] > 0]
-        out.append(f'<polyline fill="none" stroke="{c}" stroke-width="1.5" points="'
-                   + " ".join(f"{x:.1f},{y:.1f}" for x, y, _ in pts) + '"/>')
-        for x, y, m in pts:
-            out.append(f'<circle cx="{x:.1f}" cy="{y:.1f}" r="3" fill="{c}"/>'
-                       f'<text x="{x + 4:.1f}" y="{y - 4:.1f}" fill="{c}">{m}</text>')
-        fx = px(recs[0]["full_ms_tick"])
-        out.append(f'<line x1="{fx:.1f}" y1="{T}" x2="{fx:.1f}" y2="{H_ - B}" stroke="{c}" '
-                   f'stroke-dasharray="4 3" stroke-width="0.8"/>')
-        label = escape(" ".join(str(k) for k in key))
-        ly = T + 16 * i
-        out.append(f'<rect x="{W_ - R + 10}" y="{ly - 8}" width="10" height="10" fill="{c}"/>'
-                   f'<text x="{W_ - R + 24}" y="{ly + 1}">{label}</text>')
-    ly = T + 16 * len(series) + 10
-    out.append(f'<text x="{W_ - R + 10}" y="{ly}">dashed: full simulation</text>')
+           '<text x="10" y="20" font-size="14">Region mode: misplaced water in the 200x60 view'
+           ' (share of its water, log) against ms per tick (log); labels: margin</text>']
+    for pi, (pkey, items) in enumerate(panels.items()):
+        top = 30 + pi * PH
+        y_lo, y_hi = top + PH - B, top + T
+
+        def py(v, y_lo=y_lo, y_hi=y_hi):
+            f = (np.log10(max(v, floor)) - np.log10(floor)) / -np.log10(floor)
+            return y_lo - f * (y_lo - y_hi)
+
+        title = escape(f"{pkey[0]} cave {pkey[1]}, {pkey[2]} ticks")
+        out += [f'<text x="{L}" y="{top + 30}" font-size="13">{title}</text>',
+                f'<line x1="{L}" y1="{y_lo}" x2="{W_ - R}" y2="{y_lo}" stroke="black"/>',
+                f'<line x1="{L}" y1="{y_hi}" x2="{L}" y2="{y_lo}" stroke="black"/>',
+                f'<text x="{(L + W_ - R) / 2 - 40}" y="{y_lo + 30}">ms per tick</text>']
+        for e in range(int(np.floor(lo)), int(np.ceil(hi)) + 1):
+            for m in (1, 2, 5):
+                v = m * 10.0 ** e
+                if lo <= np.log10(v) <= hi:
+                    x = px(v)
+                    out.append(f'<line x1="{x:.1f}" y1="{y_lo}" x2="{x:.1f}" y2="{y_lo + 4}" '
+                               f'stroke="black"/><text x="{x - 10:.1f}" y="{y_lo + 16}">{v:g}</text>')
+        for v in (floor, 1e-3, 1e-2, 1e-1, 1.0):
+            y = py(v)
+            label = "&lt;=0.01%" if v == floor else f"{100 * v:g}%"
+            out.append(f'<line x1="{L - 4}" y1="{y:.1f}" x2="{L}" y2="{y:.1f}" stroke="black"/>'
+                       f'<text x="{L - 62}" y="{y + 4:.1f}">{label}</text>')
+        fx = px(items[0][1][0]["full_ms_tick"])
+        out.append(f'<line x1="{fx:.1f}" y1="{y_hi}" x2="{fx:.1f}" y2="{y_lo}" stroke="black" '
+                   f'stroke-dasharray="4 3" stroke-width="0.8"/>'
+                   f'<text x="{fx + 3:.1f}" y="{y_hi + 10}">full</text>')
+        for i, (key, recs) in enumerate(items):
+            c = colours[i % len(colours)]
+            pts = [(px(r["ms_tick"]), py(r["misplaced_view"] / max(r["view_water"], 1)),
+                    r["margin"]) for r in recs if r["ms_tick"] > 0]
+            out.append(f'<polyline fill="none" stroke="{c}" stroke-width="1.5" points="'
+                       + " ".join(f"{x:.1f},{y:.1f}" for x, y, _ in pts) + '"/>')
+            for x, y, m in pts:
+                out.append(f'<circle cx="{x:.1f}" cy="{y:.1f}" r="3" fill="{c}"/>'
+                           f'<text x="{x + 4:.1f}" y="{y - 4:.1f}" fill="{c}">{m}</text>')
+            ly = y_hi + 16 * i
+            out.append(f'<rect x="{W_ - R + 10}" y="{ly - 8}" width="10" height="10" fill="{c}"/>'
+                       f'<text x="{W_ - R + 24}" y="{ly + 1}">{escape(key[3] + ", " + key[4])}</text>')
     out.append("</svg>")
     p = Path(path)
     p.write_text("\n".join(out) + "\n", encoding="utf-8")

@@ -18,6 +18,18 @@ If the machine cannot keep up (more than ``MAX_LAG`` seconds behind), the backlo
 counted in ``dropped`` instead of freezing the UI in a catch-up spiral.
 
 ``threaded=False`` (tests, snapshots): nothing runs by itself; ``step_now`` advances exactly.
+
+Region mode (``region="auto"``, the default): on a world too big to run whole at the tick rate,
+only the view plus ``REGION_MARGIN`` cells is simulated and the rest is frozen
+(``simulation.region.RegionSimulator``; mass stays exact in the whole world).  "Too big" is
+measured, not guessed: when the whole world's ticks cost more than ``REGION_SHARE`` of a tick's
+period (``REGION_SHARE / rate`` seconds, as a running estimate over at least
+``REGION_SAMPLES`` batches), the runner switches to region mode; it switches back when the rate
+is lowered so that the last measured whole-world cost fits again.  Frozen parts that come back
+into view are caught up (the skipped ticks when at most ``REGION_CATCH_TICKS``, else a quick
+settle), see ``region_label`` for the status bar.  The UI tells the runner its view with
+``set_view`` (or ``region_parts``, which also returns the status bar's words); without a view
+the runner never leaves the full simulation.  ``region="on"`` / ``"off"`` force it.
 """
 
 from __future__ import annotations
@@ -27,7 +39,9 @@ import time
 from collections import deque
 
 from inprofundis_tui.core.world import World
+from inprofundis_tui.generation.settle import settle_fast
 from inprofundis_tui.simulation.engine import DEFAULT_ENGINE, DEFAULT_RULES, Simulator
+from inprofundis_tui.simulation.region import RegionSimulator
 from inprofundis_tui.game.defaults import DEFAULT_RATE
 from inprofundis_tui.game.sandbox import Sandbox
 
@@ -35,6 +49,14 @@ from inprofundis_tui.game.sandbox import Sandbox
 RATES = (1, 2, 5, 10, 15, 20, 30, 45, 60, 90, 120, 240, 480, 960)
 LOCK_BUDGET = 0.004
 MAX_LAG = 0.5
+#: Region mode: the whole world may take at most this share of each tick's period.  Half, so
+#: the UI thread (drawing, input) keeps the rest of a core on this 2-core machine.
+REGION_SHARE = 0.5
+REGION_SAMPLES = 8  # batches measured before deciding
+REGION_MARGIN = 32  # cells around the view (bench --only region: 0.2-0.6% of the view's water
+#                     misplaced after 200 ticks on a flowing 1024x512 cave, 5-15x faster)
+REGION_CATCH_TICKS = 32  # catch-ups run under the lock: at most this many ticks, else settle
+REGION_MODES = ("auto", "on", "off")
 
 
 class SimRunner:
@@ -46,7 +68,10 @@ class SimRunner:
         rate: int = DEFAULT_RATE,
         threaded: bool = True,
         clock=time.monotonic,
+        region: str = "auto",
     ):
+        if region not in REGION_MODES:
+            raise ValueError(f"unknown region mode {region!r} (choose from {', '.join(REGION_MODES)})")
         self.world = world
         self.sim = Simulator(world, rules=rules or DEFAULT_RULES, engine=engine)
         self.sandbox = Sandbox(world)
@@ -66,6 +91,15 @@ class SimRunner:
         self._tick_cost = 1e-4  # running estimate of seconds per tick (batch sizing)
         self._samples: deque = deque(maxlen=64)  # (time, tick) for the measured ticks/s
         self.error: BaseException | None = None
+        self.region_mode = region
+        self.region_active = region == "on"
+        self.view: tuple[int, int, int, int] | None = None
+        self._full_cost: float | None = None  # seconds per tick of the whole world (measured)
+        self._full_batches = 0
+        self.regional = RegionSimulator(
+            world, rules=self.sim.rules, engine=engine, margin=REGION_MARGIN, catch_up="auto",
+            catch_ticks=REGION_CATCH_TICKS, settle=settle_fast,
+        )
 
     # ------------------------------------------------------------ control
     def start(self) -> None:
@@ -93,7 +127,44 @@ class SimRunner:
     def set_rate(self, rate: int) -> None:
         self.rate = max(1, int(rate))
         self._rebase = True
+        if (self.region_mode == "auto" and self.region_active and self._full_cost is not None
+                and self._full_cost <= REGION_SHARE / self.rate):
+            self.region_active = False  # the whole world fits again at this rate
         self._wake.set()
+
+    # ------------------------------------------------------------ region mode
+    def set_view(self, x: int, y: int, w: int, h: int) -> None:
+        """The UI's view (world cells); region mode simulates it plus REGION_MARGIN."""
+        self.view = (int(x), int(y), int(w), int(h))
+        self.regional.set_view(*self.view)
+
+    @property
+    def region_label(self) -> str:
+        """What the status bar shows: "simulating view ± 32" in region mode, else ""."""
+        return f"simulating view \u00b1 {self.regional.margin}" if self._regional_now() else ""
+
+    def region_parts(self, view: tuple[int, int, int, int]) -> list[str]:
+        """Record the UI's view and return the status bar's words for region mode ([] when
+        the whole world runs): one call from the status bar does both."""
+        self.set_view(*view)
+        label = self.region_label
+        return [label] if label else []
+
+    def _regional_now(self) -> bool:
+        return self.region_active and (self.view is not None or self.region_mode == "on")
+
+    def _judge(self, cost: float) -> None:
+        """After a batch of whole-world ticks costing ``cost`` s/tick: switch to region mode
+        when the whole world does not fit in REGION_SHARE of the tick period."""
+        if self._full_cost is None:
+            self._full_cost = cost
+        else:
+            self._full_cost = 0.8 * self._full_cost + 0.2 * cost
+        self._full_batches += 1
+        if (self.region_mode == "auto" and self._full_batches >= REGION_SAMPLES
+                and self.view is not None and self._full_cost > REGION_SHARE / self.rate):
+            self.regional.mark_current()  # the whole world ran up to now
+            self.region_active = True
 
     def faster(self) -> int:
         higher = [r for r in RATES if r > self.rate]
@@ -115,14 +186,15 @@ class SimRunner:
         """Run ``n`` ticks; the caller holds the lock."""
         if n <= 0:
             return self.last_changed
+        stepper = self.regional if self._regional_now() else self.sim
         if self.pour_at is not None:
             # The hose tops its cells up before every tick, so it is applied tick by tick.
             x, y, size = self.pour_at
             for _ in range(n):
                 self.sandbox.pour(x, y, size)
-                self.last_changed = int(self.sim.step(1)[-1])
+                self.last_changed = int(stepper.step(1)[-1])
         else:
-            self.last_changed = int(self.sim.step(n)[-1])
+            self.last_changed = int(stepper.step(n)[-1])
         self._samples.append((self._clock(), self.world.tick))
         return self.last_changed
 
@@ -170,8 +242,11 @@ class SimRunner:
                 with self.lock:
                     if self.paused or self._rebase:
                         continue
+                    whole = not self._regional_now()
                     self._advance(n)
                 cost = (time.perf_counter() - t0) / n
                 self._tick_cost = 0.8 * self._tick_cost + 0.2 * cost
+                if whole:
+                    self._judge(cost)
         except BaseException as e:  # surfaced by the UI (never a silent dead thread)
             self.error = e

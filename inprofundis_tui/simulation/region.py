@@ -49,7 +49,8 @@ stale too, and run as a walled sub-world of its own:
 - ``"auto"``: ``ticks`` when the lag fits in ``catch_ticks``, else ``settle``;
 - ``"none"``: nothing (the frozen state is simply taken up again).
 
-Every catch-up is recorded in ``catchups`` (box, strategy, lag, ticks, seconds).  The catch-up
+Every catch-up is recorded in ``catchups`` (box, strategy, lag, ticks, seconds; the most recent
+``KEEP_CATCHUPS``) and counted in ``catchup_count`` / ``catchup_seconds``.  The catch-up
 keeps mass exact (walled) and the world valid (``World.validate``).
 
 Sleep: the copy into the sub-world is a write the engine does not see.  When the region's
@@ -76,6 +77,7 @@ STRATEGIES = ("auto", "ticks", "settle", "none")
 DEFAULT_MARGIN = 32
 DEFAULT_CATCH_TICKS = 200
 DEFAULT_CATCH_MARGIN = 32
+KEEP_CATCHUPS = 1000
 
 
 class Rect(NamedTuple):
@@ -195,7 +197,9 @@ class RegionSimulator:
         self.stamp = np.full((th, tw), int(world.tick), np.int64)
         self.ledger = np.zeros((M.NFLUID, 2), np.int64)
         self.hits: list[tuple[int, int, int]] = []
-        self.catchups: list[dict] = []
+        self.catchups: list[dict] = []  # the most recent catch-ups (see KEEP_CATCHUPS)
+        self.catchup_count = 0
+        self.catchup_seconds = 0.0
         self._sub: World | None = None
         self._sim: Simulator | None = None
         self._sub_rect: Rect | None = None
@@ -211,6 +215,11 @@ class RegionSimulator:
     def _tiles(self, r: Rect) -> tuple[slice, slice]:
         return (slice(r.y0 // ALIGN_Y, _ceil(r.y1, ALIGN_Y) // ALIGN_Y),
                 slice(r.x0 // ALIGN_X, _ceil(r.x1, ALIGN_X) // ALIGN_X))
+
+    def mark_current(self) -> None:
+        """Declare every tile up to date (the whole world was simulated up to its tick by
+        someone else, e.g. the full simulation before switching to region mode)."""
+        self.stamp[...] = int(self.world.tick)
 
     def stale_tiles(self) -> int:
         """8x2 tiles behind the world's tick (frozen while the view was elsewhere)."""
@@ -287,7 +296,12 @@ class RegionSimulator:
             box = Rect(gx0 * ALIGN_X, gy0 * ALIGN_Y,
                        min(gx1 * ALIGN_X, wd.width), min(gy1 * ALIGN_Y, wd.height))
             lag = int(now - self.stamp[gy0:gy1, gx0:gx1].min())
-            self.catchups.append(self.catch_up_box(box, lag))
+            rec = self.catch_up_box(box, lag)
+            self.catchup_count += 1
+            self.catchup_seconds += rec["seconds"]
+            self.catchups.append(rec)
+            if len(self.catchups) > KEEP_CATCHUPS:  # a long session: keep the recent ones
+                del self.catchups[: KEEP_CATCHUPS // 2]
             self.stamp[gy0:gy1, gx0:gx1] = now
 
     def _grow(self, y0: int, x0: int, y1: int, x1: int) -> tuple[int, int, int, int]:

@@ -179,6 +179,7 @@ class CaveScreen(Screen):
             parts.append(f"{self.fps():.0f} fps")
         parts.append(f"water {total}")
         parts.append(f"moving {r.last_changed}")
+        parts += r.region_parts(m.view_origin())  # tells the runner the view; "simulating view ± M"
         if narrow:
             parts.append(f"@{m.cursor_x},{m.cursor_y} {self.tool}{m.brush}")
         msg = self._message
