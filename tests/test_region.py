@@ -8,7 +8,7 @@ import pytest
 from inprofundis_tui.bench.warmup import misplaced_units
 from inprofundis_tui.generation.caves import generate_cave
 from inprofundis_tui.generation.settle import settle_fast
-from inprofundis_tui.simulation.engine import Simulator
+from inprofundis_tui.simulation.engine import RULESETS, Simulator
 from inprofundis_tui.simulation.region import (
     ALIGN_X,
     ALIGN_Y,
@@ -43,6 +43,8 @@ def _run_path(world, path, margin, strategy, engine="numba", check=None):
     for view, n in path:
         rs.set_view(*view)
         before = world.cells.copy()
+        rs.stamp_before = rs.stamp.copy()
+        rs.tick_before = world.tick
         r = rs.region
         k = len(rs.catchups)
         rs.step(n)
@@ -52,13 +54,14 @@ def _run_path(world, path, margin, strategy, engine="numba", check=None):
     return rs
 
 
-def test_region_over_the_whole_world_is_the_full_simulation(cave):
+@pytest.mark.parametrize("rules", RULESETS)
+def test_region_over_the_whole_world_is_the_full_simulation(cave, rules):
     full = cave.copy()
     reg = cave.copy()
-    rs = RegionSimulator(reg, margin=0)
+    rs = RegionSimulator(reg, margin=0, rules=rules)
     rs.set_view(0, 0, W, H)
     assert rs.region == Rect(0, 0, W, H)
-    sim = Simulator(full)
+    sim = Simulator(full, rules=rules)
     for n in (1, 7, 1, 30, 2):
         c_full = sim.step(n)
         c_reg = rs.step(n)
@@ -94,6 +97,10 @@ def test_mass_exact_frozen_part_untouched_world_valid(cave, strategy):
         mask = np.ones((H, W), bool)
         for b in [r] + rs.step_boxes:
             mask[b.y0:b.y1, b.x0:b.x1] = False
+        for b in rs.step_boxes:  # a catch-up only rewrites tiles that were behind
+            ty = slice(b.y0 // ALIGN_Y, -(-b.y1 // ALIGN_Y))
+            tx = slice(b.x0 // ALIGN_X, -(-b.x1 // ALIGN_X))
+            assert (rs.stamp_before[ty, tx] < rs.tick_before).all()
         assert np.array_equal(w.cells[:, mask], before[:, mask])
 
     path = _path(np.random.default_rng(5), 40)
@@ -152,7 +159,7 @@ def test_region_alignment_and_clipping():
     assert r.x0 % ALIGN_X == 0 and r.y0 % ALIGN_Y == 0
 
 
-def test_stale_boxes_cover_exactly_a_rectangle_minus_a_rectangle():
+def test_stale_boxes_cover_exactly_the_stale_tiles():
     rng = np.random.default_rng(2)
     for _ in range(200):
         th, tw = int(rng.integers(1, 9)), int(rng.integers(1, 9))
@@ -160,6 +167,12 @@ def test_stale_boxes_cover_exactly_a_rectangle_minus_a_rectangle():
         y0, x0 = int(rng.integers(0, th + 1)), int(rng.integers(0, tw + 1))
         y1, x1 = int(rng.integers(y0, th + 1)), int(rng.integers(x0, tw + 1))
         stale[y0:y1, x0:x1] = False
+        cover = np.zeros_like(stale, int)
+        for a, b, c, d in stale_boxes(stale):
+            cover[a:c, b:d] += 1
+        assert np.array_equal(cover, stale.astype(int))
+    for _ in range(200):  # any mask: the boxes cover exactly the stale tiles, once each
+        stale = rng.random((int(rng.integers(1, 9)), int(rng.integers(1, 9)))) < 0.5
         cover = np.zeros_like(stale, int)
         for a, b, c, d in stale_boxes(stale):
             cover[a:c, b:d] += 1

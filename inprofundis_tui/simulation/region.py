@@ -37,8 +37,8 @@ whole world is the full simulation, bit for bit.
 Catching up what comes into view.  Every 8x2 tile remembers the tick it was last simulated to
 (``stamp``).  When a ``step`` finds tiles of the region behind the world's tick (they were
 frozen and the view moved onto them), it first catches them up, on the stale part only (split
-into strips: the columns and rows that are entirely stale, then the bounding box of what is
-left), each strip grown by up to ``catch_margin`` cells into tiles outside the region that are
+into strips: the columns and rows that are entirely stale, then rectangles of what is left;
+never a tile that is up to date), each strip grown by up to ``catch_margin`` cells into tiles outside the region that are
 stale too, and run as a walled sub-world of its own:
 
 - ``"ticks"``: run the skipped ticks, at most ``catch_ticks`` of them (the last ones: ticks
@@ -139,10 +139,10 @@ def _runs(flags: np.ndarray) -> list[tuple[int, int]]:
 
 
 def stale_boxes(stale: np.ndarray) -> list[tuple[int, int, int, int]]:
-    """Cover a tile mask with boxes (ty0, tx0, ty1, tx1), half-open, touching no clean tile
-    when the stale set is a rectangle minus a rectangle (what moving a view leaves): the runs
-    of wholly stale columns, then the runs of wholly stale rows among the other columns, then
-    the bounding box of whatever is left (which may include clean tiles)."""
+    """Cover a tile mask with boxes (ty0, tx0, ty1, tx1), half-open, that hold stale tiles
+    only: the runs of wholly stale columns, then the runs of wholly stale rows among the other
+    columns (for a rectangle minus a rectangle -- what moving a view leaves -- that is all),
+    then greedy rectangles over whatever is left."""
     boxes: list[tuple[int, int, int, int]] = []
     if not stale.any():
         return boxes
@@ -159,9 +159,17 @@ def stale_boxes(stale: np.ndarray) -> list[tuple[int, int, int, int]]:
             if left[ra:rb, ca:cb].any():
                 boxes.append((ra, ca, rb, cb))
                 left[ra:rb, ca:cb] = False
-    if left.any():
+    while left.any():  # anything else: greedy rectangles of stale tiles only
         ys, xs = np.nonzero(left)
-        boxes.append((int(ys.min()), int(xs.min()), int(ys.max()) + 1, int(xs.max()) + 1))
+        y0, x0 = int(ys[0]), int(xs[0])
+        x1 = x0 + 1
+        while x1 < tw and left[y0, x1]:
+            x1 += 1
+        y1 = y0 + 1
+        while y1 < th and left[y1, x0:x1].all():
+            y1 += 1
+        boxes.append((y0, x0, y1, x1))
+        left[y0:y1, x0:x1] = False
     return boxes
 
 
