@@ -4,11 +4,11 @@
 the rest of the world.  For each scene, margin (0, 8, 16, 32, 64 cells) and tick count N, the
 same world runs N ticks twice -- the full simulation and the region mode -- and the table gives:
 
-- ms/tick of each (median of ``REPEATS`` runs; the region's time includes its copies and
-  catch-ups) and the speed-up of the region mode over the full simulation, run two ways: one
-  ``step(N)`` call (its best case: sleeping lasts the whole call) and the same calls as the
-  region run (one ``step(2)`` per view position on the moving path, as an app stepping a few
-  ticks per batch);
+- ms/tick of each (median of ``REPEATS`` runs, one with ``--quick``; the region's time
+  includes its copies and catch-ups) and the speed-up of the region mode over the full
+  simulation, run two ways: one ``step(N)`` call (its best case: sleeping lasts the whole
+  call) and the same calls as the region run (one ``step(2)`` per view position on the moving
+  path, as an app stepping a few ticks per batch);
 - misplaced units (``bench.warmup.misplaced_units``, the warm-up table's definition: water
   units not where the full simulation has them, each counted once) inside the view and in the
   whole world, and the view's share;
@@ -25,7 +25,8 @@ Paths: ``static`` (the view at the world's centre) and ``moving`` (the view pans
 every 2 ticks, as a player walking), with each catch-up strategy for what comes into view:
 ``ticks`` (the skipped ticks, at most 200), ``settle`` (quick settle + up to 200 ticks),
 ``auto`` as the app runs it (the skipped ticks when at most 32, else a quick settle + up to 32
-ticks) and ``none``; each catch-up box is the stale strip grown by 32 cells into stale tiles.  Mass is checked after every run (the bench stops if the total water changed).
+ticks) and ``none``; each catch-up box is the stale strip grown by 32 cells into stale tiles.
+Mass is checked after every run (the bench stops if the total water changed).
 
 ``region_table(quick)`` returns the records, ``format_table`` prints them with a text plot,
 ``write_svg(path)`` draws error in the view against ms/tick.  ``python -m
@@ -50,7 +51,8 @@ from inprofundis_tui.simulation.region import RegionSimulator
 SEED = 1
 VIEW = (200, 60)
 MARGINS = (0, 8, 16, 32, 64)
-REPEATS = 3
+REPEATS = 3  # timed runs per case (1 with --quick: the results are deterministic, only the
+#              timing has noise)
 STEP_EVERY = 2  # the moving view pans one cell every STEP_EVERY ticks
 CATCH_TICKS = 200
 APP_CATCH_TICKS = 32  # what game/clock.py uses (catch-ups run under the UI's lock)
@@ -96,17 +98,17 @@ def _views(path: str, width: int, height: int, ticks: int) -> list[tuple[tuple[i
     return out
 
 
-def _time(fn) -> tuple[float, object]:
+def _time(fn, repeats: int = REPEATS) -> tuple[float, object]:
     samples = []
     result = None
-    for _ in range(REPEATS):
+    for _ in range(repeats):
         t0 = time.perf_counter()
         result = fn()
         samples.append(time.perf_counter() - t0)
     return statistics.median(samples), result
 
 
-def _full(start, calls):
+def _full(start, calls, repeats):
     """The full simulation over the same ticks, one ``step`` call per entry of ``calls``."""
     def run():
         w = start.copy()
@@ -114,10 +116,10 @@ def _full(start, calls):
         for n in calls:
             sim.step(n)
         return w
-    return _time(run)
+    return _time(run, repeats)
 
 
-def _region(start, views, margin, strategy, catch_ticks):
+def _region(start, views, margin, strategy, catch_ticks, repeats):
     def run():
         w = start.copy()
         rs = RegionSimulator(w, margin=margin, catch_up=strategy, catch_ticks=catch_ticks,
@@ -126,7 +128,7 @@ def _region(start, views, margin, strategy, catch_ticks):
             rs.set_view(x, y, *VIEW)
             rs.step(n)
         return w, rs
-    return _time(run)
+    return _time(run, repeats)
 
 
 def _errors(world, full, view) -> dict:
@@ -157,16 +159,17 @@ def region_table(quick: bool = True, cases=None) -> list[dict]:
     settle_fast(generate_cave(0, 80, 24))  # the placement's kernels
     records: list[dict] = []
     starts: dict = {}
+    repeats = 1 if quick else REPEATS
     for scene, width, height, n, path, strategies in (cases or _cases(quick)):
         key = (scene, width, height)
         if key not in starts:
             starts[key] = _scene(scene, width, height)
         start = starts[key]
         total = start.total_water()
-        full_s, full = _full(start, [n])
+        full_s, full = _full(start, [n], repeats)
         views = _views(path, width, height, n)
         if len(views) > 1:
-            same_s, same = _full(start, [k for _, k in views])
+            same_s, same = _full(start, [k for _, k in views], repeats)
             if not same.same_cells(full):  # step(n) == n x step(1): exact sleeping
                 raise AssertionError("the full simulation differs between call patterns")
         else:
@@ -180,7 +183,7 @@ def region_table(quick: bool = True, cases=None) -> list[dict]:
                             **_errors(start, full, final_view)))
         for label, strategy, catch_ticks in strategies:
             for margin in MARGINS:
-                sec, (w, rs) = _region(start, views, margin, strategy, catch_ticks)
+                sec, (w, rs) = _region(start, views, margin, strategy, catch_ticks, repeats)
                 if w.total_water() != total:
                     raise MassError(f"region mode changed the water: {total} -> {w.total_water()}")
                 r = rs.region

@@ -38,8 +38,8 @@ Catching up what comes into view.  Every 8x2 tile remembers the tick it was last
 (``stamp``).  When a ``step`` finds tiles of the region behind the world's tick (they were
 frozen and the view moved onto them), it first catches them up, on the stale part only (split
 into strips: the columns and rows that are entirely stale, then rectangles of what is left;
-never a tile that is up to date), each strip grown by up to ``catch_margin`` cells into tiles outside the region that are
-stale too, and run as a walled sub-world of its own:
+never a tile that is up to date), each strip grown by up to ``catch_margin`` cells into tiles
+outside the region that are stale too, and run as a walled sub-world of its own:
 
 - ``"ticks"``: run the skipped ticks, at most ``catch_ticks`` of them (the last ones: ticks
   ``now - k .. now - 1``);
