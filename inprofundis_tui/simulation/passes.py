@@ -47,8 +47,24 @@ def _water_pass(ctx: TickContext) -> int:
     return 0
 
 
+def _fire_pass(ctx: TickContext) -> int:
+    from inprofundis_tui.simulation import fire
+
+    return fire.run(ctx)
+
+
+def _growth_pass(ctx: TickContext) -> int:
+    from inprofundis_tui.simulation import growth
+
+    return growth.run(ctx)
+
+
 PASSES: list[Pass] = [
     Pass("water", _water_pass, wakes=("water",)),
+    # fire and lava: nothing burns or boils without a fire cell or lava; they make fire (lava
+    # lights fuel) and steam (boiling)
+    Pass("fire", _fire_pass, wakes=("fire", "lava"), makes=("fire", "steam")),
+    Pass("growth", _growth_pass, wakes=("moss",)),  # moss only grows from moss
 ]
 
 

@@ -1,0 +1,324 @@
+"""Fire and lava: burning, spreading, dousing, lava igniting fuel, lava + water -> rock + steam.
+
+A BUFFERED pass, by two-phase mark-then-apply: every decision reads the world as it was at the
+start of the pass, so the scan order can never matter (and no full snapshot is copied).
+
+1. *Mark.*  Sources are fire cells and cells holding lava.  Each source and its 4-neighbours
+   become candidates (deduplicated by ``plane``, which holds candidate index + 1).  For each
+   candidate the facts its fate needs from its neighbours are read from the untouched world
+   and kept as bits (``facts``): touches water, touches lava, touches a fire that water puts
+   out, ignites this tick.  Then the gas chain (below) is flooded, also from the untouched
+   world.
+2. *Apply.*  Each candidate cell is rewritten from its own values and its fact bits.  A cell
+   writes only itself, and its own values are changed by nobody else, so phase 2 too is the
+   same in any order.
+
+The rules, for one cell C at the start of the pass ("touches" = in C itself or an open
+4-neighbour; a roll is ``hash5(seed, tick, x, y, PURPOSE_IGNITE + k) & 255`` for the source in
+direction k = 0 self, 1 up, 2 right, 3 down, 4 left):
+
+- **Lava + water.**  C holds lava and touches water:
+  if C holds nothing but lava (no water, oil, steam or gas), C turns to ROCK and all its lava is
+  destroyed (so no fluid ever needs pushing out of a new rock); otherwise one lava unit of C is
+  destroyed (the reaction cannot make rock yet and waits, unit by unit).
+- **Boiling.**  C holds water, touches lava or a fire that water puts out (C itself burning, or
+  a 4-neighbour fire holding no oil or gas), and its gases total < 8: one water unit becomes
+  one steam unit in C.  (No gas room: it waits.)  Burning oil on a pool does not boil the pool.
+- **Fire.**  C is FIRE.  It goes out (air, timer 0) if C holds water, or holds no oil or gas
+  and touches water.  Otherwise it eats one unit of its gas (first) or oil (destroyed); its
+  timer counts down, held at 1 on a tick it ate fuel, and at 0 the fire is out (air).  A FIRE
+  cell whose timer is already 0 is a *torch* (a level file's ``*``): it eats fuel like any fire
+  but only water puts it out.  Fires this pass lights always start with a timer >= 1.
+- **Ignition.**  C is wood or moss, or an open cell holding oil or gas, holds no water and is not
+  burning: for each source touching it (fire in a 4-neighbour, lava in a 4-neighbour or in C)
+  one roll; it ignites if any roll < its chance (FUEL of wood/moss, FLAMMABLE of oil/gas: the
+  largest that applies).  It becomes FIRE with timer BURN (wood, moss) or FLUID_BURN.
+- **Gas chain.**  Burning gas spreads instantly through its pocket: every open cell holding gas
+  and no water that is 4-connected, through such cells, to a cell that burns gas this tick (a
+  fire holding gas, or a cell just ignited that holds gas) ignites in the same tick -- an
+  explosion.  The flood is a connected component of the start state, so order-free too.
+- Priority within one cell: rock > (boiling, then fire or ignition).
+
+Every unit made or used up goes into ``ledger[fluid] = (created, destroyed)`` here and only
+here.  The pass does no sleeping of its own: it finds its sources afresh every tick, so a
+failed roll never lets work go to sleep (same result as a full scan by construction).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from inprofundis_tui.core import materials as M
+from inprofundis_tui.core.world import LAYER_INDEX
+from inprofundis_tui.simulation.hashjit import hash5
+from inprofundis_tui.simulation.jitconfig import kernel, rebind
+
+L_MAT = LAYER_INDEX["mat"]
+L_WATER = LAYER_INDEX["water"]
+L_OIL = LAYER_INDEX["oil"]
+L_LAVA = LAYER_INDEX["lava"]
+L_STEAM = LAYER_INDEX["steam"]
+L_GAS = LAYER_INDEX["gas"]
+L_FLAGS = LAYER_INDEX["flags"]
+L_TIMER = LAYER_INDEX["timer"]
+
+AIR = M.AIR
+ROCK = M.ROCK
+WOOD = M.WOOD
+MOSS = M.MOSS
+FIRE = M.FIRE
+WATER = M.WATER
+OIL = M.OIL
+LAVA = M.LAVA
+STEAM = M.STEAM
+GAS = M.GAS
+CAP = M.CAPACITY
+
+PURPOSE_IGNITE = 40  # + direction 0..4 (fire's purposes are 40-49)
+FLUID_BURN = 1  # timer of a fire lit on oil or gas alone (it burns on while fuel is left)
+
+# fact bits of a candidate
+T_WATER = 1  # water in the cell or an open 4-neighbour
+T_LAVA = 2  # lava in the cell or an open 4-neighbour
+T_DOUSE = 4  # the cell burns, or a 4-neighbour fire holds no oil/gas (water puts it out)
+IGNITE = 8
+FLOODED = 16  # visited by the gas chain
+
+
+def fire_tick(cells, solid, fuel, burn, flammable, seed, tick, plane, cand, facts, stack,
+              ledger):
+    """One tick of fire and lava reactions, in place.  Returns writes to mat/liquid cells."""
+    H = cells.shape[1]
+    W = cells.shape[2]
+    n = 0
+    # ---- phase 1a: sources (fire, lava) and their 4-neighbours are the candidates
+    for y in range(H):
+        for x in range(W):
+            if cells[L_MAT, y, x] != FIRE and cells[L_LAVA, y, x] == 0:
+                continue
+            for k in range(5):
+                yy = y
+                xx = x
+                if k == 1:
+                    yy = y - 1
+                elif k == 2:
+                    xx = x + 1
+                elif k == 3:
+                    yy = y + 1
+                elif k == 4:
+                    xx = x - 1
+                if yy < 0 or yy >= H or xx < 0 or xx >= W:
+                    continue
+                if plane[yy, xx] != 0:
+                    continue
+                m = int(cells[L_MAT, yy, xx])
+                if solid[m] != 0 and m != WOOD:
+                    continue  # rock, dirt, ...: nothing here can change
+                cand[n] = yy * W + xx
+                facts[n] = 0
+                n += 1
+                plane[yy, xx] = n
+    if n == 0:
+        return 0
+    # ---- phase 1b: facts from the untouched world
+    sp = 0
+    for i in range(n):
+        c = int(cand[i])
+        y = c // W
+        x = c - y * W
+        m = int(cells[L_MAT, y, x])
+        wat = int(cells[L_WATER, y, x])
+        oil = int(cells[L_OIL, y, x])
+        lav = int(cells[L_LAVA, y, x])
+        gas = int(cells[L_GAS, y, x])
+        f = 0
+        if wat > 0:
+            f |= T_WATER
+        if lav > 0:
+            f |= T_LAVA
+        if m == FIRE:
+            f |= T_DOUSE
+        chance = 0
+        if m != FIRE and wat == 0:
+            chance = int(fuel[m])
+            if oil > 0 and int(flammable[OIL]) > chance:
+                chance = int(flammable[OIL])
+            if gas > 0 and int(flammable[GAS]) > chance:
+                chance = int(flammable[GAS])
+        if chance > 0 and lav > 0:
+            if (hash5(seed, tick, x, y, PURPOSE_IGNITE) & 255) < chance:
+                f |= IGNITE
+        for k in range(1, 5):
+            yy = y
+            xx = x
+            if k == 1:
+                yy = y - 1
+            elif k == 2:
+                xx = x + 1
+            elif k == 3:
+                yy = y + 1
+            else:
+                xx = x - 1
+            if yy < 0 or yy >= H or xx < 0 or xx >= W:
+                continue
+            nm = int(cells[L_MAT, yy, xx])
+            if solid[nm] != 0:
+                continue  # holds no fluid and does not burn yet
+            if cells[L_WATER, yy, xx] != 0:
+                f |= T_WATER
+            src = False
+            if cells[L_LAVA, yy, xx] != 0:
+                f |= T_LAVA
+                src = True
+            if nm == FIRE:
+                src = True
+                if cells[L_OIL, yy, xx] == 0 and cells[L_GAS, yy, xx] == 0:
+                    f |= T_DOUSE
+            if src and chance > 0 and (f & IGNITE) == 0:
+                if (hash5(seed, tick, x, y, PURPOSE_IGNITE + k) & 255) < chance:
+                    f |= IGNITE
+        facts[i] = f
+        # cells burning gas this tick seed the gas chain
+        if gas > 0 and wat == 0 and (m == FIRE or (f & IGNITE) != 0):
+            facts[i] |= FLOODED
+            stack[sp] = c
+            sp += 1
+    # ---- phase 1c: the gas chain (a connected component of the start state)
+    while sp > 0:
+        sp -= 1
+        c = int(stack[sp])
+        y = c // W
+        x = c - y * W
+        for k in range(1, 5):
+            yy = y
+            xx = x
+            if k == 1:
+                yy = y - 1
+            elif k == 2:
+                xx = x + 1
+            elif k == 3:
+                yy = y + 1
+            else:
+                xx = x - 1
+            if yy < 0 or yy >= H or xx < 0 or xx >= W:
+                continue
+            nm = int(cells[L_MAT, yy, xx])
+            if solid[nm] != 0 or cells[L_GAS, yy, xx] == 0 or cells[L_WATER, yy, xx] != 0:
+                continue
+            j = int(plane[yy, xx])
+            if j == 0:
+                cand[n] = yy * W + xx
+                facts[n] = 0
+                n += 1
+                plane[yy, xx] = n
+                j = n
+            if (facts[j - 1] & FLOODED) == 0:
+                facts[j - 1] |= FLOODED
+                if nm != FIRE:
+                    facts[j - 1] |= IGNITE
+                stack[sp] = yy * W + xx
+                sp += 1
+    # ---- phase 2: apply, each cell from its own values and its facts
+    writes = 0
+    for i in range(n):
+        c = int(cand[i])
+        y = c // W
+        x = c - y * W
+        plane[y, x] = 0
+        f = int(facts[i])
+        m = int(cells[L_MAT, y, x])
+        wat = int(cells[L_WATER, y, x])
+        oil = int(cells[L_OIL, y, x])
+        lav = int(cells[L_LAVA, y, x])
+        stm = int(cells[L_STEAM, y, x])
+        gas = int(cells[L_GAS, y, x])
+        tmr = int(cells[L_TIMER, y, x])
+        m0 = m
+        wat0 = wat
+        oil0 = oil
+        lav0 = lav
+        if lav > 0 and (f & T_WATER) != 0:
+            if wat == 0 and oil == 0 and stm == 0 and gas == 0:
+                ledger[LAVA, 1] += lav
+                cells[L_LAVA, y, x] = 0
+                cells[L_MAT, y, x] = ROCK
+                cells[L_TIMER, y, x] = 0
+                cells[L_FLAGS, y, x] = 0
+                writes += 1
+                continue
+            lav -= 1
+            ledger[LAVA, 1] += 1
+        if wat > 0 and (f & (T_LAVA | T_DOUSE)) != 0 and stm + gas < CAP:
+            wat -= 1
+            stm += 1
+            ledger[WATER, 1] += 1
+            ledger[STEAM, 0] += 1
+        if m == FIRE:
+            if wat0 > 0 or (oil == 0 and gas == 0 and (f & T_WATER) != 0):
+                m = AIR
+                tmr = 0
+            else:
+                ate = False
+                if gas > 0:
+                    gas -= 1
+                    ledger[GAS, 1] += 1
+                    ate = True
+                elif oil > 0:
+                    oil -= 1
+                    ledger[OIL, 1] += 1
+                    ate = True
+                if tmr > 0:  # timer 0: a torch, burns until water puts it out
+                    tmr -= 1
+                    if ate and tmr == 0:
+                        tmr = 1
+                    if tmr == 0:
+                        m = AIR
+        elif (f & IGNITE) != 0:
+            b = int(burn[m])
+            tmr = b if b > 0 else FLUID_BURN
+            m = FIRE
+        cells[L_MAT, y, x] = m
+        cells[L_WATER, y, x] = wat
+        cells[L_OIL, y, x] = oil
+        cells[L_LAVA, y, x] = lav
+        cells[L_STEAM, y, x] = stm
+        cells[L_GAS, y, x] = gas
+        cells[L_TIMER, y, x] = tmr
+        if m != m0 or wat != wat0 or oil != oil0 or lav != lav0:
+            writes += 1
+    return writes
+
+
+fire_tick_jit = kernel(fire_tick)
+_fire_tick_py = None
+
+
+def _python_tick():
+    global _fire_tick_py
+    if _fire_tick_py is None:
+        from inprofundis_tui.core import hashing
+
+        _fire_tick_py = rebind(fire_tick, "fire_tick_py", hash5=hashing.hash5)
+    return _fire_tick_py
+
+
+def _scratch(sim):
+    """Per-world buffers: the candidate plane (index + 1, zero between ticks) and lists."""
+    wd = sim.world
+    shape = (wd.height, wd.width)
+    s = sim.scratch.get("fire")
+    if s is None or s[0].shape != shape:
+        n = wd.height * wd.width
+        s = (np.zeros(shape, np.int32), np.zeros(n, np.int64), np.zeros(n, np.int64),
+             np.zeros(n, np.int64))
+        sim.scratch["fire"] = s
+    return s
+
+
+def run(ctx) -> int:
+    """The ``fire`` pass of ``simulation.passes``."""
+    sim = ctx.sim
+    plane, cand, facts, stack = _scratch(sim)
+    fn = fire_tick_jit if sim.engine == "numba" else _python_tick()
+    return int(fn(sim.world.cells, sim._solid, M.FUEL, M.BURN, M.FLAMMABLE, sim.seed32, ctx.tick,
+                  plane, cand, facts, stack, sim.ledger))
