@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 from inprofundis_tui.core import hashing
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import World
+from inprofundis_tui.simulation import bytescan
 from inprofundis_tui.simulation import fire as F
 from inprofundis_tui.simulation.engine import Simulator
 from inprofundis_tui.simulation.passes import TickContext
@@ -332,7 +333,7 @@ def _tick_alone(world, tick=0):
     ledger = np.zeros((M.NFLUID, 2), np.int64)
     n = H * W
     fn = F._python_tick()
-    fn(cells, M.SOLID, ALWAYS, M.BURN, flam, 0, tick, np.zeros((H, W), np.int32),
+    fn(cells, bytescan.words(cells), M.SOLID, ALWAYS, M.BURN, flam, 0, tick, np.zeros((H, W), np.int32),
        np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros(n, np.int64), ledger)
     return ledger
 

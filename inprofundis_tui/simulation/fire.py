@@ -50,6 +50,8 @@ import numpy as np
 
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import LAYER_INDEX
+from inprofundis_tui.simulation import bytescan
+from inprofundis_tui.simulation.bytescan import has_byte
 from inprofundis_tui.simulation.hashjit import hash5
 from inprofundis_tui.simulation.jitconfig import kernel, rebind
 
@@ -73,6 +75,7 @@ LAVA = M.LAVA
 STEAM = M.STEAM
 GAS = M.GAS
 CAP = M.CAPACITY
+FIRE_WORD = bytescan.repeat(FIRE)
 
 PURPOSE_IGNITE = 40  # + direction 0..4 (fire's purposes are 40-49)
 FLUID_BURN = 1  # timer of a fire lit on oil or gas alone (it burns on while fuel is left)
@@ -85,15 +88,27 @@ IGNITE = 8
 FLOODED = 16  # visited by the gas chain
 
 
-def fire_tick(cells, solid, fuel, burn, flammable, seed, tick, plane, cand, facts, stack,
+def fire_tick(cells, words, solid, fuel, burn, flammable, seed, tick, plane, cand, facts, stack,
               ledger):
-    """One tick of fire and lava reactions, in place.  Returns writes to mat/liquid cells."""
+    """One tick of fire and lava reactions, in place (``words``: ``bytescan.words(cells)``).
+    Returns the number of cells whose material or liquids it changed."""
     H = cells.shape[1]
     W = cells.shape[2]
+    nw = words.shape[1]
     n = 0
     # ---- phase 1a: sources (fire, lava) and their 4-neighbours are the candidates
-    for y in range(H):
-        for x in range(W):
+    for j in range(nw + 1):  # whole words (8 cells), then the tail
+        if j < nw:
+            if words[L_LAVA, j] == 0 and not has_byte(words[L_MAT, j], FIRE_WORD):
+                continue
+            lo = 8 * j
+            hi = lo + 8
+        else:
+            lo = 8 * nw
+            hi = H * W
+        for c in range(lo, hi):
+            y = c // W
+            x = c - y * W
             if cells[L_MAT, y, x] != FIRE and cells[L_LAVA, y, x] == 0:
                 continue
             for k in range(5):
@@ -298,7 +313,8 @@ def _python_tick():
     if _fire_tick_py is None:
         from inprofundis_tui.core import hashing
 
-        _fire_tick_py = rebind(fire_tick, "fire_tick_py", hash5=hashing.hash5)
+        _fire_tick_py = rebind(fire_tick, "fire_tick_py", hash5=hashing.hash5,
+                               has_byte=bytescan.has_byte_py)
     return _fire_tick_py
 
 
@@ -320,5 +336,6 @@ def run(ctx) -> int:
     sim = ctx.sim
     plane, cand, facts, stack = _scratch(sim)
     fn = fire_tick_jit if sim.engine == "numba" else _python_tick()
-    return int(fn(sim.world.cells, sim._solid, M.FUEL, M.BURN, M.FLAMMABLE, sim.seed32, ctx.tick,
+    cells = sim.world.cells
+    return int(fn(cells, bytescan.words(cells), sim._solid, M.FUEL, M.BURN, M.FLAMMABLE, sim.seed32, ctx.tick,
                   plane, cand, facts, stack, sim.ledger))

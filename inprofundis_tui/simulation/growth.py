@@ -24,6 +24,8 @@ from __future__ import annotations
 
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import LAYER_INDEX
+from inprofundis_tui.simulation import bytescan
+from inprofundis_tui.simulation.bytescan import has_byte
 from inprofundis_tui.simulation.hashjit import hash5
 from inprofundis_tui.simulation.jitconfig import kernel, rebind
 
@@ -36,19 +38,32 @@ AIR = M.AIR
 ROCK = M.ROCK
 DIRT = M.DIRT
 MOSS = M.MOSS
+MOSS_WORD = bytescan.repeat(MOSS)
 PENDING = 255  # a mark inside the pass only (never a material id: NCELL < 255)
 
 PURPOSE_GROW = 50
 GROW_CHANCE = 8  # in 1024 per tick: moss spreads slowly
 
 
-def growth_tick(cells, seed, tick, grown):
-    """One tick of moss growth, in place.  Returns the number of cells that became moss."""
+def growth_tick(cells, words, seed, tick, grown):
+    """One tick of moss growth, in place.  ``words``: ``bytescan.words(cells)``.  Returns the
+    number of cells that became moss."""
     H = cells.shape[1]
     W = cells.shape[2]
+    nw = words.shape[1]
     n = 0
-    for y in range(H):
-        for x in range(W):
+    for j in range(nw + 1):  # whole words, then the tail
+        if j < nw:
+            if not has_byte(words[L_MAT, j], MOSS_WORD):
+                continue
+            lo = 8 * j
+            hi = lo + 8
+        else:
+            lo = 8 * nw
+            hi = H * W
+        for c in range(lo, hi):
+            y = c // W
+            x = c - y * W
             if cells[L_MAT, y, x] != MOSS:
                 continue
             for dy in range(-1, 2):
@@ -61,8 +76,6 @@ def growth_tick(cells, seed, tick, grown):
                         continue
                     if (cells[L_WATER, ty, tx] != 0 or cells[L_OIL, ty, tx] != 0
                             or cells[L_LAVA, ty, tx] != 0):
-                        continue
-                    if (hash5(seed, tick, tx, ty, PURPOSE_GROW) & 1023) >= GROW_CHANCE:
                         continue
                     surface = False
                     damp = False
@@ -78,7 +91,9 @@ def growth_tick(cells, seed, tick, grown):
                                 em = cells[L_MAT, ey, ex]
                                 if em == ROCK or em == DIRT:
                                     surface = True
-                    if surface and damp:
+                    if not (surface and damp):
+                        continue
+                    if (hash5(seed, tick, tx, ty, PURPOSE_GROW) & 1023) < GROW_CHANCE:
                         cells[L_MAT, ty, tx] = PENDING
                         grown[n] = ty * W + tx
                         n += 1
@@ -98,7 +113,8 @@ def _python_tick():
     if _growth_tick_py is None:
         from inprofundis_tui.core import hashing
 
-        _growth_tick_py = rebind(growth_tick, "growth_tick_py", hash5=hashing.hash5)
+        _growth_tick_py = rebind(growth_tick, "growth_tick_py", hash5=hashing.hash5,
+                                 has_byte=bytescan.has_byte_py)
     return _growth_tick_py
 
 
@@ -112,4 +128,4 @@ def run(ctx) -> int:
     if grown is None or grown.shape[0] != wd.width * wd.height:
         grown = sim.scratch["growth"] = np.zeros(wd.width * wd.height, np.int64)
     fn = growth_tick_jit if sim.engine == "numba" else _python_tick()
-    return int(fn(wd.cells, sim.seed32, ctx.tick, grown))
+    return int(fn(wd.cells, bytescan.words(wd.cells), sim.seed32, ctx.tick, grown))
