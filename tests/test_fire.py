@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 
 from inprofundis_tui.core import hashing
 from inprofundis_tui.core import materials as M
-from inprofundis_tui.core.world import World
+from inprofundis_tui.core.world import FLUID_LAYERS, World
 from inprofundis_tui.simulation import bytescan
 from inprofundis_tui.simulation import fire as F
 from inprofundis_tui.simulation.engine import Simulator
@@ -57,10 +57,10 @@ class Ledgered:
         if self.alone:
             self.world.validate()
         else:  # the water kernel of main ignores other liquids: check what it cannot break
-            wd = self.world
-            assert wd.cells[1:1 + M.NFLUID].max() <= M.CAPACITY
-            assert not wd.cells[1:1 + M.NFLUID][:, wd.solid].any()
-            assert wd.gas_total().max() <= M.CAPACITY
+            fluids = self.world.cells[list(FLUID_LAYERS)]
+            assert fluids.max() <= M.CAPACITY
+            assert not fluids[:, self.world.solid].any()
+            assert self.world.gas_total().max() <= M.CAPACITY
 
     def until(self, cond, limit=2000):
         for _ in range(limit):
@@ -318,6 +318,31 @@ def test_no_fire_and_no_lava_switches_the_pass_off(grid):
     w.mat[1, 1] = M.AIR
     w.lava[1, 1] = 2
     assert "fire" in [p.name for p in Simulator(w).active_passes()]
+
+
+def test_a_burned_floor_wakes_the_sleeping_water_above_it(grid):
+    """The water kernel sleeps resting segments within a step call; fire opening a hole under
+    a pool must wake it (the pass reports its writes), exactly as if nothing ever slept."""
+    picture = """
+        ######################################################################
+        #                                                                    #
+        #                  ~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~          #
+        #                  ~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~          #
+        #                 #wwwwwwwwwwwwwwwwwwwwwwwwwwwwwwwwwwwwwwww#         #
+        #                  *                                                 #
+        #                                                                    #
+        ######################################################################
+    """
+    a, b = grid(picture, seed=6), grid(picture, seed=6)
+    a.mat[2:4, 18] = a.mat[2:4, 59] = M.ROCK  # the pool's walls
+    b.mat[...] = a.mat
+    Simulator(a).step(400)  # one call: segments sleep across ticks
+    sb = Simulator(b)
+    for _ in range(400):
+        sb.step(1)  # every call starts all awake
+    assert a.same_cells(b)
+    assert a.water[5:7].sum() > 0  # water fell through the burned planks
+    assert (a.mat[4, 19:59] == M.AIR).any()
 
 
 # ------------------------------------------------------------------ order independence
