@@ -129,6 +129,9 @@ def fire_tick(cells, words, solid, fuel, burn, flammable, seed, tick, plane, can
                 m = int(cells[L_MAT, yy, xx])
                 if solid[m] != 0 and m != WOOD:
                     continue  # rock, dirt, ...: nothing here can change
+                if m == AIR and (cells[L_WATER, yy, xx] == 0 and cells[L_OIL, yy, xx] == 0
+                                 and cells[L_LAVA, yy, xx] == 0 and cells[L_GAS, yy, xx] == 0):
+                    continue  # empty air: nothing to boil, burn or freeze
                 cand[n] = yy * W + xx
                 facts[n] = 0
                 n += 1
@@ -247,6 +250,9 @@ def fire_tick(cells, words, solid, fuel, burn, flammable, seed, tick, plane, can
         lav = int(cells[L_LAVA, y, x])
         stm = int(cells[L_STEAM, y, x])
         gas = int(cells[L_GAS, y, x])
+        if not ((lav > 0 and (f & T_WATER) != 0) or m == FIRE or (f & IGNITE) != 0
+                or (wat > 0 and (f & (T_LAVA | T_DOUSE)) != 0)):
+            continue  # no rule applies (most cells of a lava lake)
         tmr = int(cells[L_TIMER, y, x])
         m0 = m
         wat0 = wat
