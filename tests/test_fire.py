@@ -358,13 +358,14 @@ def _tick_alone(world, tick=0):
     ledger = np.zeros((M.NFLUID, 2), np.int64)
     n = H * W
     fn = F._python_tick()
-    fn(cells, bytescan.words(cells), M.SOLID, ALWAYS, M.BURN, flam, 0, tick, np.zeros((H, W), np.int32),
-       np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros(n, np.int64), ledger)
+    fn(cells, bytescan.words(cells), M.SOLID, ALWAYS, M.BURN, flam, 0, tick,
+       np.zeros((H, W), np.int32), np.zeros(n, np.int64), np.zeros(n, np.int64),
+       np.zeros(n, np.int64), ledger)
     return ledger
 
 
 @st.composite
-def material_worlds(draw, max_w=9, max_h=8, torch=True):
+def material_worlds(draw, max_w=9, max_h=8):
     """Random small worlds of every cell material and fluid, valid by construction: solids
     hold nothing, liquids and gases each total <= 8 per cell, fire cells have any timer."""
     w = draw(st.integers(1, max_w))
@@ -373,9 +374,8 @@ def material_worlds(draw, max_w=9, max_h=8, torch=True):
     mats = [M.AIR, M.AIR, M.ROCK, M.DIRT, M.WOOD, M.MOSS, M.FIRE, M.SAND, M.BOULDER]
     world = World.empty(w, h, seed=draw(st.integers(0, 2**32 - 1)))
     world.tick = draw(st.integers(0, 10**6))
-    world.mat[...] = np.array(draw(st.lists(st.sampled_from(mats), min_size=n, max_size=n))).reshape(h, w)
-    if not torch:
-        world.mat[world.mat == M.FIRE] = M.AIR
+    world.mat[...] = np.array(
+        draw(st.lists(st.sampled_from(mats), min_size=n, max_size=n))).reshape(h, w)
     world.timer[...] = np.where(world.mat == M.FIRE, np.array(
         draw(st.lists(st.integers(0, 12), min_size=n, max_size=n))).reshape(h, w), 0)
     open_ = ~world.solid

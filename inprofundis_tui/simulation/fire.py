@@ -343,5 +343,5 @@ def run(ctx) -> int:
     plane, cand, facts, stack = _scratch(sim)
     fn = fire_tick_jit if sim.engine == "numba" else _python_tick()
     cells = sim.world.cells
-    return int(fn(cells, bytescan.words(cells), sim._solid, M.FUEL, M.BURN, M.FLAMMABLE, sim.seed32, ctx.tick,
-                  plane, cand, facts, stack, sim.ledger))
+    return int(fn(cells, bytescan.words(cells), sim._solid, M.FUEL, M.BURN, M.FLAMMABLE,
+                  sim.seed32, ctx.tick, plane, cand, facts, stack, sim.ledger))
