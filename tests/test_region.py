@@ -251,3 +251,36 @@ def test_runner_switches_to_region_mode_when_the_world_does_not_fit_the_rate():
     for _ in range(20):
         off._judge(1.0)
     assert not off.region_active
+
+
+@pytest.mark.parametrize("strategy", ["ticks", "settle"])
+@pytest.mark.parametrize("name", ["lava_fall", "torch_gas", "wood_bridge"])
+def test_every_phenomenon_in_region_mode_keeps_each_fluids_ledger(name, strategy):
+    """Levels with fire, lava, gas and growth (the tick pipeline, not the water-only path):
+    the whole-world region is the full simulation, ledger included; a small moving region
+    keeps every fluid's books exact (start + created - destroyed == end) and the world valid."""
+    from pathlib import Path
+
+    from inprofundis_tui.core.levelfile import read_level
+
+    level = read_level(Path(__file__).resolve().parents[1] / "levels" / f"{name}.txt")
+    full, reg = level.copy(), level.copy()
+    sim = Simulator(full)
+    rs = RegionSimulator(reg, margin=0)
+    rs.set_view(0, 0, level.width, level.height)
+    for n in (1, 5, 20):
+        sim.step(n)
+        rs.step(n)
+    assert reg.same_cells(full)
+    assert np.array_equal(rs.total_ledger(), sim.ledger)
+    w = level.copy()
+    start = w.units()
+    rs = RegionSimulator(w, margin=2, catch_up=strategy, catch_ticks=8, settle=settle_fast)
+    for k in range(30):
+        rs.set_view(k % max(level.width - 8, 1), 1, 12, 6)
+        rs.step(2)
+        w.validate()
+        made = rs.total_ledger()
+        end = w.units()
+        for f, fname in enumerate(start):
+            assert start[fname] + made[f, 0] - made[f, 1] == end[fname], fname

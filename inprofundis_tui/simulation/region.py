@@ -359,7 +359,13 @@ class RegionSimulator:
                 if self.settle is None:
                     raise ValueError("catch-up 'settle' needs settle= (generation.settle.settle_fast)")
                 sub.tick = wd.tick
+                before = sub.units()
                 ran = self.settle(sub, max_ticks=self.catch_ticks, rules=self.rules).ticks
+                # The settle's own simulator is not ours: book what its ticks' reactions made
+                # or used up as the net change of each fluid, so the books stay exact.
+                for f, (name, units) in enumerate(sub.units().items()):
+                    d = units - before[name]
+                    self.ledger[f, 0 if d > 0 else 1] += abs(d)
             slab[...] = sub.cells
         return dict(box=tuple(box), strategy=strategy, lag=lag, ticks=ran,
                     seconds=time.perf_counter() - t)
