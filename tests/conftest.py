@@ -25,11 +25,31 @@ LEVELS_DIR = REPO / "levels"
 LEVEL_PATHS = sorted(LEVELS_DIR.glob("*.txt"))
 
 
+def is_water_level(path) -> bool:
+    """Only water among the fluids and no active material (sand, boulder, moss, fire): the
+    levels the water rules' own tests (rock unchanged, rest, fast settle) are about."""
+    from inprofundis_tui.simulation.presence import present
+
+    here = present(parse_level(Path(path).read_text("utf-8")), "python")
+    return not any(here[k] for k in ("oil", "lava", "steam", "gas") + tuple(
+        str(M.MATERIALS["name"][m]) for m in M.ACTIVE_MATERIALS))
+
+
+WATER_LEVEL_PATHS = [p for p in LEVEL_PATHS if is_water_level(p)]
+
+
 @pytest.fixture
 def level_paths() -> list[Path]:
     """Every shipped level file, sorted by name."""
     assert LEVEL_PATHS, f"no levels in {LEVELS_DIR}"
     return list(LEVEL_PATHS)
+
+
+@pytest.fixture
+def water_level_paths() -> list[Path]:
+    """The shipped levels holding only rock, dirt and water."""
+    assert WATER_LEVEL_PATHS
+    return list(WATER_LEVEL_PATHS)
 
 
 @pytest.fixture

@@ -22,7 +22,7 @@ from inprofundis_tui.generation.settle import (
 )
 from inprofundis_tui.simulation.engine import Simulator
 
-from conftest import LEVEL_PATHS, rest_violations
+from conftest import LEVEL_PATHS, WATER_LEVEL_PATHS, rest_violations
 
 FAST = settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -123,7 +123,7 @@ def test_fast_settle_fills_a_ledge_basin_then_spills_over_its_lip(grid):
     assert rest_violations(world) == []
 
 
-@pytest.mark.parametrize("path", LEVEL_PATHS, ids=lambda p: p.stem)
+@pytest.mark.parametrize("path", WATER_LEVEL_PATHS, ids=lambda p: p.stem)
 def test_fast_settle_brings_every_shipped_level_to_rest(path):
     world = read_level(path)
     total = world.total_water()

@@ -262,8 +262,8 @@ def test_without_a_flag_the_seeded_hash_breaks_ties(grid):
 
 
 @pytest.mark.parametrize("rules", RULES)
-def test_rock_never_changes_and_never_holds_water(level_paths, rules):
-    for p in level_paths:
+def test_rock_never_changes_and_never_holds_water(water_level_paths, rules):
+    for p in water_level_paths:
         w = read_level(p)
         mat = w.mat.copy()
         for _ in range(4):
