@@ -148,3 +148,14 @@ def test_pipeline_equals_the_water_only_fast_path(level_paths, rules):
         b = s.step(40)
         assert fast.same_cells(slow), p.name
         assert a.tolist() == b.tolist(), p.name
+
+
+def test_fluid_in_moss_and_fire_round_trips():
+    # moss and fire are open: fluid in them keeps the material's character plus a `; cell` line
+    w = parse_level("#m*~#\n#####\n")
+    w.water[0, 1] = 8
+    w.oil[0, 2] = 2
+    text = format_level(w)
+    assert text.splitlines()[-2] == "#m*~#"
+    back = parse_level(text)
+    assert np.array_equal(back.cells[:-2], w.cells[:-2])  # all but flags and timer

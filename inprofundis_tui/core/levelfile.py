@@ -251,22 +251,27 @@ def format_level(world: World) -> str:
     if np.any(chars == "?"):
         raise ValueError("the mat array holds a material without a level-file character")
     fl = world.cells[list(FLUID_LAYERS)]  # (NFLUID, H, W)
-    wet = world.water > 0
+    total = fl.sum(axis=0)
+    in_air = world.mat == M.AIR
+    wet = (world.water > 0) & in_air
     digits = np.array([" "] + [str(i) for i in range(1, M.CAPACITY)] + [FULL_WATER_CHAR])
     chars[wet] = digits[world.water[wet]]
-    others = fl.sum(axis=0) - world.water  # units of fluids other than water
-    exact = others == 0  # water-only cells: the digit says it all
+    # Cells the grid character says everything about: no fluid, or an air cell holding only
+    # water, or an air cell full of one fluid that has a character.
+    exact = (total == 0) | (in_air & (total == world.water))
     for c, f in M.CHAR_TO_FLUID.items():
-        full = (fl[f] == M.CAPACITY) & (fl.sum(axis=0) == M.CAPACITY)
+        full = in_air & (fl[f] == M.CAPACITY) & (total == M.CAPACITY)
         chars[full] = c
         exact |= full
     cell_lines = []
     for y, x in zip(*np.nonzero(~exact)):
-        # A mixture (or a partial non-water fluid) has no one-character form: the grid shows
-        # the most plentiful fluid's character, a `; cell` line gives the exact contents.
-        top = int(np.argmax(fl[:, y, x]))
-        chars[y, x] = digits[min(fl[top, y, x], M.CAPACITY)] if top == M.WATER else (
-            M.FLUIDS["char"][top])
+        # A mixture, a partial non-water fluid, or fluid in an open material (moss, fire) has
+        # no one-character form: the grid shows the material, or in air the most plentiful
+        # fluid's character, and a `; cell` line gives the exact contents.
+        if in_air[y, x]:
+            top = int(np.argmax(fl[:, y, x]))
+            chars[y, x] = digits[min(fl[top, y, x], M.CAPACITY)] if top == M.WATER else (
+                M.FLUIDS["char"][top])
         pairs = " ".join(f"{M.FLUID_NAMES[f]}={int(fl[f, y, x])}" for f in range(M.NFLUID)
                          if fl[f, y, x])
         cell_lines.append(f"; cell {x} {y} {pairs}")
