@@ -49,7 +49,7 @@ class SimRunner:
     ):
         self.world = world
         self.sim = Simulator(world, rules=rules or DEFAULT_RULES, engine=engine)
-        self.sandbox = Sandbox(world)
+        self.sandbox = Sandbox(world, reactions=self.sim.ledger)
         self.lock = threading.RLock()
         self.rate = int(rate)
         self.threaded = threaded
@@ -57,6 +57,7 @@ class SimRunner:
         self.last_changed = 0  # changed cells in the most recent tick
         self.dropped = 0  # ticks given up because the machine could not keep up
         self.pour_at: tuple[int, int, int] | None = None  # (x, y, size) while pouring
+        self.pour_fluid = "water"  # what the hose pours (a fluid name)
         self.pour_message = ""
         self._clock = clock
         self._wake = threading.Event()
@@ -119,7 +120,7 @@ class SimRunner:
             # The hose tops its cells up before every tick, so it is applied tick by tick.
             x, y, size = self.pour_at
             for _ in range(n):
-                self.sandbox.pour(x, y, size)
+                self.sandbox.pour(x, y, size, self.pour_fluid)
                 self.last_changed = int(self.sim.step(1)[-1])
         else:
             self.last_changed = int(self.sim.step(n)[-1])

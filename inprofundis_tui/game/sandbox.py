@@ -1,81 +1,126 @@
-"""Shaping the cave: brush edits, pouring, opening a dam, undo, and the water ledger.
+"""Shaping the cave: brush edits, pouring, opening a dam, undo, and the fluid ledger.
 
 Textual-free on purpose (the app calls it; tests drive it directly).  Every change a person
-makes goes through ``Sandbox._apply``, which records the old cells for undo and books the water
-it added or removed in the ``Ledger``.  The simulation conserves water, so at every moment::
+makes goes through ``Sandbox._commit``, which records the old cells (every layer, from
+``World.cells``) for undo and books the units of each fluid it added or removed in the
+``Ledger``.  The simulation creates and destroys fluid only in reactions, which it counts in
+``Simulator.ledger`` (created, destroyed); so for every fluid ``f``, at every moment::
 
-    world.total_water() == ledger.initial + ledger.added - ledger.removed
+    units[f] == initial[f] + added[f] - removed[f] + created[f] - destroyed[f]
+
+The tools are generated from the tables: every cell material a level can hold, air (erase),
+and every fluid.  Their rules keep the world's invariants (``World.validate``):
+
+- a solid material (rock, dirt, sand, boulder, wood) never destroys the fluid of the cells it
+  covers: the fluid is pushed to the nearest open cells with room (up first, then sideways,
+  then down; the brush's own cells let it through).  If there is not room enough nearby, the
+  edit is refused and nothing changes.  Solids never cover the start or exit marker;
+- an open material (moss, fire) keeps the cell's fluid;
+- air (erase) empties the cells: their fluid is removed and booked;
+- a fluid fills the brush cells up to the capacity of its kind (liquids of a cell <= 8, gases
+  of a cell <= 8, separately), turning solid cells into open air first; ``pour`` tops up only
+  the open cells (a hose, every tick) and never touches a solid;
+- the explorer (``player`` cells, placed by the game) is never painted over.
 
 Callers hold the simulation lock while they edit (the runner's ``lock``).
 """
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from inprofundis_tui.core import materials as M
-from inprofundis_tui.core.world import World
+from inprofundis_tui.core.world import FLUID_LAYERS, GAS_LAYERS, LAYER_INDEX, LIQUID_LAYERS, World
 
+#: Paint materials: every cell material a level file can spell, except air (the eraser).
+PAINT_MATERIALS = tuple(str(M.MATERIALS["name"][m]) for m in M.LEVEL_MATERIALS if m != M.AIR)
+#: Fluid tools (paint and pour), in table order.
+FLUID_TOOLS = M.FLUID_NAMES
 #: Paint tools, in the order the material picker cycles through them.
-TOOLS = ("rock", "dirt", "air", "water")
+TOOLS = PAINT_MATERIALS + ("air",) + FLUID_TOOLS
 BRUSH_SIZES = (1, 2, 3, 4, 5, 6, 7, 8)
 #: How far "open dam" cuts along the row each way (a dam, not a tunnel through the world).
 DAM_REACH = 24
 #: Undo depth in strokes (older ones are forgotten).
 UNDO_STROKES = 200
+#: How many cells the search for room for displaced fluid may visit before the edit is refused.
+PUSH_SEARCH = 4096
+
+_MAT = LAYER_INDEX["mat"]
+_FLAGS = LAYER_INDEX["flags"]
+_TIMER = LAYER_INDEX["timer"]
+_FLUID = np.array(FLUID_LAYERS, np.intp)
+_LIQ = np.array(LIQUID_LAYERS, np.intp)
+_GAS = np.array(GAS_LAYERS, np.intp)
+_SOLID = M.MATERIALS["solid"].astype(bool)
+
+
+def is_fluid_tool(tool: str) -> bool:
+    return tool in FLUID_TOOLS
 
 
 @dataclass
 class Ledger:
-    """Water units the person put in or took out, to check the total against."""
+    """Units of each fluid (arrays indexed by fluid id) the person put in or took out."""
 
-    initial: int
-    added: int = 0
-    removed: int = 0
+    initial: np.ndarray
+    added: np.ndarray = field(default_factory=lambda: np.zeros(M.NFLUID, np.int64))
+    removed: np.ndarray = field(default_factory=lambda: np.zeros(M.NFLUID, np.int64))
 
-    @property
-    def expected(self) -> int:
-        return self.initial + self.added - self.removed
+    def expected(self, reactions: np.ndarray | None = None) -> np.ndarray:
+        """Units of each fluid there should be; ``reactions`` is ``Simulator.ledger``."""
+        out = self.initial + self.added - self.removed
+        if reactions is not None:
+            out = out + reactions[:, 0] - reactions[:, 1]
+        return out
 
-    def book(self, delta: int) -> None:
-        if delta > 0:
-            self.added += delta
-        elif delta < 0:
-            self.removed -= delta
+    def book(self, delta: np.ndarray) -> None:
+        delta = np.asarray(delta, np.int64)
+        self.added += np.maximum(delta, 0)
+        self.removed += np.maximum(-delta, 0)
 
 
 @dataclass
 class _Edit:
     stroke: int
-    y0: int
-    x0: int
-    mat: np.ndarray
-    water: np.ndarray
-    flags: np.ndarray
+    ys: np.ndarray
+    xs: np.ndarray
+    old: np.ndarray  # (len(LAYERS), n): every layer of the cells (ys, xs) before the edit
 
 
 @dataclass
 class EditResult:
-    """What an edit did: cells changed, net water booked, and a one-line message."""
+    """What an edit did: cells changed, net units booked per fluid, and a one-line message."""
 
     cells: int
-    water_delta: int
+    delta: np.ndarray = field(default_factory=lambda: np.zeros(M.NFLUID, np.int64))
     message: str = ""
     rows: tuple[int, int] = (0, 0)  # world rows [y0, y1) that may have changed
+
+    @property
+    def water_delta(self) -> int:
+        return int(self.delta[M.WATER])
 
 
 @dataclass
 class Sandbox:
     world: World
+    #: The simulator's reaction ledger (NFLUID, 2) created/destroyed, when one runs the world.
+    reactions: np.ndarray | None = None
     ledger: Ledger = field(init=False)
     _undo: list = field(default_factory=list, init=False)
     _stroke: int = field(default=0, init=False)
     _stroke_open: bool = field(default=False, init=False)
 
     def __post_init__(self) -> None:
-        self.ledger = Ledger(initial=self.world.total_water())
+        self.ledger = Ledger(initial=self.units())
+
+    def units(self) -> np.ndarray:
+        """Units of each fluid in the world now (int64, by fluid id)."""
+        return self.world.cells[_FLUID].sum(axis=(1, 2), dtype=np.int64)
 
     # --------------------------------------------------------------- strokes
     def begin_stroke(self) -> None:
@@ -112,28 +157,40 @@ class Sandbox:
                     m[py - y0, px - x0] = True
         return m
 
-    # --------------------------------------------------------------- edits
-    def _apply(self, y0, y1, x0, x1, new_mat, new_water, changed_mask) -> EditResult:
+    # --------------------------------------------------------------- committing
+    def _commit(self, ys: np.ndarray, xs: np.ndarray, new: np.ndarray, rows) -> EditResult:
+        """Write ``new`` (every layer, (L, n)) into the cells (ys, xs): undo record + ledger.
+
+        Flags (flow direction) are cleared where the material or a fluid changed, the timer
+        where the material changed: an edited cell starts afresh."""
         wd = self.world
-        sl = (slice(y0, y1), slice(x0, x1))
-        old_mat = wd.mat[sl].copy()
-        old_water = wd.water[sl].copy()
-        old_flags = wd.flags[sl].copy()
-        mat = np.where(changed_mask, new_mat, old_mat).astype(np.uint8)
-        water = np.where(changed_mask, new_water, old_water).astype(np.uint8)
-        flags = np.where(changed_mask & ((mat != old_mat) | (water != old_water)), 0, old_flags)
-        really = (mat != old_mat) | (water != old_water)
+        old = wd.cells[:, ys, xs]  # fancy indexing: a copy
+        mat_ch = old[_MAT] != new[_MAT]
+        really = mat_ch | (old[_FLUID] != new[_FLUID]).any(axis=0)
         n = int(really.sum())
         if n == 0:
-            return EditResult(0, 0, "nothing to change here", (y0, y1))
-        delta = int(water.sum(dtype=np.int64)) - int(old_water.sum(dtype=np.int64))
-        wd.mat[sl] = mat
-        wd.water[sl] = water
-        wd.flags[sl] = flags.astype(np.uint8)
+            return EditResult(0, message="nothing to change here", rows=rows)
+        ys, xs, old, new = ys[really], xs[really], old[:, really], new[:, really].copy()
+        new[_FLAGS] = 0
+        new[_TIMER] = np.where(mat_ch[really], 0, old[_TIMER])
+        delta = (new[_FLUID].sum(axis=1, dtype=np.int64)
+                 - old[_FLUID].sum(axis=1, dtype=np.int64))
+        wd.cells[:, ys, xs] = new
         self.ledger.book(delta)
-        self._undo.append(_Edit(self._stroke_id(), y0, x0, old_mat, old_water, old_flags))
+        self._undo.append(_Edit(self._stroke_id(), ys, xs, old))
         self._trim_undo()
-        return EditResult(n, delta, "", (y0, y1))
+        return EditResult(n, delta, "", (int(ys.min()), int(ys.max()) + 1))
+
+    def _commit_box(self, y0, y1, x0, x1, block: np.ndarray, extra=None) -> EditResult:
+        """Commit a rectangular block of new cells (plus ``extra`` {(y, x): cell} outside it)."""
+        yy, xx = np.mgrid[y0:y1, x0:x1]
+        ys, xs, new = yy.ravel(), xx.ravel(), block.reshape(block.shape[0], -1)
+        if extra:
+            pts = sorted(extra)
+            ys = np.concatenate([ys, np.array([p[0] for p in pts], ys.dtype)])
+            xs = np.concatenate([xs, np.array([p[1] for p in pts], xs.dtype)])
+            new = np.concatenate([new, np.stack([extra[p] for p in pts], axis=1)], axis=1)
+        return self._commit(ys, xs, new, (y0, y1))
 
     def _trim_undo(self) -> None:
         if not self._undo:
@@ -142,46 +199,127 @@ class Sandbox:
         if self._undo[0].stroke <= oldest_kept:
             self._undo = [e for e in self._undo if e.stroke > oldest_kept]
 
-    def paint(self, x: int, y: int, size: int, tool: str) -> EditResult:
-        """Paint the brush at (x, y) with ``tool`` (rock, dirt, air or water).
+    # --------------------------------------------------------------- displacement
+    def _push_aside(self, y0, x0, block, covered: np.ndarray, amounts: np.ndarray):
+        """Find room for ``amounts`` (units per fluid id) pushed out of the ``covered`` cells
+        of ``block`` (the new cells of the box at y0, x0; already solid there, fluid removed).
 
-        Rock and dirt replace whatever is there (water in those cells is removed and booked);
-        air empties the cells (erase); water fills open cells to full and turns solid cells into
-        full water.  The player start and the exit are never covered by a solid.
-        """
+        A breadth-first search from the covered cells, up first, through open cells and the
+        covered cells themselves; each open cell takes what fits in its liquid and its gas
+        capacity.  Writes into ``block`` and returns {(y, x): new cell} for cells outside the
+        box, or None when there is not room enough within PUSH_SEARCH cells."""
+        wd = self.world
+        H, W = wd.height, wd.width
+        bh, bw = block.shape[1:]
+        remaining = amounts.astype(np.int64).copy()
+        extra: dict[tuple[int, int], np.ndarray] = {}
+
+        def cell(y, x):
+            if y0 <= y < y0 + bh and x0 <= x < x0 + bw:
+                return block[:, y - y0, x - x0]  # a view: writes land in the block
+            if (y, x) not in extra:
+                extra[(y, x)] = wd.cells[:, y, x].copy()
+            return extra[(y, x)]
+
+        def passable(y, x):
+            if y0 <= y < y0 + bh and x0 <= x < x0 + bw and covered[y - y0, x - x0]:
+                return True
+            return not _SOLID[int(cell(y, x)[_MAT])]
+
+        seen = set()
+        queue = deque()
+        for cy, cx in zip(*np.nonzero(covered)):
+            p = (int(cy) + y0, int(cx) + x0)
+            seen.add(p)
+            queue.append(p)
+        visits = 0
+        while queue and remaining.any() and visits < PUSH_SEARCH:
+            y, x = queue.popleft()
+            visits += 1
+            c = cell(y, x)
+            if not _SOLID[int(c[_MAT])]:
+                for layers, kinds in ((_LIQ, M.LIQUIDS), (_GAS, M.GASES)):
+                    room = M.CAPACITY - int(c[layers].sum())
+                    for layer, f in zip(layers.tolist(), kinds):
+                        take = min(room, int(remaining[f]))
+                        if take > 0:
+                            c[layer] += take
+                            remaining[f] -= take
+                            room -= take
+            for dy, dx in ((-1, 0), (0, -1), (0, 1), (1, 0)):
+                q = (y + dy, x + dx)
+                if 0 <= q[0] < H and 0 <= q[1] < W and q not in seen and passable(*q):
+                    seen.add(q)
+                    queue.append(q)
+        if remaining.any():
+            return None
+        return extra
+
+    # --------------------------------------------------------------- edits
+    def paint(self, x: int, y: int, size: int, tool: str) -> EditResult:
+        """Paint the brush at (x, y) with ``tool`` (one of TOOLS; rules in the module doc)."""
         if tool not in TOOLS:
             raise ValueError(f"unknown tool {tool!r}")
+        wd = self.world
         y0, y1, x0, x1, mask = self.brush_box(x, y, size)
-        if tool == "water":
-            new_mat = np.uint8(M.AIR)
-            new_water = np.uint8(M.CAPACITY)
-            change = mask
-        else:
-            new_mat = np.uint8(M.material_id(tool))
-            new_water = np.uint8(0)
-            change = mask
-            if M.SOLID[new_mat]:
-                change = mask & ~self._markers_mask(y0, y1, x0, x1)
-        return self._apply(y0, y1, x0, x1, new_mat, new_water, change)
+        block = wd.cells[:, y0:y1, x0:x1].copy()
+        mat = block[_MAT]
+        mask = mask & (mat != M.PLAYER)
+        if is_fluid_tool(tool):
+            f = M.fluid_id(tool)
+            mat[mask & _SOLID[mat]] = M.AIR
+            self._top_up(block, mask, f)
+            return self._commit_box(y0, y1, x0, x1, block)
+        m = M.material_id(tool)
+        if m == M.AIR:
+            mat[mask] = M.AIR
+            block[_FLUID[:, None], mask] = 0
+            return self._commit_box(y0, y1, x0, x1, block)
+        if not _SOLID[m]:
+            mat[mask] = m
+            return self._commit_box(y0, y1, x0, x1, block)
+        mask &= ~self._markers_mask(y0, y1, x0, x1)
+        fluid = block[_FLUID[:, None], mask]  # (NFLUID, covered cells)
+        amounts = fluid.sum(axis=1, dtype=np.int64)
+        mat[mask] = m
+        block[_FLUID[:, None], mask] = 0
+        extra = None
+        if amounts.any():
+            extra = self._push_aside(y0, x0, block, mask, amounts)
+            if extra is None:
+                return EditResult(0, message=f"no room to push the fluid aside: {tool} not "
+                                  "painted (erase the fluid first)", rows=(y0, y1))
+        return self._commit_box(y0, y1, x0, x1, block, extra)
 
-    def pour(self, x: int, y: int, size: int = 1) -> EditResult:
-        """Top the open cells of the brush up to full (solid cells are left alone)."""
+    @staticmethod
+    def _top_up(block: np.ndarray, mask: np.ndarray, f: int) -> None:
+        """Fill fluid ``f`` in the open ``mask`` cells of ``block`` up to its kind's capacity."""
+        layers = _GAS if M.FLUIDS["gas"][f] else _LIQ
+        room = M.CAPACITY - block[layers].sum(axis=0, dtype=np.int16)
+        ok = mask & ~_SOLID[block[_MAT]] & (room > 0)
+        layer = FLUID_LAYERS[f]
+        block[layer][ok] = (block[layer][ok] + room[ok]).astype(np.uint8)
+
+    def pour(self, x: int, y: int, size: int = 1, fluid: str = "water") -> EditResult:
+        """Top the open cells of the brush up with ``fluid`` (solid cells are left alone)."""
+        f = M.fluid_id(fluid)
         y0, y1, x0, x1, mask = self.brush_box(x, y, size)
-        open_ = M.SOLID[self.world.mat[y0:y1, x0:x1]] == 0
-        return self._apply(y0, y1, x0, x1, self.world.mat[y0:y1, x0:x1], np.uint8(M.CAPACITY),
-                           mask & open_)
+        block = self.world.cells[:, y0:y1, x0:x1].copy()
+        self._top_up(block, mask, f)
+        return self._commit_box(y0, y1, x0, x1, block)
 
     def open_dam(self, x: int, y: int, size: int = 1) -> EditResult:
         """Cut through the wall under the cursor: on each brush row, clear the run of solid
-        cells that contains column x (up to DAM_REACH cells each way)."""
+        cells that contains column x (up to DAM_REACH cells each way; never the explorer)."""
         wd = self.world
         h, w = wd.mat.shape
         if not (0 <= x < w and 0 <= y < h) or not M.SOLID[wd.mat[y, x]]:
-            return EditResult(0, 0, "open dam: put the cursor on a wall", (y, y + 1))
+            return EditResult(0, message="open dam: put the cursor on a wall", rows=(y, y + 1))
         r = max(0, int(size) - 1)
         y0, y1 = max(0, y - r), min(h, y + r + 1)
         x0, x1 = max(0, x - DAM_REACH), min(w, x + DAM_REACH + 1)
-        solid = M.SOLID[wd.mat[y0:y1, x0:x1]].astype(bool)
+        block = wd.cells[:, y0:y1, x0:x1].copy()
+        solid = _SOLID[block[_MAT]] & (block[_MAT] != M.PLAYER)
         change = np.zeros_like(solid)
         cx = x - x0
         for i in range(y1 - y0):
@@ -194,7 +332,8 @@ class Sandbox:
             while b < solid.shape[1] - 1 and solid[i, b + 1]:
                 b += 1
             change[i, a : b + 1] = True
-        res = self._apply(y0, y1, x0, x1, np.uint8(M.AIR), np.uint8(0), change)
+        block[_MAT][change] = M.AIR  # solid cells hold no fluid: nothing to move
+        res = self._commit_box(y0, y1, x0, x1, block)
         if res.cells:
             res.message = f"opened the dam: {res.cells} cells of wall removed"
         return res
@@ -204,28 +343,30 @@ class Sandbox:
         return bool(self._undo)
 
     def undo(self) -> EditResult:
-        """Restore the cells of the last stroke as they were before it (water booked)."""
+        """Restore every layer of the cells of the last stroke as they were before it (the
+        fluid units that differ from now are booked, so the ledger stays exact)."""
         if not self._undo:
-            return EditResult(0, 0, "nothing to undo")
+            return EditResult(0, message="nothing to undo")
         wd = self.world
         stroke = self._undo[-1].stroke
-        cells = delta = 0
+        cells = 0
+        delta = np.zeros(M.NFLUID, np.int64)
         ys = []
         while self._undo and self._undo[-1].stroke == stroke:
             e = self._undo.pop()
-            h, w = e.mat.shape
-            sl = (slice(e.y0, e.y0 + h), slice(e.x0, e.x0 + w))
-            before = int(wd.water[sl].sum(dtype=np.int64))
-            cells += int(((wd.mat[sl] != e.mat) | (wd.water[sl] != e.water)).sum())
-            wd.mat[sl] = e.mat
-            wd.water[sl] = e.water
-            wd.flags[sl] = e.flags
-            d = int(e.water.sum(dtype=np.int64)) - before
+            now = wd.cells[:, e.ys, e.xs]
+            cells += int((now != e.old).any(axis=0).sum())
+            d = e.old[_FLUID].sum(axis=1, dtype=np.int64) - now[_FLUID].sum(axis=1, dtype=np.int64)
+            wd.cells[:, e.ys, e.xs] = e.old
             self.ledger.book(d)
             delta += d
-            ys += [e.y0, e.y0 + h]
+            ys += [int(e.ys.min()), int(e.ys.max()) + 1]
         return EditResult(cells, delta, f"undone ({cells} cells)", (min(ys), max(ys)))
 
+    # --------------------------------------------------------------- the ledger
+    def expected(self) -> np.ndarray:
+        return self.ledger.expected(self.reactions)
+
     def check(self) -> bool:
-        """The ledger invariant (see module doc)."""
-        return self.world.total_water() == self.ledger.expected
+        """The ledger invariant (see module doc), for every fluid."""
+        return bool(np.array_equal(self.units(), self.expected()))

@@ -15,6 +15,7 @@ from textual.app import App, SystemCommand
 
 from inprofundis_tui.tui import keymap
 from inprofundis_tui.tui.options import Options
+from inprofundis_tui.game.sandbox import TOOLS
 from inprofundis_tui.game.worldsource import Job
 
 #: Command palette entries on the cave screen: (title, help, action on the screen).
@@ -26,10 +27,11 @@ CAVE_COMMANDS = (
     ("Save as level file", "Write the world to a level file (atomic)", "save"),
     ("Undo", "Undo the last edit", "undo"),
     ("Look mode", "Show what is under the cursor", "look"),
-    ("Pour water", "Pour water at the cursor (toggle)", "pour"),
+    ("Pour", "Pour the fluid picked (else water) at the cursor (toggle)", "pour"),
     ("Open dam", "Cut the wall under the cursor", "open_dam"),
     ("Next material", "Cycle the paint material", "material(1)"),
     ("Back to title", "Leave this cave for the title screen", "to_title"),
+    *((f"Material: {t}", f"Paint (or pour) {t}", f"pick('{t}')") for t in TOOLS),
 )
 
 

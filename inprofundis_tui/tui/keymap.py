@@ -38,6 +38,12 @@ def _move(name, keys, dx, dy, desc, show=False):
     return KeySpec(f"cursor.{name}", keys, f"cursor({dx},{dy})", desc, "Cursor", "cave", show)
 
 
+#: Number keys picking a paint tool (the others are reached with m / M or the command palette).
+PICK_KEYS = (("1", "rock"), ("2", "dirt"), ("3", "air"), ("4", "water"), ("5", "sand"),
+             ("6", "boulder"), ("7", "wood"), ("8", "moss"), ("9", "fire"), ("0", "oil"))
+_PICKS = tuple(KeySpec(f"edit.{tool}", key, f"pick('{tool}')", f"Material: {tool}", "Sandbox",
+                       "cave") for key, tool in PICK_KEYS)
+
 KEYS: tuple[KeySpec, ...] = (
     # --- app-wide
     KeySpec("quit", "q", "quit", "Quit (restores the terminal)", "General", "app", True),
@@ -73,13 +79,10 @@ KEYS: tuple[KeySpec, ...] = (
     KeySpec("edit.erase", "x,delete", "erase", "Erase (paint air)", "Sandbox", "cave"),
     KeySpec("edit.next", "m,tab", "material(1)", "Next material", "Sandbox", "cave", True),
     KeySpec("edit.prev", "M,shift+tab", "material(-1)", "Previous material", "Sandbox", "cave"),
-    KeySpec("edit.rock", "1", "pick('rock')", "Material: rock", "Sandbox", "cave"),
-    KeySpec("edit.dirt", "2", "pick('dirt')", "Material: dirt", "Sandbox", "cave"),
-    KeySpec("edit.air", "3", "pick('air')", "Material: air", "Sandbox", "cave"),
-    KeySpec("edit.water", "4", "pick('water')", "Material: water", "Sandbox", "cave"),
+    *_PICKS,
     KeySpec("edit.bigger", "right_square_bracket", "brush(1)", "Bigger brush", "Sandbox", "cave"),
     KeySpec("edit.smaller", "left_square_bracket", "brush(-1)", "Smaller brush", "Sandbox", "cave"),
-    KeySpec("edit.pour", "w", "pour", "Pour water at the cursor (on/off)", "Sandbox", "cave", True),
+    KeySpec("edit.pour", "w", "pour", "Pour the fluid picked (else water) at the cursor (on/off)", "Sandbox", "cave", True),
     KeySpec("edit.dam", "o", "open_dam", "Open a dam: cut the wall under the cursor", "Sandbox", "cave"),
     KeySpec("edit.undo", "z,ctrl+z", "undo", "Undo the last edit", "Sandbox", "cave", True),
     KeySpec("edit.save", "s,ctrl+s", "save", "Save the world as a level file", "Sandbox", "cave", True),

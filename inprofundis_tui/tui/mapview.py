@@ -1,7 +1,7 @@
 """The map: one Line-API widget (a ScrollView with ``render_line``) over the world arrays.
 
 Per frame (``sync``):
-1. snapshot the cells under the view (plus three rows above, for the water depth colours)
+1. snapshot every layer of the cells under the view (plus three rows above, for the depth colours)
    while holding the simulation lock -- the kernel mutates the arrays in place, so this is what
    keeps what is drawn consistent;
 2. turn them into codes with vectorised numpy (``palette.cell_codes``) on a canvas the size of
@@ -137,15 +137,17 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         if x1 > x0 and y1 > y0:
             ey0 = max(0, y0 - 3)
             with self.runner.lock:
-                mat = wd.mat[y0:y1, x0:x1].copy()
-                water = wd.water[ey0:y1, x0:x1].copy()
-            if y0 - ey0 < 3:  # rows above the world hold no water
-                water = np.vstack([np.zeros((3 - (y0 - ey0), x1 - x0), np.uint8), water])
-            codes = P.cell_codes(pal, mat, water, self._texture(x0, y0, x1 - x0, y1 - y0))
+                # every layer of the view (plus three rows above it, for the depth colours)
+                cells = wd.cells[:, ey0:y1, x0:x1].copy()
+            if y0 - ey0 < 3:  # rows above the world hold nothing
+                pad = np.zeros((cells.shape[0], 3 - (y0 - ey0), x1 - x0), np.uint8)
+                cells = np.concatenate([pad, cells], axis=1)
+            codes = P.cell_codes(pal, cells, self._texture(x0, y0, x1 - x0, y1 - y0))
             for pos, code in ((wd.start, pal.start_code), (wd.exit, pal.exit_code)):
                 if pos is not None:
                     px, py = pos
-                    if x0 <= px < x1 and y0 <= py < y1 and water[3 + py - y0, px - x0] == 0:
+                    # a marker shows over air or gas (not over liquid, fire, moss, solids)
+                    if x0 <= px < x1 and y0 <= py < y1 and pal.marker_ok[codes[py - y0, px - x0]]:
                         codes[py - y0, px - x0] = code
             canvas[y0 - oy : y1 - oy, x0 - ox : x1 - ox] = codes
         self._overlay(canvas, ox, oy)

@@ -7,17 +7,32 @@ whole view (no per-cell Python).  A code indexes three prebuilt tables:
 - ``style_id[code]``  which of the few distinct styles it uses (runs merge on equal ids),
 - ``styles[sid]``     the rich ``Style`` itself, built once.
 
+What a cell shows (``cell_codes``), first match wins:
+
+1. a solid material (rock, dirt, sand, boulder, wood, the player): its glyph;
+2. fire: its glyph, bold (a burning cell is the brightest thing on screen);
+3. liquid: the *dominant* liquid's glyph family (most units; ties go to the lower fluid id),
+   the glyph's shape giving the cell's liquid level (all liquids of the cell together);
+4. moss: its glyph;
+5. gas: the dominant gas's glyph, a light overlay on the air (no background of its own);
+6. air.
+
+NO_COLOR: every material and fluid is told apart by glyph alone (``glyph_families`` lists the
+glyphs of each; tests check they are pairwise disjoint in both glyph sets).  Water keeps its
+eight levels ``▁▂▃▄▅▆▇█``, so rock gives up the full block: rock is ``▓`` (textured with ``▚``),
+dirt ``▒`` (textured with ``▞``), sand ``░``.  Oil and lava show two heights: a thin wave up to
+half full, the full wave above.  The material and fluid tables (``core.materials``) give each
+one's glyph, ascii glyph and colours; the level shapes, textures and water depth colours are
+UI-side, here.
+
 Design choices (each one is about bytes per frame over SSH, where a style change costs ~20
 bytes of SGR in 256 colours and a character costs 1-3):
-- rock and dirt get their texture from the *glyph* (█/▓, ▒/░), never from colour: one style per
-  material, so a rock wall is one segment however textured it looks;
-- water colour depends only on the depth bucket (0..3 water cells above), not on the level:
-  the level is carried by the glyph (▁▂▃▄▅▆▇█), so a pool's row is one run of one style;
+- rock and dirt get their texture from the *glyph*, never from colour: one style per material,
+  so a rock wall is one segment however textured it looks;
+- water colour depends only on the depth bucket (0..3 liquid cells above), not on the level:
+  the level is carried by the glyph, so a pool's row is one run of one style; every other
+  fluid has exactly one style;
 - overlays (cursor, brush footprint) are extra *layers* of codes, ``layer * N + code``.
-
-Material glyphs and colours come from the material table (``core.materials.MATERIALS``, its
-``glyph``/``ascii``/``color``/``bgcolor`` columns).  The texture variants and the water depth
-colours are UI-side, keyed by material id here.
 """
 
 from __future__ import annotations
@@ -28,6 +43,7 @@ import numpy as np
 from rich.style import Style
 
 from inprofundis_tui.core import materials as M
+from inprofundis_tui.core.world import GAS_LAYERS, LAYER_INDEX, LIQUID_LAYERS
 
 GLYPH_SETS = ("unicode", "ascii")
 
@@ -35,19 +51,29 @@ GLYPH_SETS = ("unicode", "ascii")
 MAP_BG = "#0c0d14"
 OUTSIDE_BG = "#05060a"
 
-#: Water glyph per level 1..8.  The ascii set uses the level-file characters themselves.
-WATER_GLYPHS = {"unicode": "▁▂▃▄▅▆▇█", "ascii": "1234567~"}
-#: Water foreground per depth bucket (0 = surface ... 3 = three or more water cells above).
+#: Glyph per liquid level 1..8, by liquid name and glyph set.  Water shows all eight levels
+#: (ascii: the level-file characters themselves); oil and lava two heights (1..4, 5..8) whose
+#: full form is the table's glyph.  No glyph here is used by anything else (NO_COLOR).
+LIQUID_GLYPHS = {
+    "water": {"unicode": "▁▂▃▄▅▆▇█", "ascii": "1234567~"},
+    "oil": {"unicode": "∼∼∼∼≈≈≈≈", "ascii": "ooooOOOO"},
+    "lava": {"unicode": "∽∽∽∽≋≋≋≋", "ascii": "____LLLL"},
+}
+WATER_GLYPHS = LIQUID_GLYPHS["water"]
+#: Water foreground per depth bucket (0 = surface ... 3 = three or more liquid cells above).
 WATER_DEPTH_COLORS = ("#6fb8ff", "#3f7fff", "#2d5fd0", "#1f3f9a")
 DEPTH_BUCKETS = len(WATER_DEPTH_COLORS)
 
 #: Texture: glyph per variant for cell materials (variants come from a hash of x, y).
 #: Variant 3 is the rare one; only the glyph changes, never the style (see module doc).
+#: Materials not listed show the table's glyph in every variant.
 TEXTURE = {
-    "rock": {"unicode": "███▓", "ascii": "####"},
-    "dirt": {"unicode": "▒▒▒░", "ascii": "%%%%"},
+    "rock": {"unicode": "▓▓▓▚", "ascii": "####"},
+    "dirt": {"unicode": "▒▒▒▞", "ascii": "%%%%"},
 }
 VARIANTS = 4
+#: Materials drawn bold (fire: the brightest thing on screen; the explorer).
+BOLD = ("fire", "player")
 
 START_GLYPH, EXIT_GLYPH = "@", ">"
 START_COLOR, EXIT_COLOR = "#ffd75f", "#87ff5f"
@@ -58,12 +84,14 @@ LAYERS = 5
 _CURSOR_COLORS = {LAYER_CURSOR: "#ffd700", LAYER_LOOK: "#ff79ff", LAYER_POUR: "#5fd7ff"}
 _BRUSH_FG, _BRUSH_BG = "#e8e070", "#3c3a16"
 
-#: Legend lines for the side panel / help: (what, material id or key).
 BLOCK_RANGE = (0x2580, 0x259F)
 
-
-def _cell_ids() -> list[int]:
-    return [i for i in M.CELL_MATERIALS]
+_SOLID_BOOL = M.MATERIALS["solid"].astype(bool)
+_LIQ = np.array(LIQUID_LAYERS, np.intp)
+_GAS = np.array(GAS_LAYERS, np.intp)
+_WATER_LAYER = LAYER_INDEX["water"]
+_GAS_KINDS = tuple(f"fluid:{M.FLUID_NAMES[g]}" for g in M.GASES)
+_OTHER_LIQ = np.array([i for i in LIQUID_LAYERS if i != _WATER_LAYER], np.intp)
 
 
 @dataclass(frozen=True)
@@ -76,13 +104,32 @@ class Palette:
     style_id: np.ndarray  # int16 [LAYERS * n]
     styles: tuple  # rich Styles by style id
     base_code: np.ndarray  # uint16 [materials]: first code of each cell material
+    #: uint16 [liquids, 8, DEPTH_BUCKETS]: code of liquid k (index into M.LIQUIDS) at level
+    #: 1..8 and depth bucket d.
+    liquid_code: np.ndarray
+    #: uint16 [gases, 8]: code of gas k (index into M.GASES) at 1..8 units.
+    gas_code: np.ndarray
     water0: int  # code of water level 1, depth 0
     start_code: int
     exit_code: int
     outside_code: int
+    #: per normal code: "material:NAME", "fluid:NAME" or a marker name (what it depicts).
+    kinds: tuple
+    #: bool [n]: codes a start/exit marker is drawn over (air and gas cells)
+    marker_ok: np.ndarray
 
     def glyph_of(self, code: int) -> str:
         return chr(int(self.cps[code]))
+
+    def style_of(self, code: int) -> Style:
+        return self.styles[int(self.style_id[code])]
+
+    def glyph_families(self) -> dict[str, set[str]]:
+        """Every glyph the normal layer can show, grouped by what it depicts."""
+        out: dict[str, set[str]] = {}
+        for code, kind in enumerate(self.kinds):
+            out.setdefault(kind, set()).add(self.glyph_of(code))
+        return out
 
 
 def build_palette(glyphs: str = "unicode") -> Palette:
@@ -90,13 +137,19 @@ def build_palette(glyphs: str = "unicode") -> Palette:
         raise ValueError(f"unknown glyph set {glyphs!r}")
     chars: list[str] = []  # per normal code
     looks: list[tuple] = []  # per normal code: (fg, bg, bold) of its style
-    solid_like: list[bool] = []  # whether the cursor layer should show the ascii char
-    cursor_chars: list[str] = []
+    cursor_chars: list[str] = []  # per normal code: what the cursor and brush layers show
+    kinds: list[str] = []
 
-    base_code = np.zeros(len(M.MATERIALS), np.uint16)
-    for m in _cell_ids():
+    def add(ch: str, look: tuple, cursor: str, kind: str) -> int:
+        chars.append(ch)
+        looks.append(look)
+        cursor_chars.append(cursor)
+        kinds.append(kind)
+        return len(chars) - 1
+
+    base_code = np.zeros(M.NCELL, np.uint16)
+    for m in M.CELL_MATERIALS:
         row = M.MATERIALS[m]
-        base_code[m] = len(chars)
         name = str(row["name"])
         tex = TEXTURE.get(name, {}).get(glyphs)
         plain = str(row["glyph"] if glyphs == "unicode" else row["ascii"]) or " "
@@ -105,37 +158,45 @@ def build_palette(glyphs: str = "unicode") -> Palette:
         bg = str(row["bgcolor"]) or MAP_BG
         if m == M.AIR:
             fg, bg = None, MAP_BG
+        # The cursor shows the cell's level-file character (the player has none: its glyph).
+        cursor = str(row["char"]) or plain
+        base_code[m] = len(chars)
         for v in range(VARIANTS):
-            chars.append(variants[v])
-            looks.append((fg, bg, False))
-            solid_like.append(bool(row["solid"]))
-            cursor_chars.append(str(row["ascii"]) or " ")
-    water0 = len(chars)
-    wglyphs = WATER_GLYPHS[glyphs]
-    for level in range(1, M.CAPACITY + 1):
-        for depth in range(DEPTH_BUCKETS):
-            chars.append(wglyphs[level - 1])
-            color = WATER_DEPTH_COLORS[depth]
-            # A full cell is drawn with a full block: its background never shows, so it shares
-            # the partial cells' style (one style per depth bucket -> long runs).
-            looks.append((color, MAP_BG, False))
-            solid_like.append(False)
-            cursor_chars.append(str(level) if level < M.CAPACITY else "~")
-    start_code = len(chars)
-    chars.append(START_GLYPH)
-    looks.append((START_COLOR, MAP_BG, True))
-    solid_like.append(False)
-    cursor_chars.append(START_GLYPH)
-    exit_code = len(chars)
-    chars.append(EXIT_GLYPH)
-    looks.append((EXIT_COLOR, MAP_BG, True))
-    solid_like.append(False)
-    cursor_chars.append(EXIT_GLYPH)
-    outside_code = len(chars)
-    chars.append(" ")
-    looks.append((None, OUTSIDE_BG, False))
-    solid_like.append(False)
-    cursor_chars.append(" ")
+            add(variants[v], (fg, bg, name in BOLD), cursor, f"material:{name}")
+
+    liquid_code = np.zeros((len(M.LIQUIDS), M.CAPACITY, DEPTH_BUCKETS), np.uint16)
+    for k, f in enumerate(M.LIQUIDS):
+        row = M.FLUIDS[f]
+        name = str(row["name"])
+        shapes = LIQUID_GLYPHS[name][glyphs]
+        for level in range(1, M.CAPACITY + 1):
+            if f == M.WATER:
+                cursor = str(level) if level < M.CAPACITY else "~"
+            else:
+                full = str(row["char"])
+                cursor = full if level == M.CAPACITY and full else shapes[level - 1]
+            for depth in range(DEPTH_BUCKETS):
+                # Water's colour darkens with depth; a full cell is drawn with a full block, its
+                # background never shows, so it shares the partial cells' style.  Other liquids
+                # have one style (their table colours).
+                if f == M.WATER:
+                    look = (WATER_DEPTH_COLORS[depth], MAP_BG, False)
+                else:
+                    look = (str(row["color"]), MAP_BG, False)
+                liquid_code[k, level - 1, depth] = add(shapes[level - 1], look, cursor,
+                                                       f"fluid:{name}")
+    gas_code = np.zeros((len(M.GASES), M.CAPACITY), np.uint16)
+    for k, f in enumerate(M.GASES):
+        row = M.FLUIDS[f]
+        name = str(row["name"])
+        g = str(row["glyph"] if glyphs == "unicode" else row["ascii"])
+        for units in range(1, M.CAPACITY + 1):
+            cursor = str(row["char"]) if units == M.CAPACITY and row["char"] else g
+            gas_code[k, units - 1] = add(g, (str(row["color"]), MAP_BG, False), cursor,
+                                         f"fluid:{name}")
+    start_code = add(START_GLYPH, (START_COLOR, MAP_BG, True), START_GLYPH, "start")
+    exit_code = add(EXIT_GLYPH, (EXIT_COLOR, MAP_BG, True), EXIT_GLYPH, "exit")
+    outside_code = add(" ", (None, OUTSIDE_BG, False), " ", "outside")
     n = len(chars)
 
     # Build every layer's (char, look); then dedupe looks into style ids.
@@ -151,7 +212,7 @@ def build_palette(glyphs: str = "unicode") -> Palette:
                 ch = cursor_chars[code]
                 look = (_BRUSH_FG, _BRUSH_BG, False, False)
             elif layer in _CURSOR_COLORS:
-                # Cursor: the cell's ascii/level character, reversed, so it reads in every
+                # Cursor: the cell's level-file character, reversed, so it reads in every
                 # colour mode (NO_COLOR strips colours but keeps reverse video).
                 ch = cursor_chars[code]
                 look = (_CURSOR_COLORS[layer], "#000000", True, True)
@@ -176,10 +237,14 @@ def build_palette(glyphs: str = "unicode") -> Palette:
         style_id=style_id,
         styles=tuple(styles),
         base_code=base_code,
-        water0=water0,
+        liquid_code=liquid_code,
+        gas_code=gas_code,
+        water0=int(liquid_code[0, 0, 0]),
         start_code=start_code,
         exit_code=exit_code,
         outside_code=outside_code,
+        kinds=tuple(kinds),
+        marker_ok=np.array([k in ("material:air",) or k in _GAS_KINDS for k in kinds], bool),
     )
 
 
@@ -203,7 +268,7 @@ def texture_variants(x0: int, y0: int, w: int, h: int) -> np.ndarray:
 
 
 def water_depth(wet_ext: np.ndarray) -> np.ndarray:
-    """Depth bucket 0..3 of each cell: how many cells directly above hold water (capped).
+    """Depth bucket 0..3 of each cell: how many cells directly above hold liquid (capped).
 
     ``wet_ext`` is bool (h + 3, w): the view's rows plus the three rows above it.
     """
@@ -213,18 +278,38 @@ def water_depth(wet_ext: np.ndarray) -> np.ndarray:
     return a1.astype(np.uint16) + a2 + a3
 
 
-def cell_codes(pal: Palette, mat: np.ndarray, water_ext: np.ndarray, tex: np.ndarray) -> np.ndarray:
-    """Normal-layer codes (uint16, shape of ``mat``) for a block of world cells.
+def cell_codes(pal: Palette, cells_ext: np.ndarray, tex: np.ndarray) -> np.ndarray:
+    """Normal-layer codes (uint16, h x w) for a block of world cells (see the module doc).
 
-    ``water_ext`` has three extra rows on top (the rows above the block, zeros above the world).
+    ``cells_ext`` is every layer of the block, (len(LAYERS), h + 3, w): three extra rows on top
+    (the rows above the block, zeros above the world) give the water depth colours.  Whole-array
+    numpy only; the common worlds (no oil, lava or gas in view) skip those steps.
     """
+    mat = cells_ext[LAYER_INDEX["mat"], 3:]
     codes = pal.base_code[mat] + tex
-    water = water_ext[3:]
-    wet = water > 0
+    if _OTHER_LIQ.size and cells_ext[_OTHER_LIQ].any():
+        liq = cells_ext[_LIQ]
+        level_ext = liq.sum(axis=0, dtype=np.uint16)
+        dom = liq[:, 3:].argmax(axis=0)  # first maximum: ties go to the lower fluid id
+    else:
+        level_ext = cells_ext[_WATER_LAYER].astype(np.uint16)
+        dom = 0
+    level = level_ext[3:]
+    wet = level > 0
+    solid = _SOLID_BOOL[mat]
     if wet.any():
-        depth = water_depth(water_ext > 0)
-        wcode = pal.water0 + (water.astype(np.uint16) - 1) * DEPTH_BUCKETS + depth
-        codes = np.where(wet, wcode, codes)
+        depth = water_depth(level_ext > 0)
+        lev = np.minimum(level, M.CAPACITY) - 1
+        lev[~wet] = 0
+        lcode = pal.liquid_code[dom, lev, depth]
+        codes = np.where(wet & ~solid & (mat != M.FIRE), lcode, codes)
+    if _GAS.size:
+        gas = cells_ext[_GAS, 3:]
+        if gas.any():
+            gsum = gas.sum(axis=0, dtype=np.uint16)
+            gdom = gas.argmax(axis=0)
+            gcode = pal.gas_code[gdom, np.clip(gsum, 1, M.CAPACITY) - 1]
+            codes = np.where((gsum > 0) & ~wet & (mat == M.AIR), gcode, codes)
     return codes.astype(np.uint16, copy=False)
 
 

@@ -11,7 +11,7 @@ from rich.text import Text
 from textual.widgets import Static
 
 from inprofundis_tui.core import materials as M
-from inprofundis_tui.core.world import FLAG_DIR_RIGHT, FLAG_HAS_DIR
+from inprofundis_tui.core.world import FLAG_DIR_RIGHT, FLAG_HAS_DIR, GAS_LAYERS, LAYERS, LIQUID_LAYERS
 from inprofundis_tui.tui import palette as P
 
 
@@ -28,11 +28,16 @@ class Quiet(Static):
         super().__init__(*args, **kwargs)
         self._fixed = fixed
 
+    _lines: int = -1
+
     def show(self, content) -> None:
         key = content.plain + repr(content.spans) if isinstance(content, Text) else content
         if key != self._last:
             self._last = key
-            self.update(content, layout=not self._fixed)
+            # A fixed widget still needs a layout pass when its number of lines changes.
+            lines = str(key).count("\n")
+            self.update(content, layout=not self._fixed or lines != self._lines)
+            self._lines = lines
 
 
 class StatusBar(Quiet):
@@ -57,9 +62,9 @@ def minimap_text(world, view: tuple[int, int, int, int], cursor: tuple[int, int]
     ys = np.minimum((np.arange(height * sub) * H) // (height * sub), H - 1)
     xs = np.minimum((np.arange(width * sub) * W) // (width * sub), W - 1)
     mat = world.mat[np.ix_(ys, xs)]
-    water = world.water[np.ix_(ys, xs)]
+    liquid = world.cells[np.ix_(LIQUID_LAYERS, ys, xs)].any(axis=0)
     solid = M.SOLID[mat].reshape(height, sub, width, sub).sum(axis=(1, 3))
-    wet = (water > 0).reshape(height, sub, width, sub).sum(axis=(1, 3))
+    wet = liquid.reshape(height, sub, width, sub).sum(axis=(1, 3))
     ox, oy, vw, vh = view
     cx = min(width - 1, cursor[0] * width // W)
     cy = min(height - 1, cursor[1] * height // H)
@@ -86,24 +91,42 @@ def minimap_text(world, view: tuple[int, int, int, int], cursor: tuple[int, int]
     return text
 
 
+#: Names of the known flag bits (core.world FLAG_*); other set bits are shown as numbers.
+_FLAG_NAMES = {int(FLAG_HAS_DIR): "has-dir", int(FLAG_DIR_RIGHT): "dir-right"}
+
+
 def look_text(world, x: int, y: int) -> str:
-    """What is in cell (x, y): material, water level, flags, markers."""
+    """What is in cell (x, y): every layer of ``core.world.LAYERS`` that says something (the
+    material always, each fluid's units, flags and timer when set), then the markers."""
     if not (0 <= x < world.width and 0 <= y < world.height):
         return "outside the world"
-    m = int(world.mat[y, x])
-    row = M.MATERIALS[m]
-    v = int(world.water[y, x])
-    f = int(world.flags[y, x])
-    lines = [f"x {x}  y {y}", f"{row['name']}{' (solid)' if row['solid'] else ''}"]
-    if v:
-        lines.append(f"water {v}/{M.CAPACITY}")
-    elif not row["solid"]:
-        lines.append("no water")
-    if f & FLAG_HAS_DIR:
-        lines.append("flow " + ("right" if f & FLAG_DIR_RIGHT else "left"))
-    else:
-        lines.append("flow: none")
-    lines.append(f"flags 0b{f:08b}")
+    cell = world.cells[:, y, x]
+    lines = [f"x {x}  y {y}"]
+    for layer, v in zip(LAYERS, cell.tolist()):
+        if layer.name == "mat":
+            row = M.MATERIALS[v] if v < M.NCELL else None
+            if row is None:
+                lines.append(f"material id {v} (unknown)")
+            else:
+                lines.append(f"{row['name']}{' (solid)' if row['solid'] else ''}")
+        elif layer.fluid >= 0:
+            if v:
+                lines.append(f"{layer.name} {v}/{M.CAPACITY}")
+        elif v:
+            if layer.name == "flags":
+                bits = [_FLAG_NAMES.get(1 << b, str(1 << b)) for b in range(8) if v >> b & 1]
+                lines.append(f"flags 0b{v:08b}")
+                lines.append(" " + " ".join(bits))
+                if v & FLAG_HAS_DIR:
+                    lines.append(" flow " + ("right" if v & FLAG_DIR_RIGHT else "left"))
+            else:
+                lines.append(f"{layer.name} {v}")
+    liquids = sum(cell[i] for i in LIQUID_LAYERS)
+    gases = sum(cell[i] for i in GAS_LAYERS)
+    if liquids or gases:
+        lines.append(f"liquid {liquids}/{M.CAPACITY}  gas {gases}/{M.CAPACITY}")
+    elif not M.MATERIALS["solid"][min(int(cell[0]), M.NCELL - 1)]:
+        lines.append("no fluid")
     if world.start == (x, y):
         lines.append("player start @")
     if world.exit == (x, y):
@@ -111,22 +134,49 @@ def look_text(world, x: int, y: int) -> str:
     return "\n".join(lines)
 
 
+def ledger_text(units, ledger, reactions) -> str:
+    """The fluid ledger: for each fluid present (or ever booked), its units now and start,
+    what the sandbox added/removed, and what reactions created/destroyed (when any).
+
+    ``units``, ``ledger.*`` are per fluid id; ``reactions`` is ``Simulator.ledger``."""
+    lines = []
+    expected = ledger.expected(reactions)
+    for f, name in enumerate(M.FLUID_NAMES):
+        made, used = (int(reactions[f, 0]), int(reactions[f, 1])) if reactions is not None else (0, 0)
+        add, rem, start = int(ledger.added[f]), int(ledger.removed[f]), int(ledger.initial[f])
+        now = int(units[f])
+        if not (now or start or add or rem or made or used):
+            continue
+        bad = "" if now == int(expected[f]) else " MISMATCH"
+        lines.append(f"{name} {now}  start {start}{bad}")
+        lines.append(f" sandbox +{add} -{rem}")
+        if made or used:
+            lines.append(f" reactions +{made} -{used}")
+    return "\n".join(lines) if lines else "no fluid"
+
+
 def legend_text(pal: P.Palette) -> Text:
-    """Glyph legend generated from the palette (so it always matches the glyph set)."""
+    """Glyph legend generated from the palette and the tables (every material and fluid, so
+    it always matches the glyph set)."""
     t = Text()
-    styles = pal.styles
 
     def add(code: int, label: str) -> None:
-        t.append(pal.glyph_of(code), styles[int(pal.style_id[code])])
+        t.append(pal.glyph_of(code), pal.style_of(code))
         t.append(f" {label}\n")
 
     for m in M.CELL_MATERIALS:
         if m == M.AIR:
             continue
         add(int(pal.base_code[m]), str(M.MATERIALS["name"][m]))
-    for level in (1, 4, 8):
-        add(pal.water0 + (level - 1) * P.DEPTH_BUCKETS, f"water {level}/8")
-    add(pal.water0 + 7 * P.DEPTH_BUCKETS + 3, "deep water")
+    for k, f in enumerate(M.LIQUIDS):
+        name = M.FLUID_NAMES[f]
+        levels = (1, 4, 8) if f == M.WATER else (1, 8)
+        for level in levels:
+            add(int(pal.liquid_code[k, level - 1, 0]), f"{name} {level}/{M.CAPACITY}")
+        if f == M.WATER:
+            add(int(pal.liquid_code[k, M.CAPACITY - 1, P.DEPTH_BUCKETS - 1]), "deep water")
+    for k, f in enumerate(M.GASES):
+        add(int(pal.gas_code[k, M.CAPACITY - 1]), M.FLUID_NAMES[f])
     add(pal.start_code, "start")
     add(pal.exit_code, "exit")
     t.rstrip()

@@ -27,11 +27,12 @@ from inprofundis_tui.tui import keymap
 from inprofundis_tui.tui.mapview import MapView
 from inprofundis_tui.tui.options import MIN_SIZE, PANEL_MIN_WIDTH
 from inprofundis_tui.game.clock import SimRunner
-from inprofundis_tui.game.sandbox import BRUSH_SIZES, TOOLS
+from inprofundis_tui.game.sandbox import BRUSH_SIZES, TOOLS, is_fluid_tool
 from inprofundis_tui.tui.widgets import (
     Quiet,
     StatusBar,
     TooSmall,
+    ledger_text,
     legend_text,
     look_text,
     minimap_text,
@@ -71,7 +72,7 @@ class CaveScreen(Screen):
                 yield Quiet("", id="tool", fixed=True)
                 yield Static("Look", classes="panel-head look-only")
                 yield Quiet("", id="look", classes="look-only")
-                yield Static("Water", classes="panel-head")
+                yield Static("Fluids", classes="panel-head")
                 yield Quiet("", id="ledger", fixed=True)
                 yield Static("Legend", classes="panel-head")
                 yield Quiet("", id="legend")
@@ -166,8 +167,8 @@ class CaveScreen(Screen):
         with r.lock:
             tick = wd.tick
             total = wd.total_water()
-            led = r.sandbox.ledger
-            initial, added, removed = led.initial, led.added, led.removed
+            units = r.sandbox.units()
+            reactions = r.sim.ledger.copy()
             look = look_text(wd, m.cursor_x, m.cursor_y) if m.mode == "look" else ""
         narrow = self.has_class("-narrow")
         state = "PAUSED" if r.paused else "RUN"
@@ -200,15 +201,12 @@ class CaveScreen(Screen):
         with r.lock:
             mini = minimap_text(wd, (ox, oy, vw, vh), (m.cursor_x, m.cursor_y), mw, mh, m.glyphs)
         self.query_one("#minimap", Quiet).show(mini)
-        pour = "on" if r.pour_at is not None else "off"
+        pour = r.pour_fluid if r.pour_at is not None else "off"
         self.query_one("#tool", Quiet).show(
             f"paint {self.tool}  brush {m.brush}\npour {pour}   mode {m.mode}"
         )
         self.query_one("#look", Quiet).show(look)
-        ok = "" if total == initial + added - removed else "  (ledger mismatch!)"
-        self.query_one("#ledger", Quiet).show(
-            f"total {total}{ok}\nstart {initial}\nadded +{added}  removed -{removed}"
-        )
+        self.query_one("#ledger", Quiet).show(ledger_text(units, r.sandbox.ledger, reactions))
 
     def after_change(self) -> None:
         """Redraw now after an action (do not wait for the next frame)."""
@@ -293,9 +291,12 @@ class CaveScreen(Screen):
         m = self.map
         with self.runner.lock:
             if self.runner.pour_at is None:
+                # the hose pours the fluid picked as the tool, else water
+                fluid = self.tool if is_fluid_tool(self.tool) else "water"
+                self.runner.pour_fluid = fluid
                 self.runner.pour_at = (m.cursor_x, m.cursor_y, m.brush)
                 m.mode = "pour"
-                self.say("pouring water at the cursor (w again stops)")
+                self.say(f"pouring {fluid} at the cursor (w again stops)")
             else:
                 self.runner.pour_at = None
                 m.mode = "paint"
