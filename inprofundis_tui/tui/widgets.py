@@ -70,7 +70,8 @@ def minimap_text(world, view: tuple[int, int, int, int], cursor: tuple[int, int]
     cy = min(height - 1, cursor[1] * height // H)
     bx0, bx1 = max(0, ox) * width // W, min(W, ox + vw) * width // W
     by0, by1 = max(0, oy) * height // H, min(H, oy + vh) * height // H
-    g_rock, g_water = ("▓", "≈") if glyphs == "unicode" else ("#", "~")
+    # (the map's rock glyph; '~' is no map glyph in unicode, so it reads as "liquid here")
+    g_rock, g_water = ("▓", "~") if glyphs == "unicode" else ("#", "~")
     text = Text()
     for r in range(height):
         for c in range(width):
@@ -136,7 +137,7 @@ def look_text(world, x: int, y: int) -> str:
 
 def ledger_text(units, ledger, reactions) -> str:
     """The fluid ledger: for each fluid present (or ever booked), its units now and start,
-    what the sandbox added/removed, and what reactions created/destroyed (when any).
+    then (when not zero) what the sandbox added/removed and what reactions created/destroyed.
 
     ``units``, ``ledger.*`` are per fluid id; ``reactions`` is ``Simulator.ledger``."""
     lines = []
@@ -149,7 +150,8 @@ def ledger_text(units, ledger, reactions) -> str:
             continue
         bad = "" if now == int(expected[f]) else " MISMATCH"
         lines.append(f"{name} {now}  start {start}{bad}")
-        lines.append(f" sandbox +{add} -{rem}")
+        if add or rem:
+            lines.append(f" sandbox +{add} -{rem}")
         if made or used:
             lines.append(f" reactions +{made} -{used}")
     return "\n".join(lines) if lines else "no fluid"

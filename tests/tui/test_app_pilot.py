@@ -35,20 +35,23 @@ async def test_paint_changes_the_world_and_the_ledger():
     async with app.run_test(size=(80, 24)) as pilot:
         cave = await wait_cave(pilot)
         world = cave.world
-        led = cave.runner.sandbox.ledger
+        sb = cave.runner.sandbox
+        led = sb.ledger
         before = world.total_water()
         await pilot.press("l", "l", "l", "4", "enter")  # water at (4, 1)
         assert world.water[1, 4] == M.CAPACITY
-        assert led.added == M.CAPACITY and world.total_water() == before + M.CAPACITY
+        assert led.added[M.WATER] == M.CAPACITY and world.total_water() == before + M.CAPACITY
         await pilot.press("1", "right_square_bracket", "enter")  # rock, brush 2, same place
         assert world.mat[1, 4] == M.ROCK
-        assert led.removed >= M.CAPACITY
-        assert world.total_water() == led.expected
+        # the water under the rock was pushed aside, not destroyed: nothing booked
+        assert led.removed[M.WATER] == 0 and world.total_water() == before + M.CAPACITY
+        assert sb.check()
         await pilot.press("z")
         assert world.mat[1, 4] == M.AIR and world.water[1, 4] == M.CAPACITY
-        assert world.total_water() == led.expected
+        assert sb.check()
         text = screen_text(app)
-        assert f"added +{led.added}" in text
+        assert f"water {world.total_water()}  start {before}" in text
+        assert f"sandbox +{led.added[M.WATER]} -{led.removed[M.WATER]}" in text
 
 
 async def test_pause_and_step_advance_the_tick_exactly():
@@ -261,10 +264,11 @@ async def test_title_opens_a_level_and_new_cave():
     app = title_app()
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.pause()
-        assert "pond" in screen_text(app)
+        first = sorted(DATA_LEVELS.glob("*.txt"))[0].stem
+        assert "pond" in screen_text(app) and first in screen_text(app)
         await pilot.press("o")  # the first level is highlighted
         cave = await wait_cave(pilot)
-        assert cave.world_title == "pond"
+        assert cave.world_title == first
 
 
 async def test_remapped_key_works_and_old_one_does_not():

@@ -78,3 +78,40 @@ def test_no_color(snap_compare, monkeypatch):
 def test_save_dialog(snap_compare, tmp_path):
     app = cave_app(POND)  # the default path is relative: ./pond-t0.txt
     assert snap_compare(app, press=["s"], terminal_size=(80, 24), run_before=_cave)
+
+
+# ---------------------------------------------------------------- every material and fluid
+# A level holding every cell material and fluid (partial levels and mixtures from '; cell'
+# lines), at tick 0: what is drawn depends only on the palette, never on how the kernels move
+# things.  NO_COLOR snapshots show that each one is told apart by its glyph alone.
+EVERY = DATA_LEVELS / "every_material.txt"
+
+
+def test_every_material_unicode(snap_compare):
+    assert snap_compare(cave_app(EVERY), terminal_size=(80, 24), run_before=_cave)
+
+
+def test_every_material_ascii(snap_compare):
+    assert snap_compare(cave_app(EVERY, glyphs="ascii"), terminal_size=(80, 24),
+                        run_before=_cave)
+
+
+def test_every_material_no_color(snap_compare, monkeypatch):
+    monkeypatch.setenv("NO_COLOR", "1")
+    assert snap_compare(cave_app(EVERY), terminal_size=(80, 24), run_before=_cave)
+
+
+def test_every_material_no_color_ascii(snap_compare, monkeypatch):
+    monkeypatch.setenv("NO_COLOR", "1")
+    assert snap_compare(cave_app(EVERY, glyphs="ascii"), terminal_size=(80, 24),
+                        run_before=_cave)
+
+
+def test_every_material_look_and_ledger(snap_compare):
+    """Look mode on a mixture cell (water 4, oil 2, gas 3), the whole fluid ledger and legend."""
+    async def look(pilot):
+        cave = await wait_cave(pilot)
+        cave.map.set_cursor(8, 5)
+
+    assert snap_compare(cave_app(EVERY), press=["semicolon"], terminal_size=(100, 50),
+                        run_before=look)
