@@ -1,6 +1,6 @@
 """The terminal app (Textual): title, loading, cave (map + panel + status), help, save.
 
-Textual-free helpers live beside it so tests can drive them directly: ``palette`` (glyphs,
-styles, cell codes), ``sandbox`` (edits, undo, water ledger), ``runner`` (fixed-rate clock
-thread), ``keymap`` (every key as data), ``options``, ``worldsource``.
+Helpers tests can drive directly: ``palette`` (glyphs, styles, cell codes), ``keymap`` (every
+key as data), ``options``; the Textual-free ``game.sandbox`` (edits, undo, fluid ledger),
+``game.clock`` (fixed-rate clock thread) and ``game.worldsource``.
 """

@@ -137,8 +137,8 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         if x1 > x0 and y1 > y0:
             ey0 = max(0, y0 - 3)
             with self.runner.lock:
-                # every layer of the view (plus three rows above it, for the depth colours)
-                cells = wd.cells[:, ey0:y1, x0:x1].copy()
+                # the drawn layers of the view (plus three rows above, for the depth colours)
+                cells = wd.cells[: P.DRAWN_LAYERS, ey0:y1, x0:x1].copy()
             if y0 - ey0 < 3:  # rows above the world hold nothing
                 pad = np.zeros((cells.shape[0], 3 - (y0 - ey0), x1 - x0), np.uint8)
                 cells = np.concatenate([pad, cells], axis=1)

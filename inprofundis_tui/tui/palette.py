@@ -86,12 +86,16 @@ _BRUSH_FG, _BRUSH_BG = "#e8e070", "#3c3a16"
 
 BLOCK_RANGE = (0x2580, 0x259F)
 
-_SOLID_BOOL = M.MATERIALS["solid"].astype(bool)
-_LIQ = np.array(LIQUID_LAYERS, np.intp)
-_GAS = np.array(GAS_LAYERS, np.intp)
+_MAT_LAYER = LAYER_INDEX["mat"]
 _WATER_LAYER = LAYER_INDEX["water"]
+#: Layers ``cell_codes`` reads are a prefix of the world's layers: copy only these per frame.
+DRAWN_LAYERS = 1 + max(_MAT_LAYER, *LIQUID_LAYERS, *GAS_LAYERS)
+_OTHER_LIQ_LIST = [i for i in LIQUID_LAYERS if i != _WATER_LAYER]
+_GAS_LIST = list(GAS_LAYERS)
+#: Per cell material: does a liquid in it show (open, not burning), does a gas (air only).
+_SHOWS_LIQUID = ~M.MATERIALS["solid"].astype(bool) & (np.arange(M.NCELL) != M.FIRE)
+_SHOWS_GAS = np.arange(M.NCELL) == M.AIR
 _GAS_KINDS = tuple(f"fluid:{M.FLUID_NAMES[g]}" for g in M.GASES)
-_OTHER_LIQ = np.array([i for i in LIQUID_LAYERS if i != _WATER_LAYER], np.intp)
 
 
 @dataclass(frozen=True)
@@ -281,36 +285,64 @@ def water_depth(wet_ext: np.ndarray) -> np.ndarray:
 def cell_codes(pal: Palette, cells_ext: np.ndarray, tex: np.ndarray) -> np.ndarray:
     """Normal-layer codes (uint16, h x w) for a block of world cells (see the module doc).
 
-    ``cells_ext`` is every layer of the block, (len(LAYERS), h + 3, w): three extra rows on top
-    (the rows above the block, zeros above the world) give the water depth colours.  Whole-array
-    numpy only; the common worlds (no oil, lava or gas in view) skip those steps.
+    ``cells_ext`` holds the block's layers (at least the first ``DRAWN_LAYERS``: the material
+    and every fluid), shape (layers, h + 3, w): three extra rows on top (the rows above the
+    block, zeros above the world) give the water depth colours.  Whole-array numpy only; the
+    steps for oil, lava and gas are skipped when none is in view (water-only worlds cost what
+    they did before there were other fluids).
     """
-    mat = cells_ext[LAYER_INDEX["mat"], 3:]
+    mat = cells_ext[_MAT_LAYER, 3:]
     codes = pal.base_code[mat] + tex
-    if _OTHER_LIQ.size and cells_ext[_OTHER_LIQ].any():
-        liq = cells_ext[_LIQ]
-        level_ext = liq.sum(axis=0, dtype=np.uint16)
-        dom = liq[:, 3:].argmax(axis=0)  # first maximum: ties go to the lower fluid id
+    water_ext = cells_ext[_WATER_LAYER]
+    others = [i for i in _OTHER_LIQ_LIST if cells_ext[i].any()]  # views: no copies
+    if others:
+        level_ext = water_ext.astype(np.uint16)
+        for i in others:
+            level_ext += cells_ext[i]
+        base = _dominant_liquid_base(pal, cells_ext[:, 3:])
     else:
-        level_ext = cells_ext[_WATER_LAYER].astype(np.uint16)
-        dom = 0
+        level_ext = water_ext
+        base = pal.water0
     level = level_ext[3:]
-    wet = level > 0
-    solid = _SOLID_BOOL[mat]
-    if wet.any():
-        depth = water_depth(level_ext > 0)
-        lev = np.minimum(level, M.CAPACITY) - 1
-        lev[~wet] = 0
-        lcode = pal.liquid_code[dom, lev, depth]
-        codes = np.where(wet & ~solid & (mat != M.FIRE), lcode, codes)
-    if _GAS.size:
-        gas = cells_ext[_GAS, 3:]
-        if gas.any():
-            gsum = gas.sum(axis=0, dtype=np.uint16)
-            gdom = gas.argmax(axis=0)
-            gcode = pal.gas_code[gdom, np.clip(gsum, 1, M.CAPACITY) - 1]
-            codes = np.where((gsum > 0) & ~wet & (mat == M.AIR), gcode, codes)
+    if level.any():
+        wet_ext = level_ext > 0
+        depth = water_depth(wet_ext)
+        if others:  # a bad world could hold more than CAPACITY in all: never index past it
+            level = np.minimum(level, M.CAPACITY)
+        # each liquid's codes are one block, level-major (level 1..8) then depth bucket
+        lcode = base + (level.astype(np.uint16) - 1) * DEPTH_BUCKETS + depth
+        codes = np.where(wet_ext[3:] & _SHOWS_LIQUID[mat], lcode, codes)
+    gas_here = [i for i in _GAS_LIST if cells_ext[i, 3:].any()]
+    if gas_here:
+        gsum = cells_ext[gas_here[0], 3:].astype(np.uint16)
+        for i in gas_here[1:]:
+            gsum += cells_ext[i, 3:]
+        gbase = _dominant_gas_base(pal, cells_ext[:, 3:]) if len(gas_here) > 1 else int(
+            pal.gas_code[_GAS_LIST.index(gas_here[0]), 0])
+        gcode = gbase + np.minimum(gsum, M.CAPACITY) - 1
+        codes = np.where((gsum > 0) & (level == 0) & _SHOWS_GAS[mat], gcode, codes)
     return codes.astype(np.uint16, copy=False)
+
+
+def _dominant(cells: np.ndarray, layers: list[int], bases: np.ndarray) -> np.ndarray:
+    """First code of the dominant fluid of ``layers`` in each cell (most units; a tie goes to
+    the lower fluid id), by pairwise comparisons (cheaper than argmax over a stacked copy)."""
+    best = cells[layers[0]]
+    out = np.full(best.shape, bases[0], np.uint16)
+    for k in range(1, len(layers)):
+        a = cells[layers[k]]
+        more = a > best
+        out[more] = bases[k]
+        best = np.where(more, a, best)
+    return out
+
+
+def _dominant_liquid_base(pal: Palette, cells: np.ndarray) -> np.ndarray:
+    return _dominant(cells, list(LIQUID_LAYERS), pal.liquid_code[:, 0, 0])
+
+
+def _dominant_gas_base(pal: Palette, cells: np.ndarray) -> np.ndarray:
+    return _dominant(cells, list(GAS_LAYERS), pal.gas_code[:, 0])
 
 
 def contains_block_elements(text: str) -> bool:
