@@ -2,7 +2,10 @@
 
 import time
 
+import pytest
+
 from inprofundis_tui.core.levelfile import parse_level
+from inprofundis_tui.core.materials import fluid_id
 from inprofundis_tui.game.clock import RATES, SimRunner
 
 LEVEL = "#######\n#~~~  #\n#     #\n#######\n"
@@ -26,11 +29,14 @@ def test_faster_slower_walk_the_rate_table():
     assert r.rate == RATES[0]
 
 
-def test_pour_tops_up_every_tick_and_is_booked():
+@pytest.mark.parametrize("fluid", ["water", "oil", "gas"])
+def test_pour_tops_up_every_tick_and_is_booked(fluid):
     r = SimRunner(parse_level(LEVEL), threaded=False)
     r.pour_at = (5, 1, 1)
+    r.pour_fluid = fluid
     r.step_now(10)
-    assert r.sandbox.ledger.added > 0
+    assert r.sandbox.ledger.added[fluid_id(fluid)] > 0
+    assert r.sandbox.ledger.added.sum() == r.sandbox.ledger.added[fluid_id(fluid)]
     assert r.sandbox.check()
 
 

@@ -91,9 +91,10 @@ def run_in_tmux(tmux: str, command: str):
     return t
 
 
-def check_session(t: Tmux, rock: str = "█", resize: bool = False) -> None:
+def check_session(t: Tmux, rock: str = "▓", resize: bool = False) -> None:
     shown = t.wait_for("tick")  # the status bar: the cave screen is up
-    assert "@" in shown and (">" in shown) and rock in shown, shown  # the map is drawn
+    assert "@" in shown and (">" in shown), shown  # the map is drawn
+    assert all(g in shown for g in rock), shown
     assert t.flag("alternate_on") == "1"
     if resize:  # live resizing: too small, then back
         t("resize-window", "-t", "t", "-x", "30", "-y", "8")
@@ -123,12 +124,14 @@ def _python_cmd(extra: str = "") -> str:
 @pytest.mark.parametrize(
     "env, extra, rock",
     [
-        ("TERM=xterm-256color", "", "█"),
-        ("TERM=xterm TEXTUAL_COLOR_SYSTEM=standard", "", "█"),  # 16 colours
+        ("TERM=xterm-256color", "", "▓"),
+        ("TERM=xterm TEXTUAL_COLOR_SYSTEM=standard", "", "▓"),  # 16 colours
         ("TERM=linux", "", "#"),  # the Linux console: ascii glyphs by default
         ("NO_COLOR=1 TERM=xterm-256color", "--glyphs ascii", "#"),
+        # a new user's NO_COLOR=1: rock (▓) and full water (█) still differ by glyph
+        ("NO_COLOR=1 TERM=xterm-256color", "", "▓█"),
     ],
-    ids=["256", "16", "linux-ascii", "no-color"],
+    ids=["256", "16", "linux-ascii", "no-color", "no-color-unicode"],
 )
 def test_tmux_80x24_draws_answers_help_and_quits_cleanly(env, extra, rock):
     tmux = ensure_tool("tmux", "tmux")
