@@ -205,8 +205,8 @@ class Sandbox:
         of ``block`` (the new cells of the box at y0, x0; already solid there, fluid removed).
 
         A breadth-first search from the covered cells, up first, through open cells and the
-        covered cells themselves; each open cell takes what fits in its liquid and its gas
-        capacity.  Writes into ``block`` and returns {(y, x): new cell} for cells outside the
+        covered cells themselves (rising through full cells for free: the liquid goes to the
+        surface of a pool); each open cell takes what fits in its liquid and its gas capacity.  Writes into ``block`` and returns {(y, x): new cell} for cells outside the
         box, or None when there is not room enough within PUSH_SEARCH cells."""
         wd = self.world
         H, W = wd.height, wd.width
@@ -237,20 +237,30 @@ class Sandbox:
             y, x = queue.popleft()
             visits += 1
             c = cell(y, x)
+            full = True  # no liquid room here: rising from it is free (see below)
             if not _SOLID[int(c[_MAT])]:
                 for layers, kinds in ((_LIQ, M.LIQUIDS), (_GAS, M.GASES)):
                     room = M.CAPACITY - int(c[layers].sum())
+                    if layers is _LIQ and room > 0:
+                        full = False
                     for layer, f in zip(layers.tolist(), kinds):
                         take = min(room, int(remaining[f]))
                         if take > 0:
                             c[layer] += take
                             remaining[f] -= take
                             room -= take
+            # A 0-1 search: moving up out of a cell with no liquid room (the brush, a full
+            # pool) costs nothing, every other move costs one.  So displaced liquid rises
+            # through a pool to its surface and spreads along it, as the level would rise,
+            # instead of searching the pool's depths.
             for dy, dx in ((-1, 0), (0, -1), (0, 1), (1, 0)):
                 q = (y + dy, x + dx)
                 if 0 <= q[0] < H and 0 <= q[1] < W and q not in seen and passable(*q):
                     seen.add(q)
-                    queue.append(q)
+                    if dy < 0 and full:
+                        queue.appendleft(q)
+                    else:
+                        queue.append(q)
         if remaining.any():
             return None
         return extra

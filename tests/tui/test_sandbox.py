@@ -241,3 +241,20 @@ def test_ledger_invariant_holds_through_simulation_and_edits(seed, with_sim):
             valid = _valid(w)
         assert np.array_equal(sb.units(), sb.expected())
     assert w.units() == dict(zip(M.FLUID_NAMES, sb.units().tolist()))
+
+
+def test_a_solid_painted_deep_in_a_lake_raises_its_surface():
+    """The displaced water rises through the full pool to the surface (not into the depths)."""
+    from inprofundis_tui.core.world import World
+
+    w = World.empty(60, 40)
+    w.water[20:, :] = M.CAPACITY  # a deep lake under air
+    sb = Sandbox(w)
+    res = sb.paint(30, 34, 8, "boulder")
+    assert res.cells > 0 and w.mat[34, 30] == M.BOULDER
+    w.validate()
+    assert sb.check() and sb.ledger.added.sum() == sb.ledger.removed.sum() == 0
+    covered = int((w.mat == M.BOULDER).sum())
+    # the pool below was full: every displaced unit is now above its old surface
+    assert int(w.water[:20].sum()) == covered * M.CAPACITY
+    assert w.water[:15].sum() == 0  # it stays near the surface, just above row 20
