@@ -12,8 +12,9 @@ The tools are generated from the tables: every cell material a level can hold, a
 and every fluid.  Their rules keep the world's invariants (``World.validate``):
 
 - a solid material (rock, dirt, sand, boulder, wood) never destroys the fluid of the cells it
-  covers: the fluid is pushed to the nearest open cells with room (up first, then sideways,
-  then down; the brush's own cells let it through).  If there is not room enough nearby, the
+  covers: the fluid is pushed to the nearest open cells with room, as a rising level would
+  take it (up through a full pool to its surface, then along it; the brush's own cells let it
+  through).  If there is not room enough nearby, the
   edit is refused and nothing changes.  Solids never cover the start or exit marker;
 - an open material (moss, fire) keeps the cell's fluid;
 - air (erase) empties the cells: their fluid is removed and booked;
@@ -27,7 +28,7 @@ Callers hold the simulation lock while they edit (the runner's ``lock``).
 
 from __future__ import annotations
 
-from collections import deque
+import heapq
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -48,6 +49,11 @@ DAM_REACH = 24
 UNDO_STROKES = 200
 #: How many cells the search for room for displaced fluid may visit before the edit is refused.
 PUSH_SEARCH = 4096
+#: Cost of rising out of a cell that has liquid room, against 1 for a step sideways: a row
+#: fills before the row above it (see ``Sandbox._push_aside``).
+RISE = 1000
+#: Cost of a step sideways inside a full pool (against 1 along its surface).
+SIDE_FULL = 8
 
 _MAT = LAYER_INDEX["mat"]
 _FLAGS = LAYER_INDEX["flags"]
@@ -204,9 +210,9 @@ class Sandbox:
         """Find room for ``amounts`` (units per fluid id) pushed out of the ``covered`` cells
         of ``block`` (the new cells of the box at y0, x0; already solid there, fluid removed).
 
-        A breadth-first search from the covered cells, up first, through open cells and the
-        covered cells themselves (rising through full cells for free: the liquid goes to the
-        surface of a pool); each open cell takes what fits in its liquid and its gas capacity.  Writes into ``block`` and returns {(y, x): new cell} for cells outside the
+        A cheapest-first search from the covered cells through open cells and the covered
+        cells themselves (costs below); each open cell takes what fits in its liquid and its
+        gas capacity.  Writes into ``block`` and returns {(y, x): new cell} for cells outside the
         box, or None when there is not room enough within PUSH_SEARCH cells."""
         wd = self.world
         H, W = wd.height, wd.width
@@ -226,41 +232,55 @@ class Sandbox:
                 return True
             return not _SOLID[int(cell(y, x)[_MAT])]
 
-        seen = set()
-        queue = deque()
+        # Dijkstra over cells, cheapest first.  Out of a cell with no liquid room (the brush, a
+        # full pool) rising is free and a step sideways costs SIDE_FULL; out of a cell that had
+        # room a step sideways costs 1 and rising RISE; down costs RISE.  So displaced liquid
+        # goes up through a pool to its surface and spreads along it, one row at a time, as a
+        # rising level would -- not into the pool's depths, nor into a tower over the brush.
+        dist: dict[tuple[int, int], int] = {}
+        heap: list = []
+        order = 0
         for cy, cx in zip(*np.nonzero(covered)):
             p = (int(cy) + y0, int(cx) + x0)
-            seen.add(p)
-            queue.append(p)
+            dist[p] = 0
+            heap.append((0, order, p))
+            order += 1
+        heapq.heapify(heap)
         visits = 0
-        while queue and remaining.any() and visits < PUSH_SEARCH:
-            y, x = queue.popleft()
+        done = set()
+        while heap and remaining.any() and visits < PUSH_SEARCH:
+            d, _, (y, x) = heapq.heappop(heap)
+            if (y, x) in done:
+                continue
+            done.add((y, x))
             visits += 1
             c = cell(y, x)
-            full = True  # no liquid room here: rising from it is free (see below)
+            had_room = False
             if not _SOLID[int(c[_MAT])]:
                 for layers, kinds in ((_LIQ, M.LIQUIDS), (_GAS, M.GASES)):
                     room = M.CAPACITY - int(c[layers].sum())
                     if layers is _LIQ and room > 0:
-                        full = False
+                        had_room = True
                     for layer, f in zip(layers.tolist(), kinds):
                         take = min(room, int(remaining[f]))
                         if take > 0:
                             c[layer] += take
                             remaining[f] -= take
                             room -= take
-            # A 0-1 search: moving up out of a cell with no liquid room (the brush, a full
-            # pool) costs nothing, every other move costs one.  So displaced liquid rises
-            # through a pool to its surface and spreads along it, as the level would rise,
-            # instead of searching the pool's depths.
             for dy, dx in ((-1, 0), (0, -1), (0, 1), (1, 0)):
                 q = (y + dy, x + dx)
-                if 0 <= q[0] < H and 0 <= q[1] < W and q not in seen and passable(*q):
-                    seen.add(q)
-                    if dy < 0 and full:
-                        queue.appendleft(q)
-                    else:
-                        queue.append(q)
+                if not (0 <= q[0] < H and 0 <= q[1] < W) or q in done or not passable(*q):
+                    continue
+                if dy < 0:
+                    nd = d + (RISE if had_room else 0)
+                elif dy > 0:
+                    nd = d + RISE
+                else:
+                    nd = d + (1 if had_room else SIDE_FULL)
+                if nd < dist.get(q, 1 << 62):
+                    dist[q] = nd
+                    heapq.heappush(heap, (nd, order, q))
+                    order += 1
         if remaining.any():
             return None
         return extra
