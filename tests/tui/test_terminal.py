@@ -129,7 +129,7 @@ def _python_cmd(extra: str = "") -> str:
         ("TERM=linux", "", "#"),  # the Linux console: ascii glyphs by default
         ("NO_COLOR=1 TERM=xterm-256color", "--glyphs ascii", "#"),
         # a new user's NO_COLOR=1: rock (▓) and full water (█) still differ by glyph
-        ("NO_COLOR=1 TERM=xterm-256color", "", "▓█"),
+        ("NO_COLOR=1 TERM=xterm-256color", "--paused", "▓█"),  # paused: the pool stays full
     ],
     ids=["256", "16", "linux-ascii", "no-color", "no-color-unicode"],
 )
