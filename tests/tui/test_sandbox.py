@@ -241,6 +241,8 @@ def test_ledger_invariant_holds_through_simulation_and_edits(seed, with_sim):
             valid = _valid(w)
         assert np.array_equal(sb.units(), sb.expected())
     assert w.units() == dict(zip(M.FLUID_NAMES, sb.units().tolist()))
+    if with_sim:  # painted fire, lava and fuel did react: the check covered the reactions too
+        assert sim.ledger.any()
 
 
 def test_a_solid_painted_deep_in_a_lake_raises_its_surface():
