@@ -117,3 +117,25 @@ async def test_no_color_map_shows_every_material_and_fluid_by_glyph(monkeypatch)
             assert any(g in text for g in fam[kind]), name
         assert "█" in text and "▓" in text  # full water and rock, told apart
         assert P.build_palette("unicode").glyph_of(int(pal.base_code[M.ROCK])) == "▓"
+
+
+async def test_save_keeps_every_fluid_and_says_what_the_format_drops(tmp_path):
+    """Every fluid layer round-trips through the level file; moss/fire holding fluid (one
+    character per cell) cannot, and the message says so instead of losing it silently."""
+    from inprofundis_tui.core.levelfile import read_level
+    from inprofundis_tui.core.world import FLUID_LAYERS
+
+    app = cave_app(EVERY, save_dir=tmp_path)
+    async with app.run_test(size=(200, 24)) as pilot:
+        cave = await wait_cave(pilot)
+        await pilot.press("s")
+        await pilot.pause()
+        await pilot.press("enter")
+        await pilot.pause()
+        saved = tmp_path / "every_material-t0.txt"
+        back = read_level(saved)
+        w = cave.world
+        assert (back.cells[list(FLUID_LAYERS)] == w.cells[list(FLUID_LAYERS)]).all()
+        differ = back.mat != w.mat
+        assert {int(m) for m in w.mat[differ]} == {M.MOSS, M.FIRE} and differ.sum() == 2
+        assert "kept only the fluid of 2 moss/fire cells" in screen_text(app)

@@ -22,7 +22,9 @@ from textual.containers import Horizontal, VerticalScroll
 from textual.screen import Screen
 from textual.widgets import Static
 
+from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.levelfile import write_level
+from inprofundis_tui.core.world import FLUID_LAYERS
 from inprofundis_tui.tui import keymap
 from inprofundis_tui.tui.mapview import MapView
 from inprofundis_tui.tui.options import MIN_SIZE, PANEL_MIN_WIDTH
@@ -37,6 +39,16 @@ from inprofundis_tui.tui.widgets import (
     look_text,
     minimap_text,
 )
+
+def lost_under_fluid(world) -> str:
+    """A note when the level format drops something: it writes one character per cell, so an
+    open material (moss, fire) holding fluid is saved as the fluid alone."""
+    open_mats = (world.mat != M.AIR) & ~M.MATERIALS["solid"][world.mat]
+    n = int((open_mats & (world.cells[list(FLUID_LAYERS)].any(axis=0))).sum())
+    if not n:
+        return ""
+    return f" (the level format kept only the fluid of {n} moss/fire cells holding fluid)"
+
 
 PANEL_PERIOD = 0.25  # seconds between status/panel refreshes while running
 MESSAGE_SECONDS = 4.0
@@ -349,6 +361,7 @@ class CaveScreen(Screen):
             return f"cannot write {path}: {e.strerror or e} (nothing was changed)"
         except ValueError as e:  # a world the level format cannot hold (the writer refuses it)
             return f"cannot save: {e} (nothing was written)"
+        self._save_note = lost_under_fluid(snapshot)
         return None
 
     def action_save(self) -> None:
@@ -357,9 +370,11 @@ class CaveScreen(Screen):
         was_paused = self.runner.paused
         self.runner.set_paused(True)  # what is saved is what the dialog opened on
 
+        self._save_note = ""
+
         def done(result: str | None) -> None:
             if result:
-                self.say(f"saved {result}")
+                self.say(f"saved {result}{self._save_note}")
             self.runner.set_paused(was_paused)
             self.after_change()
 
