@@ -122,8 +122,8 @@ def look_text(world, x: int, y: int) -> str:
                     lines.append(" flow " + ("right" if v & FLAG_DIR_RIGHT else "left"))
             else:
                 lines.append(f"{layer.name} {v}")
-    liquids = sum(cell[i] for i in LIQUID_LAYERS)
-    gases = sum(cell[i] for i in GAS_LAYERS)
+    liquids = sum(int(cell[i]) for i in LIQUID_LAYERS)
+    gases = sum(int(cell[i]) for i in GAS_LAYERS)
     if liquids or gases:
         lines.append(f"liquid {liquids}/{M.CAPACITY}  gas {gases}/{M.CAPACITY}")
     elif not M.MATERIALS["solid"][min(int(cell[0]), M.NCELL - 1)]:

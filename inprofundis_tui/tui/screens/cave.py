@@ -40,6 +40,11 @@ from inprofundis_tui.tui.widgets import (
     minimap_text,
 )
 
+PANEL_PERIOD = 0.25  # seconds between status/panel refreshes while running
+MESSAGE_SECONDS = 4.0
+MINIMAP_SIZE = (22, 7)
+
+
 def lost_under_fluid(world) -> str:
     """A note when the level format drops something: it writes one character per cell, so an
     open material (moss, fire) holding fluid is saved as the fluid alone."""
@@ -48,11 +53,6 @@ def lost_under_fluid(world) -> str:
     if not n:
         return ""
     return f" (the level format kept only the fluid of {n} moss/fire cells holding fluid)"
-
-
-PANEL_PERIOD = 0.25  # seconds between status/panel refreshes while running
-MESSAGE_SECONDS = 4.0
-MINIMAP_SIZE = (22, 7)
 
 
 class CaveScreen(Screen):
@@ -72,6 +72,7 @@ class CaveScreen(Screen):
         self._last_panel = 0.0
         self._fps_samples: list[float] = []
         self._timer = None
+        self._save_note = ""  # what the level format could not keep, said after a save
 
     # ------------------------------------------------------------ layout
     def compose(self) -> ComposeResult:
@@ -179,8 +180,8 @@ class CaveScreen(Screen):
         with r.lock:
             tick = wd.tick
             total = wd.total_water()
-            units = r.sandbox.units()
-            reactions = r.sim.ledger.copy()
+            # under the lock: the clock thread's pour books into the same arrays
+            ledger = ledger_text(r.sandbox.units(), r.sandbox.ledger, r.sim.ledger)
             look = look_text(wd, m.cursor_x, m.cursor_y) if m.mode == "look" else ""
         narrow = self.has_class("-narrow")
         state = "PAUSED" if r.paused else "RUN"
@@ -218,7 +219,7 @@ class CaveScreen(Screen):
             f"paint {self.tool}  brush {m.brush}\npour {pour}   mode {m.mode}"
         )
         self.query_one("#look", Quiet).show(look)
-        self.query_one("#ledger", Quiet).show(ledger_text(units, r.sandbox.ledger, reactions))
+        self.query_one("#ledger", Quiet).show(ledger)
 
     def after_change(self) -> None:
         """Redraw now after an action (do not wait for the next frame)."""
