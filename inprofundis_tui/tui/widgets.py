@@ -11,7 +11,13 @@ from rich.text import Text
 from textual.widgets import Static
 
 from inprofundis_tui.core import materials as M
-from inprofundis_tui.core.world import FLAG_DIR_RIGHT, FLAG_HAS_DIR, GAS_LAYERS, LAYERS, LIQUID_LAYERS
+from inprofundis_tui.core.world import (
+    FLAG_DIR_RIGHT,
+    FLAG_HAS_DIR,
+    GAS_LAYERS,
+    LAYERS,
+    LIQUID_LAYERS,
+)
 from inprofundis_tui.tui import palette as P
 
 
@@ -143,7 +149,7 @@ def ledger_text(units, ledger, reactions) -> str:
     lines = []
     expected = ledger.expected(reactions)
     for f, name in enumerate(M.FLUID_NAMES):
-        made, used = (int(reactions[f, 0]), int(reactions[f, 1])) if reactions is not None else (0, 0)
+        made, used = (0, 0) if reactions is None else (int(reactions[f, 0]), int(reactions[f, 1]))
         add, rem, start = int(ledger.added[f]), int(ledger.removed[f]), int(ledger.initial[f])
         now = int(units[f])
         if not (now or start or add or rem or made or used):
