@@ -114,8 +114,10 @@ class EditResult:
 @dataclass
 class Sandbox:
     world: World
-    #: The simulator's reaction ledger (NFLUID, 2) created/destroyed, when one runs the world.
-    reactions: np.ndarray | None = None
+    #: The reactions' ledger (NFLUID, 2) created/destroyed when something runs the world:
+    #: ``Simulator.ledger``, or a function returning it (``SimRunner.reactions``: the whole
+    #: world's and region mode's simulators together).
+    reactions: object = None
     ledger: Ledger = field(init=False)
     _undo: list = field(default_factory=list, init=False)
     _stroke: int = field(default=0, init=False)
@@ -394,8 +396,11 @@ class Sandbox:
         return EditResult(cells, delta, f"undone ({cells} cells)", (min(ys), max(ys)))
 
     # --------------------------------------------------------------- the ledger
+    def reaction_ledger(self) -> np.ndarray | None:
+        return self.reactions() if callable(self.reactions) else self.reactions
+
     def expected(self) -> np.ndarray:
-        return self.ledger.expected(self.reactions)
+        return self.ledger.expected(self.reaction_ledger())
 
     def check(self) -> bool:
         """The ledger invariant (see module doc), for every fluid."""

@@ -59,3 +59,15 @@ def test_clock_thread_runs_the_ticks_due_not_the_frames():
     paused_at = r.world.tick
     time.sleep(0.1)
     assert r.world.tick == paused_at
+
+
+@pytest.mark.parametrize("region", ["off", "on"])
+def test_fluid_books_stay_exact_whichever_simulator_runs(region):
+    """Reactions counted by region mode's simulators are in the runner's books too."""
+    r = SimRunner(parse_level("#######\n#LL   #\n#~~~  #\n#######\n"), threaded=False,
+                  region=region)
+    r.set_view(0, 0, 7, 4)
+    r.sandbox.paint(4, 1, 1, "oil")
+    r.step_now(20)
+    assert r.reactions().any()  # lava met water
+    assert r.sandbox.check()

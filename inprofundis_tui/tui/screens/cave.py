@@ -181,7 +181,7 @@ class CaveScreen(Screen):
             tick = wd.tick
             total = wd.total_water()
             # under the lock: the clock thread's pour books into the same arrays
-            ledger = ledger_text(r.sandbox.units(), r.sandbox.ledger, r.sim.ledger)
+            ledger = ledger_text(r.sandbox.units(), r.sandbox.ledger, r.reactions())
             look = look_text(wd, m.cursor_x, m.cursor_y) if m.mode == "look" else ""
         narrow = self.has_class("-narrow")
         state = "PAUSED" if r.paused else "RUN"
@@ -193,6 +193,7 @@ class CaveScreen(Screen):
             parts.append(f"{self.fps():.0f} fps")
         parts.append(f"water {total}")
         parts.append(f"moving {r.last_changed}")
+        parts += r.region_parts(m.view_origin())  # tells the runner the view; "simulating view ± M"
         if narrow:
             parts.append(f"@{m.cursor_x},{m.cursor_y} {self.tool}{m.brush}")
         msg = self._message
