@@ -74,7 +74,7 @@ class SimRunner:
             raise ValueError(f"unknown region mode {region!r} (choose from {', '.join(REGION_MODES)})")
         self.world = world
         self.sim = Simulator(world, rules=rules or DEFAULT_RULES, engine=engine)
-        self.sandbox = Sandbox(world)
+        self.sandbox = Sandbox(world, reactions=self.reactions)
         self.lock = threading.RLock()
         self.rate = int(rate)
         self.threaded = threaded
@@ -82,6 +82,7 @@ class SimRunner:
         self.last_changed = 0  # changed cells in the most recent tick
         self.dropped = 0  # ticks given up because the machine could not keep up
         self.pour_at: tuple[int, int, int] | None = None  # (x, y, size) while pouring
+        self.pour_fluid = "water"  # what the hose pours (a fluid name)
         self.pour_message = ""
         self._clock = clock
         self._wake = threading.Event()
@@ -131,6 +132,11 @@ class SimRunner:
                 and self._full_cost <= REGION_SHARE / self.rate):
             self.region_active = False  # the whole world fits again at this rate
         self._wake.set()
+
+    def reactions(self) -> np.ndarray:
+        """Units created / destroyed by reactions per fluid, (NFLUID, 2), whichever simulator
+        ran the ticks (the whole world's or region mode's)."""
+        return self.sim.ledger + self.regional.total_ledger()
 
     # ------------------------------------------------------------ region mode
     def set_view(self, x: int, y: int, w: int, h: int) -> None:
@@ -191,7 +197,7 @@ class SimRunner:
             # The hose tops its cells up before every tick, so it is applied tick by tick.
             x, y, size = self.pour_at
             for _ in range(n):
-                self.sandbox.pour(x, y, size)
+                self.sandbox.pour(x, y, size, self.pour_fluid)
                 self.last_changed = int(stepper.step(1)[-1])
         else:
             self.last_changed = int(stepper.step(n)[-1])

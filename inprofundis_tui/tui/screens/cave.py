@@ -22,16 +22,19 @@ from textual.containers import Horizontal, VerticalScroll
 from textual.screen import Screen
 from textual.widgets import Static
 
+from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.levelfile import write_level
+from inprofundis_tui.core.world import FLUID_LAYERS
 from inprofundis_tui.tui import keymap
 from inprofundis_tui.tui.mapview import MapView
 from inprofundis_tui.tui.options import MIN_SIZE, PANEL_MIN_WIDTH
 from inprofundis_tui.game.clock import SimRunner
-from inprofundis_tui.game.sandbox import BRUSH_SIZES, TOOLS
+from inprofundis_tui.game.sandbox import BRUSH_SIZES, TOOLS, is_fluid_tool
 from inprofundis_tui.tui.widgets import (
     Quiet,
     StatusBar,
     TooSmall,
+    ledger_text,
     legend_text,
     look_text,
     minimap_text,
@@ -40,6 +43,16 @@ from inprofundis_tui.tui.widgets import (
 PANEL_PERIOD = 0.25  # seconds between status/panel refreshes while running
 MESSAGE_SECONDS = 4.0
 MINIMAP_SIZE = (22, 7)
+
+
+def lost_under_fluid(world) -> str:
+    """A note when the level format drops something: it writes one character per cell, so an
+    open material (moss, fire) holding fluid is saved as the fluid alone."""
+    open_mats = (world.mat != M.AIR) & ~M.MATERIALS["solid"][world.mat]
+    n = int((open_mats & (world.cells[list(FLUID_LAYERS)].any(axis=0))).sum())
+    if not n:
+        return ""
+    return f" (the level format kept only the fluid of {n} moss/fire cells holding fluid)"
 
 
 class CaveScreen(Screen):
@@ -59,6 +72,7 @@ class CaveScreen(Screen):
         self._last_panel = 0.0
         self._fps_samples: list[float] = []
         self._timer = None
+        self._save_note = ""  # what the level format could not keep, said after a save
 
     # ------------------------------------------------------------ layout
     def compose(self) -> ComposeResult:
@@ -71,7 +85,7 @@ class CaveScreen(Screen):
                 yield Quiet("", id="tool", fixed=True)
                 yield Static("Look", classes="panel-head look-only")
                 yield Quiet("", id="look", classes="look-only")
-                yield Static("Water", classes="panel-head")
+                yield Static("Fluids", classes="panel-head")
                 yield Quiet("", id="ledger", fixed=True)
                 yield Static("Legend", classes="panel-head")
                 yield Quiet("", id="legend")
@@ -166,8 +180,8 @@ class CaveScreen(Screen):
         with r.lock:
             tick = wd.tick
             total = wd.total_water()
-            led = r.sandbox.ledger
-            initial, added, removed = led.initial, led.added, led.removed
+            # under the lock: the clock thread's pour books into the same arrays
+            ledger = ledger_text(r.sandbox.units(), r.sandbox.ledger, r.reactions())
             look = look_text(wd, m.cursor_x, m.cursor_y) if m.mode == "look" else ""
         narrow = self.has_class("-narrow")
         state = "PAUSED" if r.paused else "RUN"
@@ -201,15 +215,12 @@ class CaveScreen(Screen):
         with r.lock:
             mini = minimap_text(wd, (ox, oy, vw, vh), (m.cursor_x, m.cursor_y), mw, mh, m.glyphs)
         self.query_one("#minimap", Quiet).show(mini)
-        pour = "on" if r.pour_at is not None else "off"
+        pour = r.pour_fluid if r.pour_at is not None else "off"
         self.query_one("#tool", Quiet).show(
             f"paint {self.tool}  brush {m.brush}\npour {pour}   mode {m.mode}"
         )
         self.query_one("#look", Quiet).show(look)
-        ok = "" if total == initial + added - removed else "  (ledger mismatch!)"
-        self.query_one("#ledger", Quiet).show(
-            f"total {total}{ok}\nstart {initial}\nadded +{added}  removed -{removed}"
-        )
+        self.query_one("#ledger", Quiet).show(ledger)
 
     def after_change(self) -> None:
         """Redraw now after an action (do not wait for the next frame)."""
@@ -294,9 +305,12 @@ class CaveScreen(Screen):
         m = self.map
         with self.runner.lock:
             if self.runner.pour_at is None:
+                # the hose pours the fluid picked as the tool, else water
+                fluid = self.tool if is_fluid_tool(self.tool) else "water"
+                self.runner.pour_fluid = fluid
                 self.runner.pour_at = (m.cursor_x, m.cursor_y, m.brush)
                 m.mode = "pour"
-                self.say("pouring water at the cursor (w again stops)")
+                self.say(f"pouring {fluid} at the cursor (w again stops)")
             else:
                 self.runner.pour_at = None
                 m.mode = "paint"
@@ -349,6 +363,7 @@ class CaveScreen(Screen):
             return f"cannot write {path}: {e.strerror or e} (nothing was changed)"
         except ValueError as e:  # a world the level format cannot hold (the writer refuses it)
             return f"cannot save: {e} (nothing was written)"
+        self._save_note = lost_under_fluid(snapshot)
         return None
 
     def action_save(self) -> None:
@@ -357,9 +372,11 @@ class CaveScreen(Screen):
         was_paused = self.runner.paused
         self.runner.set_paused(True)  # what is saved is what the dialog opened on
 
+        self._save_note = ""
+
         def done(result: str | None) -> None:
             if result:
-                self.say(f"saved {result}")
+                self.say(f"saved {result}{self._save_note}")
             self.runner.set_paused(was_paused)
             self.after_change()
 
