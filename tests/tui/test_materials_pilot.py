@@ -119,9 +119,9 @@ async def test_no_color_map_shows_every_material_and_fluid_by_glyph(monkeypatch)
         assert P.build_palette("unicode").glyph_of(int(pal.base_code[M.ROCK])) == "▓"
 
 
-async def test_save_keeps_every_fluid_and_says_what_the_format_drops(tmp_path):
-    """Every fluid layer round-trips through the level file; moss/fire holding fluid (one
-    character per cell) cannot, and the message says so instead of losing it silently."""
+async def test_save_keeps_every_material_and_fluid(tmp_path):
+    """Every material and fluid layer round-trips through the level file, moss and fire
+    holding fluid included (their fluid goes in a `; cell` line)."""
     from inprofundis_tui.core.levelfile import read_level
     from inprofundis_tui.core.world import FLUID_LAYERS
 
@@ -136,6 +136,8 @@ async def test_save_keeps_every_fluid_and_says_what_the_format_drops(tmp_path):
         back = read_level(saved)
         w = cave.world
         assert (back.cells[list(FLUID_LAYERS)] == w.cells[list(FLUID_LAYERS)]).all()
-        differ = back.mat != w.mat
-        assert {int(m) for m in w.mat[differ]} == {M.MOSS, M.FIRE} and differ.sum() == 2
-        assert "kept only the fluid of 2 moss/fire cells" in screen_text(app)
+        assert (back.mat == w.mat).all()
+        wet_open = (w.mat != M.AIR) & ~M.MATERIALS["solid"][w.mat] & (
+            w.cells[list(FLUID_LAYERS)].any(axis=0))
+        assert wet_open.sum() == 2  # the level has moss and fire holding fluid
+        assert "saved" in screen_text(app)

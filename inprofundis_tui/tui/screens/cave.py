@@ -45,16 +45,6 @@ MESSAGE_SECONDS = 4.0
 MINIMAP_SIZE = (22, 7)
 
 
-def lost_under_fluid(world) -> str:
-    """A note when the level format drops something: it writes one character per cell, so an
-    open material (moss, fire) holding fluid is saved as the fluid alone."""
-    open_mats = (world.mat != M.AIR) & ~M.MATERIALS["solid"][world.mat]
-    n = int((open_mats & (world.cells[list(FLUID_LAYERS)].any(axis=0))).sum())
-    if not n:
-        return ""
-    return f" (the level format kept only the fluid of {n} moss/fire cells holding fluid)"
-
-
 class CaveScreen(Screen):
     BINDINGS = keymap.bindings("cave")
 
@@ -72,7 +62,6 @@ class CaveScreen(Screen):
         self._last_panel = 0.0
         self._fps_samples: list[float] = []
         self._timer = None
-        self._save_note = ""  # what the level format could not keep, said after a save
 
     # ------------------------------------------------------------ layout
     def compose(self) -> ComposeResult:
@@ -363,7 +352,6 @@ class CaveScreen(Screen):
             return f"cannot write {path}: {e.strerror or e} (nothing was changed)"
         except ValueError as e:  # a world the level format cannot hold (the writer refuses it)
             return f"cannot save: {e} (nothing was written)"
-        self._save_note = lost_under_fluid(snapshot)
         return None
 
     def action_save(self) -> None:
@@ -372,11 +360,9 @@ class CaveScreen(Screen):
         was_paused = self.runner.paused
         self.runner.set_paused(True)  # what is saved is what the dialog opened on
 
-        self._save_note = ""
-
         def done(result: str | None) -> None:
             if result:
-                self.say(f"saved {result}{self._save_note}")
+                self.say(f"saved {result}")
             self.runner.set_paused(was_paused)
             self.after_change()
 
