@@ -19,6 +19,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
+from inprofundis_tui.simulation import gases, granular
+
 
 @dataclass
 class TickContext:
@@ -49,6 +51,8 @@ def _water_pass(ctx: TickContext) -> int:
 
 PASSES: list[Pass] = [
     Pass("water", _water_pass, wakes=("water",)),
+    Pass("gases", gases.run, wakes=("steam", "gas"), makes=("water",)),
+    Pass("granular", granular.run, wakes=("sand", "boulder")),
 ]
 
 

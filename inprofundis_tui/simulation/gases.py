@@ -1,0 +1,289 @@
+"""Gases (SPEC section 7): steam and cave gas rise, spread under ceilings, steam condenses.
+
+Both gases are whole units 0..8 per cell in their own layers (``steam``, ``gas``); the gases of
+a cell total at most 8 units, a capacity SEPARATE from the liquids' (gas is the cell's air
+space: it bubbles up through liquid, so liquid never blocks it and this pass never reads the
+liquid layers except to find room for condensed water).  Only solids block gas.
+
+One in-place scan per tick, the mirror image of the water kernel (SPEC section 5 with height
+inverted):
+- rows are visited from the TOP down, so a rising unit lands in a row already processed this
+  tick and moves at most one row a tick;
+- within a row the scan runs left-to-right or right-to-left, alternating with (row + tick);
+- a cell that received gas sideways this tick is *nocalc* (a per-row stamp in ``mark``).
+
+Rule for one cell holding s steam + g gas (t = s + g units), in this order:
+1. Condense (steam only): each steam unit turns into one water unit with chance
+   ``CONDENSE_CHANCE`` in 256 this tick -- one byte of ``hash5(seed, tick, x, y, PURPOSE)``
+   per unit -- as far as the cell has liquid room (8 minus its water, oil and lava); units
+   without room wait.  Recorded in the ledger (steam destroyed, water created).
+2. Rise: the cell above is open and its gases total less than 8: as much as fits moves up,
+   steam first (the lighter gas).  Whatever does not fit goes on to step 3.
+3. The cell above is solid, the top border, or full of gas: spread sideways under it, exactly
+   as the water kernel's ``level`` rules spread water over a floor: only down a gradient of at
+   least 2 units (one unit at a time to the lower side, ties by the hash), else the plateau
+   transfer (one unit from level t across a run of *capped* cells at t-1 -- cells whose
+   above is blocked -- to a hole at <= t-2, or to an uncapped cell at <= t-1, whose gas rises
+   away).  Units move steam first; the left side is served before the right.
+   Ties use the hash, not the liquids' flow flags (those belong to the liquids of the cell).
+
+Why it comes to rest (the water argument, height inverted).  Ignoring condensation (which only
+ever lowers the finite steam total, so it happens finitely often), every move strictly
+decreases the pair (sum over units of their height above the world's top row's ceiling, sum
+of squared cell totals) in lexicographic order: rising lowers the first term; a sideways unit
+from total t to a neighbour at n <= t-2 changes the sum of squares by 2(n - t + 1) < 0, and so
+does a plateau transfer to a hole at <= t-2.  The one exception, a transfer to an *uncapped*
+cell at t-1 (sum of squares unchanged), leaves gas under an open, non-full cell, so that
+cell's next move is a rise (strict) unless a strict move filled the cell above first.  No state
+repeats and the pair is a bounded integer, so gas comes to rest.  At rest every gas unit sits
+under a solid or a full gas cell -- in a closed space, gas gathers under the ceiling -- and
+along each capped run the totals differ by at most one unit.  (With several passes: falling
+solids only ever push gas up, and liquids never touch it, so the argument holds per tick.)
+
+Returned value: the number of writes to the liquid layers (condensation), which wakes the
+water kernel; gas moves write no liquid.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from inprofundis_tui.core import hashing
+from inprofundis_tui.core import materials as M
+from inprofundis_tui.simulation.hashjit import hash5
+from inprofundis_tui.simulation.jitconfig import kernel, rebind
+
+CAP = M.CAPACITY
+STEAM = M.STEAM
+WATER = M.WATER
+PURPOSE_TIE = 20  # sideways ties
+PURPOSE_CONDENSE = 21  # steam units 0-3 of a cell (one hash byte each)
+PURPOSE_CONDENSE_MORE = 22  # steam units 4-7
+#: Chance in 256 per tick that one steam unit condenses (mean life 128 ticks where it can).
+CONDENSE_CHANCE = 2
+
+
+def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger):
+    """Advance steam and gas by one tick, in place; returns the writes to liquid layers.
+
+    mat, steam, gas, water, oil, lava: uint8 (H, W).  solid: uint8 per material id.
+    mark: int64 (W,) scratch.  ledger: int64 (NFLUID, 2) (created, destroyed), added to.
+    """
+    H = steam.shape[0]
+    W = steam.shape[1]
+    nwords = W >> 3
+    nwall = (W + 7) >> 3
+    writes = 0
+    for i in range(W):
+        mark[i] = 0
+    stamp = 0
+    for y in range(H):
+        stamp += 1
+        has_above = y > 0
+        ya = y - 1 if has_above else y  # row views above alias row y on the top row,
+        sr = steam[y]  # where has_above guards every use
+        gr = gas[y]
+        mr = mat[y]
+        sa = steam[ya]
+        ga = gas[ya]
+        ma = mat[ya]
+        wr = water[y]
+        orow = oil[y]
+        lr = lava[y]
+        s64 = steam[y, : nwords * 8].view(np.int64)
+        g64 = gas[y, : nwords * 8].view(np.int64)
+        rtl = ((y + tick) & 1) == 1
+        for wi in range(nwall):
+            wj = nwall - 1 - wi if rtl else wi
+            x0 = 8 * wj
+            x1 = x0 + 8 if x0 + 8 < W else W
+            # Word skip: eight cells without gas do nothing (pure speed: they would continue).
+            if wj < nwords and (s64[wj] | g64[wj]) == 0:
+                continue
+            for xi in range(x1 - x0):
+                x = x1 - 1 - xi if rtl else x0 + xi
+                s = int(sr[x])
+                g = int(gr[x])
+                if s + g == 0:
+                    continue
+                if mark[x] == stamp:
+                    continue  # nocalc: received gas this tick
+
+                # -- 1. condensation: one hash byte per steam unit, as far as liquid room goes.
+                if s > 0:
+                    room = CAP - int(wr[x]) - int(orow[x]) - int(lr[x])
+                    if room > 0:
+                        h = hash5(seed, tick, x, y, PURPOSE_CONDENSE)
+                        c = 0
+                        n = s if s < 4 else 4
+                        for i in range(n):
+                            if ((h >> (8 * i)) & 255) < CONDENSE_CHANCE:
+                                c += 1
+                        if s > 4:
+                            h = hash5(seed, tick, x, y, PURPOSE_CONDENSE_MORE)
+                            for i in range(s - 4):
+                                if ((h >> (8 * i)) & 255) < CONDENSE_CHANCE:
+                                    c += 1
+                        if c > room:
+                            c = room  # the rest waits for room
+                        if c > 0:
+                            s -= c
+                            sr[x] = s
+                            wr[x] = int(wr[x]) + c
+                            ledger[STEAM, 1] += c
+                            ledger[WATER, 0] += c
+                            writes += 1
+                            if s + g == 0:
+                                continue
+
+                # -- 2. rise into the cell above, as much as fits, steam first.
+                if has_above and solid[ma[x]] == 0:
+                    room = CAP - int(sa[x]) - int(ga[x])
+                    if room > 0:
+                        ms = s if s < room else room
+                        mg = g if g < room - ms else room - ms
+                        sa[x] = int(sa[x]) + ms
+                        ga[x] = int(ga[x]) + mg
+                        s -= ms
+                        g -= mg
+                        sr[x] = s
+                        gr[x] = g
+                        if s + g == 0:
+                            continue
+
+                # -- 3. capped: spread sideways (open cells only), level-style.
+                t = s + g
+                lv = 99  # 99: blocked (solid or the border)
+                if x > 0:
+                    lv = int(sr[x - 1]) + int(gr[x - 1])
+                    if lv == 0 and solid[mr[x - 1]] != 0:
+                        lv = 99
+                rv = 99
+                if x + 1 < W:
+                    rv = int(sr[x + 1]) + int(gr[x + 1])
+                    if rv == 0 and solid[mr[x + 1]] != 0:
+                        rv = 99
+                if t - lv < 2 and t - rv < 2:
+                    # Plateau transfer (module doc).  The scan stops at a solid, at a cell
+                    # not at t-1, and at a cell that received gas this tick.
+                    hl = -1
+                    hr = -1
+                    for d in (-1, 1):
+                        if (rv if d == 1 else lv) != t - 1:
+                            continue
+                        hole = -1
+                        k = x + d
+                        while 0 <= k < W:
+                            tk = int(sr[k]) + int(gr[k])
+                            if tk == 0 and solid[mr[k]] != 0:
+                                break
+                            if tk <= t - 2:
+                                hole = k
+                                break
+                            if tk != t - 1:
+                                break
+                            if mark[k] == stamp:
+                                break
+                            if has_above and solid[ma[k]] == 0 and int(sa[k]) + int(ga[k]) < CAP:
+                                hole = k  # uncapped: its gas rises away
+                                break
+                            k += d
+                        if d == 1:
+                            hr = hole
+                        else:
+                            hl = hole
+                    if hl < 0 and hr < 0:
+                        continue
+                    if hl >= 0 and hr >= 0:
+                        go_right = (hash5(seed, tick, x, y, PURPOSE_TIE) & 1) == 1
+                    else:
+                        go_right = hr >= 0
+                    h = hr if go_right else hl
+                    if s > 0:
+                        sr[x] = s - 1
+                        sr[h] = int(sr[h]) + 1
+                    else:
+                        gr[x] = g - 1
+                        gr[h] = int(gr[h]) + 1
+                    mark[h] = stamp
+                    continue
+
+                # One unit at a time to the lower side that can take it (gradient >= 2); with
+                # one side only, the count has a closed form: each unit narrows the gap by 2.
+                gl = 0
+                gright = 0
+                cl = t - lv >= 2
+                cr = t - rv >= 2
+                if cl and not cr:
+                    gl = (t - lv) // 2
+                elif cr and not cl:
+                    gright = (t - rv) // 2
+                else:
+                    pref_known = False
+                    pref_right = False
+                    tt = t
+                    a = lv
+                    b = rv
+                    while True:
+                        cl = tt - a >= 2
+                        cr = tt - b >= 2
+                        if cl and cr:
+                            if a < b:
+                                cr = False
+                            elif b < a:
+                                cl = False
+                            else:
+                                if not pref_known:
+                                    pref_right = (hash5(seed, tick, x, y, PURPOSE_TIE) & 1) == 1
+                                    pref_known = True
+                                if pref_right:
+                                    cl = False
+                                else:
+                                    cr = False
+                        if cl:
+                            a += 1
+                            gl += 1
+                            tt -= 1
+                        elif cr:
+                            b += 1
+                            gright += 1
+                            tt -= 1
+                        else:
+                            break
+                # Steam first, the left side first.
+                ls = s if s < gl else gl
+                s -= ls
+                lg = gl - ls
+                g -= lg
+                rs = s if s < gright else gright
+                s -= rs
+                rg = gright - rs
+                g -= rg
+                sr[x] = s
+                gr[x] = g
+                if gl > 0:
+                    sr[x - 1] = int(sr[x - 1]) + ls
+                    gr[x - 1] = int(gr[x - 1]) + lg
+                    mark[x - 1] = stamp
+                if gright > 0:
+                    sr[x + 1] = int(sr[x + 1]) + rs
+                    gr[x + 1] = int(gr[x + 1]) + rg
+                    mark[x + 1] = stamp
+    return writes
+
+
+gas_tick_jit = kernel(gas_tick)
+#: The python engine: the same source, its hash bound to the plain-Python twin.
+gas_tick_py = rebind(gas_tick, "gas_tick_py", hash5=hashing.hash5)
+
+
+def run(ctx) -> int:
+    """The pipeline's gas pass: one tick of steam and gas (see the module doc)."""
+    sim = ctx.sim
+    wd = sim.world
+    mark = sim.scratch.get("gases.mark")
+    if mark is None or mark.shape[0] != wd.width:
+        mark = sim.scratch["gases.mark"] = np.zeros(wd.width, np.int64)
+    fn = gas_tick_jit if sim.engine == "numba" else gas_tick_py
+    return int(fn(wd.mat, wd.steam, wd.gas, wd.water, wd.oil, wd.lava, sim._solid, sim.seed32,
+                  ctx.tick, mark, sim.ledger))

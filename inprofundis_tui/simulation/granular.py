@@ -1,0 +1,176 @@
+"""Falling solids (SPEC section 7): sand and boulders fall, sink through fluids, pile and roll.
+
+One in-place scan per tick, like the water kernel's: rows from the bottom up (a falling solid
+lands in a row already processed, so it moves at most one row a tick), each row left-to-right
+or right-to-left alternating with (row + tick).  Solids only ever move down a row (straight or
+diagonally), never within their row, so no nocalc marks are needed.
+
+Open cells are air, moss and fire (``SOLID`` is 0).  Rule for one sand or boulder cell:
+1. The cell below is open: FALL into it.
+2. Else (below is a solid; the world's floor stops it too):
+   - sand slides diagonally down-left or down-right when both the cell beside it and the cell
+     below that are open (Powder Toy style; both sides possible: the hash picks).  So a grain
+     on top of a column slides exactly when a neighbouring column is at least 2 cells lower:
+     at rest, neighbouring columns of a pile differ by at most one cell;
+   - a boulder on a BOULDER rolls off the same way (Boulder Dash, in one diagonal step).  A
+     boulder on sand, dirt, rock or the player stays put (sand is soft; the player holds it).
+3. Moving is a SWAP: the solid enters the target cell and everything fluid the target held --
+   every liquid and every gas -- moves up (or up and across) into the cell it left, which held
+   nothing (it was solid), so there is always room and nothing is lost.  Sinking through
+   water is the same swap: the water is pushed up.  Moss and fire in the target are crushed
+   and smothered: the cell left behind is air (they are materials, not fluids: no ledger).
+   The liquids' flow-direction bits (flags 1, 2) travel with the liquid; the solid carries its
+   own flags and timer; the cell left behind gets timer 0.
+
+Momentum: flags bit 2 (``FALLING`` = 4) marks a solid that moved this tick.  A solid that
+was moving and finds a solid cell below it has landed: the pass appends ``(x, y, material)``
+of the cell it hit to ``sim.hits`` (a player underneath is never overwritten -- PLAYER is solid
+-- so the game can crush the player from the report).  The floor border is no cell: no report.
+
+Why it comes to rest: every move lowers one solid by one row; the fluids pushed up weigh less
+than a solid (at most 8 units of liquid rise one row per 9 units' worth of solid going down,
+and gas going up is gas going where it wants), so the sum over solids of their height is a
+bounded integer that every move lowers.
+
+Returned value: the number of writes to ``mat`` and the fluid layers (wakes the water kernel).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from inprofundis_tui.core import hashing
+from inprofundis_tui.core import materials as M
+from inprofundis_tui.core.world import FLUID_LAYERS, LAYER_INDEX
+from inprofundis_tui.simulation.hashjit import hash5
+from inprofundis_tui.simulation.jitconfig import kernel, rebind
+
+AIR = M.AIR
+BOULDER = M.BOULDER
+FALLS_SAND = M.FALLS_SAND
+FLAGS_LAYER = LAYER_INDEX["flags"]
+TIMER_LAYER = LAYER_INDEX["timer"]
+FLUID_LO = min(FLUID_LAYERS)
+FLUID_HI = max(FLUID_LAYERS) + 1
+assert tuple(FLUID_LAYERS) == tuple(range(FLUID_LO, FLUID_HI)), "fluid layers must be contiguous"
+assert {int(m) for m in np.nonzero(M.FALLS)[0]} == {M.SAND, M.BOULDER}, "word skip looks for these"
+
+FALLING = 4  # flags bit 2: moved this tick (granular owns it)
+DIR_BITS = 3  # flags bits 0, 1: the liquids' flow direction
+PURPOSE_SIDE = 30  # which way to slide or roll when both sides are free
+
+# Word skip: "has a byte equal to k" on an int64 word of eight material ids.  Ids are < 128,
+# so the words are >= 0 and nothing overflows: the same bits as plain Python ints.
+_LOW = 0x0101010101010101
+_HIGH = 0x8080808080808080 - (1 << 64)  # as a signed int64
+PAT_SAND = M.SAND * _LOW
+PAT_BOULDER = M.BOULDER * _LOW
+
+
+def granular_tick(cells, solid, falls, seed, tick, hits, out):
+    """Advance sand and boulders by one tick, in place.
+
+    cells: uint8 (L, H, W) every layer.  solid, falls: uint8 per material id.
+    hits: int64 (>= H*W,) scratch; out: int64 (2,) scratch.  On return out[0] = number of
+    impacts written to hits[:out[0]], each ((y * W + x) * 16 + material) of the cell hit.
+    Returns the number of writes to mat and the fluid layers.
+    """
+    mat = cells[0]
+    flags = cells[FLAGS_LAYER]
+    timer = cells[TIMER_LAYER]
+    H = mat.shape[0]
+    W = mat.shape[1]
+    nwords = W >> 3
+    nwall = (W + 7) >> 3
+    writes = 0
+    nh = 0
+    for y in range(H - 1, -1, -1):
+        has_below = y + 1 < H
+        mr = mat[y]
+        fr = flags[y]
+        m64 = mat[y, : nwords * 8].view(np.int64)
+        rtl = ((y + tick) & 1) == 1
+        for wi in range(nwall):
+            wj = nwall - 1 - wi if rtl else wi
+            x0 = 8 * wj
+            x1 = x0 + 8 if x0 + 8 < W else W
+            if wj < nwords:
+                v = int(m64[wj])
+                a = v ^ PAT_SAND
+                b = v ^ PAT_BOULDER
+                if ((a - _LOW) & ~a & _HIGH) == 0 and ((b - _LOW) & ~b & _HIGH) == 0:
+                    continue  # no sand, no boulder in these eight cells
+            for xi in range(x1 - x0):
+                x = x1 - 1 - xi if rtl else x0 + xi
+                m = int(mr[x])
+                fk = int(falls[m])
+                if fk == 0:
+                    continue
+                f = int(fr[x])
+                tx = -1
+                if has_below:
+                    mb = int(mat[y + 1, x])
+                    if solid[mb] == 0:
+                        tx = x  # 1. fall (or sink)
+                    else:
+                        if (f & FALLING) != 0:  # landed: report what it hit
+                            hits[nh] = ((y + 1) * W + x) * 16 + mb
+                            nh += 1
+                        if fk == FALLS_SAND or mb == BOULDER:  # 2. slide / roll
+                            okl = x > 0 and solid[mr[x - 1]] == 0 and solid[mat[y + 1, x - 1]] == 0
+                            okr = (x + 1 < W and solid[mr[x + 1]] == 0
+                                   and solid[mat[y + 1, x + 1]] == 0)
+                            if okl and okr:
+                                if (hash5(seed, tick, x, y, PURPOSE_SIDE) & 1) == 1:
+                                    tx = x + 1
+                                else:
+                                    tx = x - 1
+                            elif okl:
+                                tx = x - 1
+                            elif okr:
+                                tx = x + 1
+                if tx < 0:
+                    if (f & FALLING) != 0:
+                        fr[x] = f & ~FALLING  # at rest now
+                    continue
+                # 3. swap with the target: its fluids move up into the cell left behind.
+                ty = y + 1
+                for k in range(FLUID_LO, FLUID_HI):
+                    cells[k, y, x] = cells[k, ty, tx]
+                    cells[k, ty, tx] = 0
+                mat[ty, tx] = m
+                mr[x] = AIR
+                fr[x] = int(flags[ty, tx]) & DIR_BITS
+                flags[ty, tx] = (f & ~DIR_BITS) | FALLING
+                timer[ty, tx] = timer[y, x]
+                timer[y, x] = 0
+                writes += 2
+    out[0] = nh
+    return writes
+
+
+granular_tick_jit = kernel(granular_tick)
+#: The python engine: the same source, its hash bound to the plain-Python twin.
+granular_tick_py = rebind(granular_tick, "granular_tick_py", hash5=hashing.hash5)
+
+
+def run(ctx) -> int:
+    """The pipeline's falling-solids pass: one tick; impacts are appended to ``sim.hits``."""
+    sim = ctx.sim
+    wd = sim.world
+    n = wd.width * wd.height
+    hits = sim.scratch.get("granular.hits")
+    if hits is None or hits.shape[0] < n:
+        # At most one impact per cell and tick; np.empty leaves untouched pages unallocated.
+        hits = sim.scratch["granular.hits"] = np.empty(n, np.int64)
+        sim.scratch["granular.out"] = np.zeros(2, np.int64)
+    out = sim.scratch["granular.out"]
+    fn = granular_tick_jit if sim.engine == "numba" else granular_tick_py
+    writes = int(fn(wd.cells, sim._solid, M.FALLS, sim.seed32, ctx.tick, hits, out))
+    nh = int(out[0])
+    if nh:
+        h = hits[:nh]
+        cell = h >> 4
+        ys, xs = np.divmod(cell, wd.width)
+        sim.hits.extend(zip(xs.tolist(), ys.tolist(), (h & 15).tolist()))
+    return writes
