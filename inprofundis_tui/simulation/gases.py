@@ -50,7 +50,7 @@ import numpy as np
 
 from inprofundis_tui.core import hashing
 from inprofundis_tui.core import materials as M
-from inprofundis_tui.simulation.hashjit import hash5
+from inprofundis_tui.simulation.hashjit import hash5, leading_zeros, trailing_zeros
 from inprofundis_tui.simulation.jitconfig import kernel, rebind
 
 CAP = M.CAPACITY
@@ -61,6 +61,7 @@ PURPOSE_CONDENSE = 21  # steam units 0-3 of a cell (one hash byte each)
 PURPOSE_CONDENSE_MORE = 22  # steam units 4-7
 #: Chance in 256 per tick that one steam unit condenses (mean life 128 ticks where it can).
 CONDENSE_CHANCE = 2
+LOW_BITS = 0x0101010101010101
 
 
 def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger):
@@ -97,11 +98,30 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger)
             wj = nwall - 1 - wi if rtl else wi
             x0 = 8 * wj
             x1 = x0 + 8 if x0 + 8 < W else W
-            # Word skip: eight cells without gas do nothing (pure speed: they would continue).
-            if wj < nwords and (s64[wj] | g64[wj]) == 0:
-                continue
-            for xi in range(x1 - x0):
-                x = x1 - 1 - xi if rtl else x0 + xi
+            # Visit only the cells holding gas when the scan reaches their word, in scan order:
+            # exactly the cells a full scan would process, since a cell of this row gains gas
+            # before its turn only sideways, which marks it nocalc.  Pure speed.
+            if wj < nwords:
+                wv = s64[wj] | g64[wj]
+                if wv == 0:
+                    continue  # eight cells without gas
+                # bit 0 of each byte: the cell holds gas (amounts <= 8 fit in bits 0-3)
+                nz = wv | (wv >> 1)
+                nz = nz | (nz >> 2)
+                nz = nz & LOW_BITS
+            else:
+                nz = 0
+                for xx in range(x0, x1):
+                    if sr[xx] != 0 or gr[xx] != 0:
+                        nz = nz | (1 << (8 * (xx - x0)))
+            while nz != 0:
+                if rtl:
+                    bpos = 63 - leading_zeros(nz)
+                    nz = nz ^ (1 << bpos)
+                else:
+                    bpos = trailing_zeros(nz)
+                    nz = nz & (nz - 1)
+                x = x0 + (bpos >> 3)
                 s = int(sr[x])
                 g = int(gr[x])
                 if s + g == 0:
@@ -274,7 +294,8 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger)
 
 gas_tick_jit = kernel(gas_tick)
 #: The python engine: the same source, its hash bound to the plain-Python twin.
-gas_tick_py = rebind(gas_tick, "gas_tick_py", hash5=hashing.hash5)
+gas_tick_py = rebind(gas_tick, "gas_tick_py", hash5=hashing.hash5,
+                     leading_zeros=hashing.leading_zeros64, trailing_zeros=hashing.trailing_zeros64)
 
 
 def run(ctx) -> int:

@@ -42,7 +42,7 @@ import numpy as np
 from inprofundis_tui.core import hashing
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import FLUID_LAYERS, LAYER_INDEX
-from inprofundis_tui.simulation.hashjit import hash5
+from inprofundis_tui.simulation.hashjit import hash5, leading_zeros, trailing_zeros
 from inprofundis_tui.simulation.jitconfig import kernel, rebind
 
 AIR = M.AIR
@@ -59,10 +59,13 @@ FALLING = 4  # flags bit 2: moved this tick (granular owns it)
 DIR_BITS = 3  # flags bits 0, 1: the liquids' flow direction
 PURPOSE_SIDE = 30  # which way to slide or roll when both sides are free
 
-# Word skip: "has a byte equal to k" on an int64 word of eight material ids.  Ids are < 128,
-# so the words are >= 0 and nothing overflows: the same bits as plain Python ints.
+# Word skip: which bytes of an int64 word of eight material ids equal k.  Ids are < 16, so
+# (word ^ k*LOW) + 0x0F.. carries into a byte's bit 4 exactly when that byte differs from k,
+# never across bytes, and stays >= 0: the same bits in numba int64 and plain Python ints.
+assert M.NCELL <= 16, "the word skip packs material ids in nibbles"
 _LOW = 0x0101010101010101
-_HIGH = 0x8080808080808080 - (1 << 64)  # as a signed int64
+_NIB = 0x0F * _LOW
+_BIT4 = 0x10 * _LOW
 PAT_SAND = M.SAND * _LOW
 PAT_BOULDER = M.BOULDER * _LOW
 
@@ -94,18 +97,30 @@ def granular_tick(cells, solid, falls, seed, tick, hits, out):
             wj = nwall - 1 - wi if rtl else wi
             x0 = 8 * wj
             x1 = x0 + 8 if x0 + 8 < W else W
+            # Visit only the sand and boulder cells of the word, in scan order: exactly the
+            # cells a full scan would move (nothing enters row y while it is scanned).
             if wj < nwords:
                 v = int(m64[wj])
-                a = v ^ PAT_SAND
-                b = v ^ PAT_BOULDER
-                if ((a - _LOW) & ~a & _HIGH) == 0 and ((b - _LOW) & ~b & _HIGH) == 0:
+                a = (v ^ PAT_SAND) + _NIB  # a byte's bit 4 is clear iff it was SAND
+                b = (v ^ PAT_BOULDER) + _NIB
+                nz = ((~a | ~b) & _BIT4) >> 4
+                if nz == 0:
                     continue  # no sand, no boulder in these eight cells
-            for xi in range(x1 - x0):
-                x = x1 - 1 - xi if rtl else x0 + xi
+            else:
+                nz = 0
+                for xx in range(x0, x1):
+                    if falls[mr[xx]] != 0:
+                        nz = nz | (1 << (8 * (xx - x0)))
+            while nz != 0:
+                if rtl:
+                    bpos = 63 - leading_zeros(nz)
+                    nz = nz ^ (1 << bpos)
+                else:
+                    bpos = trailing_zeros(nz)
+                    nz = nz & (nz - 1)
+                x = x0 + (bpos >> 3)
                 m = int(mr[x])
                 fk = int(falls[m])
-                if fk == 0:
-                    continue
                 f = int(fr[x])
                 tx = -1
                 if has_below:
@@ -151,7 +166,9 @@ def granular_tick(cells, solid, falls, seed, tick, hits, out):
 
 granular_tick_jit = kernel(granular_tick)
 #: The python engine: the same source, its hash bound to the plain-Python twin.
-granular_tick_py = rebind(granular_tick, "granular_tick_py", hash5=hashing.hash5)
+granular_tick_py = rebind(granular_tick, "granular_tick_py", hash5=hashing.hash5,
+                          leading_zeros=hashing.leading_zeros64,
+                          trailing_zeros=hashing.trailing_zeros64)
 
 
 def run(ctx) -> int:

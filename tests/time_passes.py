@@ -1,0 +1,84 @@
+"""Time each tick pass on a generated cave sprinkled with sand, boulders, gas and steam:
+``python tests/time_passes.py [--width 1024 --height 512 --ticks 60 --python-ticks 2]``.
+
+Prints one line per pass: median ms/tick under numba over ``--ticks`` ticks (after one warm
+tick), the python engine's median over ``--python-ticks`` ticks of the same scene, and the
+ratio.  Not a test (no timed assertions): speed targets belong to ``inprofundis bench``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def scene(width: int, height: int, seed: int = 1):
+    """``generate_cave(seed, width, height)`` with 2% of its dry open cells turned to sand,
+    0.5% to boulders, and 4% given 6 units of gas and 3% given 5 units of steam."""
+    from inprofundis_tui.core import materials as M
+    from inprofundis_tui.generation.caves import generate_cave
+
+    w = generate_cave(seed, width, height)
+    rng = np.random.default_rng(seed)
+    roll = rng.random(w.mat.shape)
+    dry = (w.mat == M.AIR) & (w.liquid_total() == 0)
+    w.mat[dry & (roll < 0.02)] = M.SAND
+    w.mat[dry & (roll >= 0.02) & (roll < 0.025)] = M.BOULDER
+    open_ = ~w.solid
+    roll2 = rng.random(w.mat.shape)
+    w.gas[open_ & (roll2 < 0.04)] = 6
+    w.steam[open_ & (roll2 >= 0.04) & (roll2 < 0.07)] = 5
+    w.validate()
+    return w
+
+
+def time_engine(world, engine: str, ticks: int) -> dict[str, float]:
+    from inprofundis_tui.simulation import passes as P
+    from inprofundis_tui.simulation.engine import Simulator
+
+    sim = Simulator(world, engine=engine)
+    chosen = sim.active_passes()
+    times: dict[str, list[float]] = {p.name: [] for p in chosen}
+    sim._segstate[...] = 0
+    for i in range(ticks + 1):  # tick 0 warms up (numba: loads or compiles the kernels)
+        ctx = P.TickContext(sim, world.tick, i + 1)
+        for p in chosen:
+            t0 = time.perf_counter()
+            foreign = p.run(ctx)
+            dt = time.perf_counter() - t0
+            if foreign and p.name != "water":
+                sim._segstate[...] = 0  # as the engine's pipeline does
+            if i > 0:
+                times[p.name].append(dt)
+        world.tick += 1
+    return {name: 1000 * float(np.median(v)) for name, v in times.items()}
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--width", type=int, default=1024)
+    ap.add_argument("--height", type=int, default=512)
+    ap.add_argument("--ticks", type=int, default=60)
+    ap.add_argument("--python-ticks", type=int, default=2)
+    a = ap.parse_args()
+    base = scene(a.width, a.height)
+    nb = time_engine(base.copy(), "numba", a.ticks)
+    py = time_engine(base.copy(), "python", a.python_ticks) if a.python_ticks else {}
+    print(f"{a.width}x{a.height} cave, numba median of {a.ticks} ticks, "
+          f"python median of {a.python_ticks}")
+    for name, ms in nb.items():
+        p = py.get(name)
+        extra = f"  python {p:10.1f} ms  ratio {p / ms:7.0f}x" if p else ""
+        print(f"{name:10s} numba {ms:8.3f} ms/tick{extra}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.path.insert(0, str(REPO))
+    raise SystemExit(main())
