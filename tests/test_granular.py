@@ -274,3 +274,18 @@ def test_mixed_worlds_without_steam_come_to_rest(world):
     below_open = np.zeros_like(falls)
     below_open[:-1] = ~world.solid[1:]
     assert not (falls & below_open).any()
+
+
+@settings(FAST, max_examples=60)
+@given(st.integers(3, 14), st.integers(3, 10), st.lists(st.integers(0, 999), min_size=140,
+                                                        max_size=140), st.integers(0, 2**32))
+def test_random_sand_in_a_box_rests_in_piles_of_slope_at_most_one(w, h, rolls, seed):
+    world = boxed(w + 2, h + 2, seed=seed)
+    share = rolls[0] % 70
+    cells = np.array(rolls[: w * h] + [0] * max(0, w * h - len(rolls)))[: w * h].reshape(h, w)
+    world.mat[1:-1, 1:-1] = np.where(cells % 100 < share, M.SAND, M.AIR)
+    grains = int((world.mat == M.SAND).sum())
+    run_to_rest(Simulator(world), 300)
+    heights = column_heights(world, h, 1, w + 1)
+    assert sum(heights) == grains  # every grain stands in a gapless column on the floor
+    assert all(abs(a - b) <= 1 for a, b in zip(heights, heights[1:])), heights
