@@ -2,8 +2,8 @@
 ``python tests/time_passes.py [--width 1024 --height 512 --ticks 60 --python-ticks 2]``.
 
 Prints one line per pass: median ms/tick under numba over ``--ticks`` ticks (after one warm
-tick), the python engine's median over ``--python-ticks`` ticks of the same scene, and the
-ratio.  Not a test (no timed assertions): speed targets belong to ``inprofundis bench``.
+tick), and the ratio of the python engine's median to numba's over the same first
+``--python-ticks`` ticks of the scene.  Not a test (no timed assertions): speed targets belong to ``inprofundis bench``.
 """
 
 from __future__ import annotations
@@ -38,7 +38,8 @@ def scene(width: int, height: int, seed: int = 1):
     return w
 
 
-def time_engine(world, engine: str, ticks: int) -> dict[str, float]:
+def time_engine(world, engine: str, ticks: int) -> dict[str, list[float]]:
+    """ms of each pass for each of ``ticks`` ticks (after one warm tick), by pass name."""
     from inprofundis_tui.simulation import passes as P
     from inprofundis_tui.simulation.engine import Simulator
 
@@ -57,7 +58,7 @@ def time_engine(world, engine: str, ticks: int) -> dict[str, float]:
             if i > 0:
                 times[p.name].append(dt)
         world.tick += 1
-    return {name: 1000 * float(np.median(v)) for name, v in times.items()}
+    return {name: [1000 * t for t in v] for name, v in times.items()}
 
 
 def main() -> int:
@@ -70,12 +71,15 @@ def main() -> int:
     base = scene(a.width, a.height)
     nb = time_engine(base.copy(), "numba", a.ticks)
     py = time_engine(base.copy(), "python", a.python_ticks) if a.python_ticks else {}
-    print(f"{a.width}x{a.height} cave, numba median of {a.ticks} ticks, "
-          f"python median of {a.python_ticks}")
-    for name, ms in nb.items():
-        p = py.get(name)
-        extra = f"  python {p:10.1f} ms  ratio {p / ms:7.0f}x" if p else ""
-        print(f"{name:10s} numba {ms:8.3f} ms/tick{extra}")
+    k = a.python_ticks
+    print(f"{a.width}x{a.height} cave, numba median of {a.ticks} ticks; the ratio compares "
+          f"the medians of the same first {k} ticks")
+    for name, v in nb.items():
+        extra = ""
+        if name in py:
+            p, n = float(np.median(py[name])), float(np.median(v[:k]))
+            extra = f"  first {k}: numba {n:7.3f} python {p:9.1f} ms  ratio {p / n:5.0f}x"
+        print(f"{name:10s} numba {float(np.median(v)):7.3f} ms/tick{extra}")
     return 0
 
 
