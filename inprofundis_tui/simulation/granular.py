@@ -27,10 +27,11 @@ was moving and finds a solid cell below it has landed: the pass appends ``(x, y,
 of the cell it hit to ``sim.hits`` (a player underneath is never overwritten -- PLAYER is solid
 -- so the game can crush the player from the report).  The floor border is no cell: no report.
 
-Why it comes to rest: every move lowers one solid by one row; the fluids pushed up weigh less
-than a solid (at most 8 units of liquid rise one row per 9 units' worth of solid going down,
-and gas going up is gas going where it wants), so the sum over solids of their height is a
-bounded integer that every move lowers.
+Why it comes to rest: every move lowers one solid by one row, and nothing ever raises a solid,
+so the sum over solids of their heights is a bounded integer that every move lowers.  Together
+with the liquids: count a solid as heavier than a full cell of liquid (weight 9 against 8
+units): a move lowers the solid one row and raises at most one cell's liquid one row, so the
+weighted height sum still drops, and the gas it pushes up is gas going where it rises anyway.
 
 Returned value: the number of writes to ``mat`` and the fluid layers (wakes the water kernel).
 """
