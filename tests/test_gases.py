@@ -199,6 +199,8 @@ def test_condensation_draws_one_hash_byte_per_steam_unit():
 def test_gas_passes_switch_on_by_presence():
     w = boxed(4, 4)
     assert [p.name for p in Simulator(w).active_passes()] == []
+    w.water[2, 1] = 3
+    assert [p.name for p in Simulator(w).active_passes()] == ["water"]  # the fast path
     w.gas[1, 1] = 1
     # the gas pass can make water (condensation), so the water pass comes with it
     assert [p.name for p in Simulator(w).active_passes()] == ["water", "gases"]
