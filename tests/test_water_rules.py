@@ -266,9 +266,12 @@ def test_rock_never_changes_and_never_holds_water(level_paths, rules):
     for p in level_paths:
         w = read_level(p)
         mat = w.mat.copy()
+        fixed = (M.SOLID[mat] != 0) & (M.FALLS[mat] == 0)  # sand and boulders may move
         for _ in range(4):
             step(w, rules, 25, "numba")
-            assert np.array_equal(w.mat, mat), p.name
+            assert np.array_equal(w.mat[fixed], mat[fixed]), p.name
+            if not (M.FALLS[mat] != 0).any():
+                assert np.array_equal(w.mat, mat), p.name
             assert not w.water[w.solid].any(), p.name
 
 
