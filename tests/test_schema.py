@@ -159,3 +159,18 @@ def test_fluid_in_moss_and_fire_round_trips():
     assert text.splitlines()[-2] == "#m*~#"
     back = parse_level(text)
     assert np.array_equal(back.cells[:-2], w.cells[:-2])  # all but flags and timer
+
+
+def test_changed_counts_agree_between_engines_and_count_modes():
+    from inprofundis_tui.core.levelfile import read_level
+    from conftest import LEVELS_DIR
+
+    for name in ("sand_slide.txt", "torch_gas.txt", "gas_pocket.txt"):
+        a, b, c = (read_level(LEVELS_DIR / name) for _ in range(3))
+        ca = Simulator(a, engine="numba").step(30)
+        cb = Simulator(b, engine="python").step(30)
+        cc = Simulator(c, engine="numba").step(30, count="last")
+        assert ca.tolist() == cb.tolist(), name
+        assert a.same_cells(b) and a.same_cells(c), name
+        assert cc[-1] == ca[-1] and (cc[:-1] == -1).all(), name
+        assert ca.max() > 0, name  # the levels move: the counts are not all trivially 0

@@ -38,7 +38,7 @@ def _timed_ticks(world, rules, engine, ticks, repeats):
         w = world.copy()
         sim = Simulator(w, rules=rules, engine=engine)
         t0 = time.perf_counter()
-        changed = sim.step(ticks)
+        changed = sim.step(ticks, count="last")
         samples.append((time.perf_counter() - t0) / ticks)
         if w.total_water() != mass:
             raise MassError(f"mass changed: {mass} -> {w.total_water()}")

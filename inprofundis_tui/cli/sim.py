@@ -70,7 +70,7 @@ def run(args) -> int:
     if args.engine == "numba":
         compile_kernels()  # JIT (or cache load) is start-up, not simulation time
     t0 = time.perf_counter()
-    per_tick = sim.step(args.ticks)
+    per_tick = sim.step(args.ticks, count="last")
     seconds = time.perf_counter() - t0
     changed = int(per_tick[-1]) if args.ticks else 0
 

@@ -200,7 +200,7 @@ class SimRunner:
                 self.sandbox.pour(x, y, size, self.pour_fluid)
                 self.last_changed = int(stepper.step(1)[-1])
         else:
-            self.last_changed = int(stepper.step(n)[-1])
+            self.last_changed = int(stepper.step(n, count="last")[-1])
         self._samples.append((self._clock(), self.world.tick))
         return self.last_changed
 

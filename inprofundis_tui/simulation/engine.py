@@ -53,20 +53,39 @@ def seed32(seed: int) -> int:
             return out
 
 
-def diff_sync(cells, snap):
-    """Cells (y, x) where any layer differs between ``cells`` and ``snap``; then snap = cells."""
-    L = cells.shape[0]
-    H = cells.shape[1]
-    W_ = cells.shape[2]
+LOW8 = 0x0101010101010101
+
+
+def diff_sync(cur, snap, cur_tail, snap_tail):
+    """Cells where any layer differs between the world and the snapshot; then snap = world.
+
+    cur, snap: uint64 (L, n) -- each layer's cells read as whole 8-cell words (a cell is the
+    same byte of the same word in every layer, so the layers' XORs can be OR-ed together);
+    cur_tail, snap_tail: uint8 (L, t) the cells after the last whole word.
+    """
+    L = cur.shape[0]
     n = 0
-    for y in range(H):
-        for x in range(W_):
-            d = 0
-            for k in range(L):
-                if cells[k, y, x] != snap[k, y, x]:
-                    d = 1
-                    snap[k, y, x] = cells[k, y, x]
-            n += d
+    for j in range(cur.shape[1]):
+        d = np.uint64(0)
+        for k in range(L):
+            a = cur[k, j]
+            b = snap[k, j]
+            if a != b:
+                d |= a ^ b
+                snap[k, j] = a
+        if d != 0:
+            t = d | (d >> np.uint64(4))
+            t |= t >> np.uint64(2)
+            t |= t >> np.uint64(1)
+            t &= np.uint64(LOW8)  # one bit per differing cell
+            n += int((t * np.uint64(LOW8)) >> np.uint64(56))
+    for j in range(cur_tail.shape[1]):
+        d = 0
+        for k in range(L):
+            if cur_tail[k, j] != snap_tail[k, j]:
+                d = 1
+                snap_tail[k, j] = cur_tail[k, j]
+        n += d
     return n
 
 
@@ -80,12 +99,24 @@ def _diff_sync_numpy(cells, snap) -> int:
     return n
 
 
+def _diff_sync_words(cells, snap) -> int:
+    L = cells.shape[0]
+    a = cells.reshape(L, -1)
+    b = snap.reshape(L, -1)
+    nw = a.shape[1] // 8
+    tail_a = a[:, nw * 8:]
+    tail_b = b[:, nw * 8:]
+    n = diff_sync_jit(a[:, : nw * 8].view(np.uint64), b[:, : nw * 8].view(np.uint64),
+                      tail_a, tail_b)
+    return n
+
+
 class Simulator:
     """Steps a World in place with one ruleset and one engine, keeping its scratch buffers.
 
     ``ledger[f] = (created, destroyed)``: units of fluid ``f`` that reactions made and used up
     since this simulator was built (nothing else creates or destroys fluid).  ``hits``: the
-    last tick's falling-solid impacts, (x, y, material id) of what landed on a solid it could
+    last ``step`` call's falling-solid impacts, (x, y, material id) of what landed on a solid it could
     not pass (the game crushes a player with them).
     """
 
@@ -125,8 +156,15 @@ class Simulator:
         or when a pass that is on can create it)."""
         return P.active(presence.present(self.world, self.engine))
 
-    def step(self, ticks: int = 1) -> np.ndarray:
-        """Advance ``ticks`` ticks; returns the changed-cell count of each tick (int64 array)."""
+    def step(self, ticks: int = 1, count: str = "every") -> np.ndarray:
+        """Advance ``ticks`` ticks; returns the changed-cell count of each tick (int64 array).
+
+        ``count="last"``: only the last tick's count is wanted (the others are -1).  Worlds
+        with materials other than water count changes by comparing every layer with a
+        snapshot, a memory pass per tick; "last" pays it once per call instead.  Water-only
+        worlds count every tick exactly either way (the kernel's first-write log)."""
+        if count not in ("every", "last"):
+            raise ValueError(f"count must be 'every' or 'last', not {count!r}")
         wd = self.world
         if self._mark.shape[0] != wd.width or self._segstate.shape[1] != wd.height + 1:
             self._resize()
@@ -138,7 +176,7 @@ class Simulator:
         if not self.force_pipeline and [p.name for p in passes] == ["water"]:
             self._water_only(ticks, out)
         else:
-            self._pipeline(passes, ticks, out)
+            self._pipeline(passes, ticks, out, count == "every")
         return out
 
     # ------------------------------------------------------------------ the two paths
@@ -151,25 +189,26 @@ class Simulator:
         )
         wd.tick += ticks
 
-    def _pipeline(self, passes, ticks: int, out: np.ndarray) -> None:
+    def _pipeline(self, passes, ticks: int, out: np.ndarray, every: bool) -> None:
         wd = self.world
         if self._snap is None or self._snap.shape != wd.cells.shape:
             self._snap = np.empty_like(wd.cells)
-        self._snap[...] = wd.cells
         # The water kernel's sleep state lives across the ticks of this call; a write by any
         # other pass wakes everything (segstate cleared), which keeps it exact.
         self._segstate[...] = 0
         self._touch[0:2] = 0
         self._tcnt[:] = 0
-        diff = diff_sync_jit if self.engine == "numba" else _diff_sync_numpy
+        diff = _diff_sync_words if self.engine == "numba" else _diff_sync_numpy
         for i in range(ticks):
-            self.hits = []
+            counted = every or i == ticks - 1
+            if counted and (i == 0 or not every):
+                self._snap[...] = wd.cells  # later counted ticks: diff leaves snap == cells
             ctx = P.TickContext(self, wd.tick, i + 1)
             for p in passes:
                 foreign = p.run(ctx)
                 if foreign and p.name != "water":
                     self._segstate[...] = 0
-            out[i] = diff(wd.cells, self._snap)
+            out[i] = diff(wd.cells, self._snap) if counted else -1
             wd.tick += 1
 
 

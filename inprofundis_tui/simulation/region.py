@@ -234,9 +234,10 @@ class RegionSimulator:
         return int(np.count_nonzero(self.stamp < self.world.tick))
 
     # ------------------------------------------------------------ stepping
-    def step(self, ticks: int = 1) -> np.ndarray:
+    def step(self, ticks: int = 1, count: str = "every") -> np.ndarray:
         """Advance the region ``ticks`` ticks (the rest frozen); returns the changed-cell count
-        of each tick -- exact for the whole world, since nothing outside the region changes."""
+        of each tick -- exact for the whole world, since nothing outside the region changes.
+        ``count`` as in ``Simulator.step``."""
         wd = self.world
         out = np.zeros(max(int(ticks), 0), np.int64)
         self.hits = []
@@ -248,7 +249,7 @@ class RegionSimulator:
             return out
         self._catch_up(r)
         sub, sim = self._load(r)
-        out = sim.step(ticks)
+        out = sim.step(ticks, count)
         wd.cells[:, r.y0:r.y1, r.x0:r.x1] = sub.cells
         self.hits = [(x + r.x0, y + r.y0, m) for (x, y, m) in sim.hits]
         wd.tick += ticks
