@@ -22,16 +22,19 @@ from textual.containers import Horizontal, VerticalScroll
 from textual.screen import Screen
 from textual.widgets import Static
 
+from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.levelfile import write_level
+from inprofundis_tui.core.world import FLUID_LAYERS
 from inprofundis_tui.tui import keymap
 from inprofundis_tui.tui.mapview import MapView
 from inprofundis_tui.tui.options import MIN_SIZE, PANEL_MIN_WIDTH
 from inprofundis_tui.game.clock import SimRunner
-from inprofundis_tui.game.sandbox import BRUSH_SIZES, TOOLS
+from inprofundis_tui.game.sandbox import BRUSH_SIZES, TOOLS, is_fluid_tool
 from inprofundis_tui.tui.widgets import (
     Quiet,
     StatusBar,
     TooSmall,
+    ledger_text,
     legend_text,
     look_text,
     minimap_text,
@@ -71,7 +74,7 @@ class CaveScreen(Screen):
                 yield Quiet("", id="tool", fixed=True)
                 yield Static("Look", classes="panel-head look-only")
                 yield Quiet("", id="look", classes="look-only")
-                yield Static("Water", classes="panel-head")
+                yield Static("Fluids", classes="panel-head")
                 yield Quiet("", id="ledger", fixed=True)
                 yield Static("Legend", classes="panel-head")
                 yield Quiet("", id="legend")
@@ -166,8 +169,8 @@ class CaveScreen(Screen):
         with r.lock:
             tick = wd.tick
             total = wd.total_water()
-            led = r.sandbox.ledger
-            initial, added, removed = led.initial, led.added, led.removed
+            # under the lock: the clock thread's pour books into the same arrays
+            ledger = ledger_text(r.sandbox.units(), r.sandbox.ledger, r.reactions())
             look = look_text(wd, m.cursor_x, m.cursor_y) if m.mode == "look" else ""
         narrow = self.has_class("-narrow")
         state = "PAUSED" if r.paused else "RUN"
@@ -179,6 +182,7 @@ class CaveScreen(Screen):
             parts.append(f"{self.fps():.0f} fps")
         parts.append(f"water {total}")
         parts.append(f"moving {r.last_changed}")
+        parts += r.region_parts(m.view_origin())  # tells the runner the view; "simulating view ± M"
         if narrow:
             parts.append(f"@{m.cursor_x},{m.cursor_y} {self.tool}{m.brush}")
         msg = self._message
@@ -200,15 +204,12 @@ class CaveScreen(Screen):
         with r.lock:
             mini = minimap_text(wd, (ox, oy, vw, vh), (m.cursor_x, m.cursor_y), mw, mh, m.glyphs)
         self.query_one("#minimap", Quiet).show(mini)
-        pour = "on" if r.pour_at is not None else "off"
+        pour = r.pour_fluid if r.pour_at is not None else "off"
         self.query_one("#tool", Quiet).show(
             f"paint {self.tool}  brush {m.brush}\npour {pour}   mode {m.mode}"
         )
         self.query_one("#look", Quiet).show(look)
-        ok = "" if total == initial + added - removed else "  (ledger mismatch!)"
-        self.query_one("#ledger", Quiet).show(
-            f"total {total}{ok}\nstart {initial}\nadded +{added}  removed -{removed}"
-        )
+        self.query_one("#ledger", Quiet).show(ledger)
 
     def after_change(self) -> None:
         """Redraw now after an action (do not wait for the next frame)."""
@@ -293,9 +294,12 @@ class CaveScreen(Screen):
         m = self.map
         with self.runner.lock:
             if self.runner.pour_at is None:
+                # the hose pours the fluid picked as the tool, else water
+                fluid = self.tool if is_fluid_tool(self.tool) else "water"
+                self.runner.pour_fluid = fluid
                 self.runner.pour_at = (m.cursor_x, m.cursor_y, m.brush)
                 m.mode = "pour"
-                self.say("pouring water at the cursor (w again stops)")
+                self.say(f"pouring {fluid} at the cursor (w again stops)")
             else:
                 self.runner.pour_at = None
                 m.mode = "paint"
