@@ -348,7 +348,7 @@ def test_level_brings_a_closed_pool_to_rest(grid, level_check):
 def test_level_closed_pool_surface_is_level_within_one_unit(grid):
     """SPEC: a closed pool comes to rest "with a level surface".  Measured with the SPEC's own
     surface height (section 2) in every column of a flat-bottomed box, the resting surface must
-    span at most one unit.  (Fails today: see the minimal case below.)"""
+    span at most one unit (the case that once failed is pinned down below)."""
     spans = []
     for w in random_pools(grid):
         ticks_to_rest(w, "level", 500)
@@ -358,10 +358,10 @@ def test_level_closed_pool_surface_is_level_within_one_unit(grid):
 
 
 def test_level_moves_a_lone_unit_down_into_the_gap_beside_it(grid):
-    """Minimal case of the bug above: 16 units in a 2-wide box belong in the two bottom cells.
-    The level rules leave the lone unit on top of the full cell beside the 7 forever
-    (a v=1 cell never moves sideways, an 8 never gives to a 7), so the two columns' surfaces
-    stay 2 units apart (17 and 15).  classic does settle this box correctly."""
+    """16 units in a 2-wide box belong in the two bottom cells.  A v=1 cell never moves sideways
+    and an 8 never gives to a 7, so only the plateau transfer's "unsupported cell drains" case
+    moves the lone unit: it steps right into the gap over the 7 (tick 0, left-to-right), then
+    falls into it.  The cell it left is empty and carries no flags."""
     w = grid(
         """
         #1.#
@@ -369,9 +369,15 @@ def test_level_moves_a_lone_unit_down_into_the_gap_beside_it(grid):
         ####
         """
     )
-    step(w, "level", 20)
+    assert step(w, "level", 1).tolist() == [2]
+    assert w.water[0].tolist() == [0, 0, 1, 0]
+    assert w.flags[0].tolist() == [0, 0, RIGHT, 0]
+    assert step(w, "level", 1).tolist() == [2]
+    assert w.water[:2, 1:3].tolist() == [[0, 0], [8, 8]]
+    assert not w.flags.any()  # the 7 kept its (clear) flag when the unit poured in
+    assert step(w, "level", 3).tolist() == [0, 0, 0]
     heights = surface_heights(w, [1, 2])
-    assert abs(heights[0] - heights[1]) <= 1, (heights, w.water.tolist())
+    assert heights == [16, 16]
 
 
 def test_classic_settles_the_lone_unit_box(grid):

@@ -324,7 +324,7 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
                             tls[sy, tcnt[sy]] = h
                             tcnt[sy] += 1
                         wr[x] = v - 1
-                        fr[x] = dflag
+                        fr[x] = dflag if v > 1 else 0  # a giver left empty carries no flags
                         wr[h] = wr[h] + 1
                         fr[h] = dflag
                         mark[h] = stamp

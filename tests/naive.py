@@ -1,0 +1,321 @@
+"""Naive reference implementations, written from the rules text -- readable, not fast.
+
+The engine's water kernel (``simulation/water.py``) is heavily optimised: sleeping row segments,
+8-cell word skips, bit masks and first-write logs.  The ``python`` engine runs that same source
+uncompiled, so comparing the two engines tests the compiler, not the rule.  This module is the
+independent side of the comparison: a plain per-cell, full-scan implementation of each ruleset,
+taken from SPEC section 5 and the choices the kernel documents in its module docstring and
+comments (visit order, nocalc, flow flags, tie-breaks, the level ruleset's gradient, plateau
+transfer and stop conditions).  It shares no structure with the kernel: the grid is plain
+Python lists, every cell is visited every tick, nocalc is a set, and the changed count comes
+from comparing the state before and after the tick.
+
+Also here: naive region labelling and reachability (generation/regions.py), as plain BFS.
+
+Extending: new materials (oil, lava, gases, sand, ...) and new rulesets (pressure) are added as
+new functions beside ``water_cell_classic`` / ``water_cell_level`` -- one function per rule,
+taking a ``Grid`` and a cell -- plus an entry in ``CELL_RULES`` (or a new per-material table).
+Keep them naive: one cell at a time, no cleverness, the rules text in the docstring.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from inprofundis_tui.core.hashing import hash5
+from inprofundis_tui.simulation.engine import seed32
+
+FULL = 8  # units in a full cell (SPEC section 2)
+# Flow flags (core.world): bit 0 "has a direction", bit 1 "the direction is right".
+NO_FLAG = 0
+FLOW_LEFT = 1
+FLOW_RIGHT = 3
+PURPOSE_TIE = 1  # the hash stream used to break left/right ties
+
+
+@dataclass
+class Grid:
+    """One world as plain Python lists, changed in place by a tick (no second grid)."""
+
+    water: list[list[int]]
+    flags: list[list[int]]
+    solid: list[list[bool]]
+    seed: int  # already folded to 32 bits, as the hash consumes it
+    tick: int
+    nocalc: set = field(default_factory=set)  # (x, y) that received water this tick
+
+    @property
+    def height(self) -> int:
+        return len(self.water)
+
+    @property
+    def width(self) -> int:
+        return len(self.water[0])
+
+    @classmethod
+    def from_world(cls, world) -> "Grid":
+        return cls(
+            water=[[int(v) for v in row] for row in world.water],
+            flags=[[int(v) for v in row] for row in world.flags],
+            solid=[[bool(v) for v in row] for row in world.solid],
+            seed=seed32(world.seed),
+            tick=int(world.tick),
+        )
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """(water, flags) as uint8 arrays, to compare with a World."""
+        return np.array(self.water, np.uint8), np.array(self.flags, np.uint8)
+
+    # ------------------------------------------------------------- cell questions
+    def inside(self, x: int, y: int) -> bool:
+        return 0 <= x < self.width and 0 <= y < self.height
+
+    def is_open(self, x: int, y: int) -> bool:
+        """Open: inside the world and not solid (the border is solid)."""
+        return self.inside(x, y) and not self.solid[y][x]
+
+    def supported(self, x: int, y: int) -> bool:
+        """The cell under (x, y) is the floor, solid, or full: water here cannot fall."""
+        if y + 1 >= self.height:
+            return True
+        return self.solid[y + 1][x] or self.water[y + 1][x] == FULL
+
+    def prefers_right(self, x: int, y: int) -> bool:
+        """Tie-break between left and right: the cell's flow flag, else the counter hash."""
+        f = self.flags[y][x]
+        if f == FLOW_RIGHT:
+            return True
+        if f == FLOW_LEFT:
+            return False
+        return hash5(self.seed, self.tick, x, y, PURPOSE_TIE) & 1 == 1
+
+
+# ------------------------------------------------------------------------- the rules
+def fall(g: Grid, x: int, y: int) -> bool:
+    """Steps 1 and 2: water over an open, non-full cell falls into it (whole, if it fits).
+
+    A body falling into an empty cell takes its flow flag along; the cell it left is empty and
+    carries no flags.  Pouring into a partly filled cell leaves that cell's flag alone.  Returns
+    True when the cell is done (emptied), False when water is left for step 3.
+    """
+    if not g.is_open(x, y + 1) or g.water[y + 1][x] == FULL:
+        return False
+    below = g.water[y + 1][x]
+    v = g.water[y][x]
+    moved = min(v, FULL - below)
+    if below == 0:
+        g.flags[y + 1][x] = g.flags[y][x]
+    g.water[y + 1][x] = below + moved
+    g.water[y][x] = v - moved
+    if g.water[y][x] == 0:
+        g.flags[y][x] = NO_FLAG
+        return True
+    return False
+
+
+def side_level(g: Grid, x: int, y: int):
+    """The water level of a side neighbour, or None when it is solid or the border."""
+    return g.water[y][x] if g.is_open(x, y) else None
+
+
+def spread_sideways(g: Grid, x: int, y: int, gradient: int) -> bool:
+    """Step 3: below is solid or full; move water to the sides that are lower by ``gradient``.
+
+    ``gradient`` is 1 for classic (any lower side) and 2 for level (a side one unit lower cannot
+    take).  With one side able to take: move half the difference to it -- rounded up for
+    classic ("half, rounded", the restless units), down for level.  With both sides able to
+    take: hand over one unit at a time, always to the lower side, and on equal sides to the
+    preferred one (flag, else hash), until neither can take -- the three levels as equal as they
+    can be.  Receivers get the flag of their side and become nocalc; the giver's flag becomes
+    the side it gave to, or stays as it was when it gave to both, and is cleared if it emptied.
+    Returns True when water moved.
+    """
+    v = g.water[y][x]
+    left = side_level(g, x - 1, y)
+    right = side_level(g, x + 1, y)
+    can_left = left is not None and v - left >= gradient
+    can_right = right is not None and v - right >= gradient
+    if not can_left and not can_right:
+        return False
+    gave_left = gave_right = 0
+    if can_left != can_right:
+        diff = v - (left if can_left else right)
+        units = (diff + 1) // 2 if gradient == 1 else diff // 2
+        if can_left:
+            gave_left = units
+        else:
+            gave_right = units
+    else:
+        right_first = g.prefers_right(x, y)
+        while True:
+            lv = left + gave_left
+            rv = right + gave_right
+            here = v - gave_left - gave_right
+            take_left = here - lv >= gradient
+            take_right = here - rv >= gradient
+            if take_left and take_right:
+                if lv == rv:
+                    take_left = not right_first
+                else:
+                    take_left = lv < rv
+            elif not take_left and not take_right:
+                break
+            if take_left:
+                gave_left += 1
+            else:
+                gave_right += 1
+    g.water[y][x] = v - gave_left - gave_right
+    if gave_left:
+        g.water[y][x - 1] = left + gave_left
+        g.flags[y][x - 1] = FLOW_LEFT
+        g.nocalc.add((x - 1, y))
+    if gave_right:
+        g.water[y][x + 1] = right + gave_right
+        g.flags[y][x + 1] = FLOW_RIGHT
+        g.nocalc.add((x + 1, y))
+    if g.water[y][x] == 0:
+        g.flags[y][x] = NO_FLAG
+    elif gave_left and not gave_right:
+        g.flags[y][x] = FLOW_LEFT
+    elif gave_right and not gave_left:
+        g.flags[y][x] = FLOW_RIGHT
+    return True
+
+
+def plateau_hole(g: Grid, x: int, y: int, step: int):
+    """Where a unit from (x, y), level v, can go across a plateau in direction ``step``.
+
+    The walk starts at the neighbour, which must be at v-1, and passes cells at v-1.  It finds a
+    *hole*: a cell at v-2 or less, or a cell at v-1 that is not supported (its water drains).  It
+    stops without a hole at rock or the border, at a cell higher than v-1, and at a cell at v-1
+    that received water this tick (nothing is carried along the walk).
+    """
+    v = g.water[y][x]
+    k = x + step
+    if not g.is_open(k, y) or g.water[y][k] != v - 1:
+        return None
+    while g.is_open(k, y):
+        level = g.water[y][k]
+        if level <= v - 2:
+            return k
+        if level != v - 1 or (k, y) in g.nocalc:
+            return None
+        if not g.supported(k, y):
+            return k
+        k += step
+    return None
+
+
+def plateau_transfer(g: Grid, x: int, y: int) -> None:
+    """Level ruleset only, when no side takes water: move ONE unit to a plateau hole.
+
+    With holes on both sides the preferred side (flag, else hash) wins.  The hole gets the flag
+    of that direction and becomes nocalc; so does the giver, unless it emptied (an empty cell
+    carries no flags).
+    """
+    hole_left = plateau_hole(g, x, y, -1)
+    hole_right = plateau_hole(g, x, y, +1)
+    if hole_left is None and hole_right is None:
+        return
+    if hole_left is not None and hole_right is not None:
+        go_right = g.prefers_right(x, y)
+    else:
+        go_right = hole_right is not None
+    hole = hole_right if go_right else hole_left
+    flag = FLOW_RIGHT if go_right else FLOW_LEFT
+    g.water[y][x] -= 1
+    g.flags[y][x] = flag if g.water[y][x] > 0 else NO_FLAG
+    g.water[y][hole] += 1
+    g.flags[y][hole] = flag
+    g.nocalc.add((hole, y))
+
+
+def water_cell_classic(g: Grid, x: int, y: int) -> None:
+    """The article's rule for one water cell (SPEC section 5), flaws included."""
+    if not fall(g, x, y):  # what is left sits on the floor, rock or a full cell
+        spread_sideways(g, x, y, gradient=1)
+
+
+def water_cell_level(g: Grid, x: int, y: int) -> None:
+    """The default rule: classic's falling; sideways only down a 2-unit gradient; otherwise a
+    plateau transfer levels 1-unit steps."""
+    if fall(g, x, y):
+        return
+    if not spread_sideways(g, x, y, gradient=2):
+        plateau_transfer(g, x, y)
+
+
+#: Ruleset name -> the rule applied to each water cell.  New rulesets add an entry here.
+CELL_RULES = {"classic": water_cell_classic, "level": water_cell_level}
+
+
+def tick(g: Grid, rules: str) -> int:
+    """One tick in place: rows bottom-up, each row left-to-right when (row + tick) is even and
+    right-to-left when odd; every water cell that is not nocalc gets its rule.  Returns the number
+    of cells whose water or flags differ after the tick from before it."""
+    rule = CELL_RULES[rules]
+    before = ([row[:] for row in g.water], [row[:] for row in g.flags])  # only for the count
+    for y in range(g.height - 1, -1, -1):
+        g.nocalc = set()  # only this row can hold cells still to visit that received water
+        xs = range(g.width)
+        if (y + g.tick) % 2 == 1:
+            xs = reversed(xs)
+        for x in xs:
+            if g.water[y][x] > 0 and (x, y) not in g.nocalc:
+                rule(g, x, y)
+    g.nocalc = set()
+    g.tick += 1
+    return sum(
+        1
+        for y in range(g.height)
+        for x in range(g.width)
+        if g.water[y][x] != before[0][y][x] or g.flags[y][x] != before[1][y][x]
+    )
+
+
+# ---------------------------------------------------------------- generation: regions
+def label_regions(open_: np.ndarray) -> tuple[np.ndarray, list[int]]:
+    """Labels (-1 rock, else 0, 1, ... in order of each region's first cell in row-major order)
+    of the 4-connected open regions, and their sizes -- a plain BFS per region."""
+    h, w = open_.shape
+    labels = np.full((h, w), -1, np.int32)
+    sizes = []
+    for y in range(h):
+        for x in range(w):
+            if not open_[y, x] or labels[y, x] >= 0:
+                continue
+            label = len(sizes)
+            labels[y, x] = label
+            queue = deque([(x, y)])
+            size = 0
+            while queue:
+                cx, cy = queue.popleft()
+                size += 1
+                for nx, ny in ((cx - 1, cy), (cx + 1, cy), (cx, cy - 1), (cx, cy + 1)):
+                    if 0 <= nx < w and 0 <= ny < h and open_[ny, nx] and labels[ny, nx] < 0:
+                        labels[ny, nx] = label
+                        queue.append((nx, ny))
+            sizes.append(size)
+    return labels, sizes
+
+
+def bfs_distance(open_: np.ndarray, x0: int, y0: int) -> np.ndarray:
+    """Steps from (x0, y0) through 4-connected open cells; -1 where unreachable."""
+    h, w = open_.shape
+    dist = np.full((h, w), -1, np.int32)
+    if not open_[y0, x0]:
+        return dist
+    dist[y0, x0] = 0
+    queue = deque([(x0, y0)])
+    while queue:
+        x, y = queue.popleft()
+        for nx, ny in ((x - 1, y), (x + 1, y), (x, y - 1), (x, y + 1)):
+            if 0 <= nx < w and 0 <= ny < h and open_[ny, nx] and dist[ny, nx] < 0:
+                dist[ny, nx] = dist[y, x] + 1
+                queue.append((nx, ny))
+    return dist
+
+
