@@ -15,7 +15,7 @@ CORE_PACKAGES = [
     "inprofundis_tui.game",
 ]
 #: Headless commands import only the core, too (``inprofundis sim`` never loads the UI).
-HEADLESS_MODULES = ["inprofundis_tui.cli.main", "inprofundis_tui.cli.sim"]
+HEADLESS_MODULES = ["inprofundis_tui.cli.main", "inprofundis_tui.cli.sim", "inprofundis_tui.cli.stress"]
 
 PROBE = r"""
 import importlib, json, pkgutil, sys

@@ -1,4 +1,4 @@
-"""The ``inprofundis`` command: subcommands sim, generate, play, bench.
+"""The ``inprofundis`` command: subcommands sim, generate, play, bench, stress.
 
 Each subcommand lives in its own module exposing ``add_parser(subparsers)`` and ``run(args)``;
 modules are imported only when their subcommand runs, so ``inprofundis sim`` never loads the
@@ -19,6 +19,7 @@ SUBCOMMANDS = {
     "generate": ("inprofundis_tui.cli.generate", "write a procedurally generated cave"),
     "play": ("inprofundis_tui.cli.play", "start the terminal app on a level or a new cave"),
     "bench": ("inprofundis_tui.cli.bench", "print the benchmark tables"),
+    "stress": ("inprofundis_tui.cli.stress", "check random worlds' invariants after every tick"),
 }
 
 

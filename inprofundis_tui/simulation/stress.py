@@ -1,0 +1,315 @@
+"""The stress run behind ``inprofundis stress`` (SPEC section 4): random worlds, checked.
+
+Worlds come from a seeded generator (``world_spec(seed, index)`` is a pure function), in a
+fixed rotation of sizes -- tiny (1x1, one row, one column, up to 12x12), small (up to 120x60)
+and big (500..1300 x 100..500; widths rarely a multiple of 8 or 32) -- and layouts (empty,
+full, solid, checkerboards, random caves, rain, random rock and water), on both rulesets.
+
+Each world is checked three ways:
+1. *primary*: ``CheckedSimulator.run`` (numba, sleeping on, multi-tick calls) checks every
+   invariant of ``simulation.invariants`` after every tick, inside the compiled loop;
+2. *rerun*: the same world again through the shipped path, ``Simulator.step`` with the same
+   call sizes: every tick's changed count and the final state must be identical;
+3. *other engine*: tiny worlds on the ``python`` engine, small ones on numba with one
+   ``step(1)`` call per tick (a full all-awake scan), compared with the primary run's state
+   after every tick.  Big worlds skip this (the python engine is ~150x slower; an all-awake
+   scan would halve the rate) -- their sleeping is compared with full scans on small worlds
+   of every layout, and the rerun still checks them every tick's count and the end state.
+
+Where the rules promise rest (the level ruleset: every world is closed), tiny and small worlds
+run until a tick changes nothing, within ``rest_budget`` ticks, and two ticks more; the primary
+loop's ``rest_kept`` check then sees those change nothing too.
+
+``cell_ticks`` counts the primary run's cells x ticks: each of those was checked after its tick.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from inprofundis_tui.core import materials as M
+from inprofundis_tui.core.world import World
+from inprofundis_tui.simulation.engine import RULESETS, Simulator
+from inprofundis_tui.simulation.invariants import FLUIDS, CheckedSimulator
+
+KINDS = ("tiny", "tiny", "tiny", "tiny", "small", "small", "small", "big")
+LAYOUTS = ("random", "full", "solid", "checker", "cave", "rain", "water_checker", "empty")
+TICKS = {"tiny": 40, "small": 160, "big": 120}
+CHUNK = 64  # ticks per call while waiting for rest (each call starts all-awake)
+FAULT_TICK = 10  # --inject-fault: the tick index (within its world) that gets the extra unit
+
+
+@dataclass(frozen=True)
+class WorldSpec:
+    index: int
+    seed: int  # generation seed of this world (also the world's hash seed)
+    kind: str
+    layout: str
+    rules: str
+    width: int
+    height: int
+
+    def describe(self) -> dict:
+        return {
+            "index": self.index, "seed": self.seed, "kind": self.kind, "layout": self.layout,
+            "rules": self.rules, "width": self.width, "height": self.height,
+        }
+
+
+def world_spec(seed: int, index: int) -> WorldSpec:
+    """The index-th world of the run with this seed (a pure function of both).
+
+    The n-th world of a kind takes its variant from n: tiny worlds cycle their four shapes
+    fastest, then the layouts, then the rulesets; small and big ones the layouts, then the
+    rulesets -- so a short run already meets every combination of the common kinds."""
+    rng = np.random.default_rng([seed, index])
+    kind = KINDS[index % len(KINDS)]
+    n = (index // len(KINDS)) * KINDS.count(kind) + KINDS[: index % len(KINDS)].count(kind)
+    if kind == "tiny":
+        shape, n = n % 4, n // 4
+        w, h = [(1, 1), (1, int(rng.integers(2, 13))), (int(rng.integers(2, 13)), 1),
+                (int(rng.integers(1, 13)), int(rng.integers(1, 13)))][shape]
+    elif kind == "small":
+        w, h = int(rng.integers(9, 121)), int(rng.integers(2, 61))
+    else:
+        w, h = int(rng.integers(500, 1301)), int(rng.integers(100, 501))
+    layout = LAYOUTS[n % len(LAYOUTS)]
+    rules = RULESETS[(n // len(LAYOUTS)) % len(RULESETS)]
+    return WorldSpec(index, int(rng.integers(0, 2**63)), kind, layout, rules, w, h)
+
+
+def make_world(spec: WorldSpec) -> World:
+    """The world a spec describes: rock, water levels, flags on wet cells, a random tick."""
+    rng = np.random.default_rng([spec.seed, 1])
+    h, w, lay = spec.height, spec.width, spec.layout
+    world = World.empty(w, h, seed=spec.seed)
+    world.tick = int(rng.integers(0, 2**33))
+    yy, xx = np.indices((h, w))
+    levels = rng.integers(1, M.CAPACITY + 1, (h, w))
+    rock = np.zeros((h, w), bool)
+    wet = np.zeros((h, w), bool)
+    if lay == "random":
+        rock = rng.random((h, w)) < rng.choice([0.1, 0.3, 0.5])
+        wet = rng.random((h, w)) < rng.choice([0.2, 0.5, 0.9])
+    elif lay == "full":
+        wet[:] = True
+        levels[:] = M.CAPACITY
+    elif lay == "solid":
+        rock[:] = True
+    elif lay == "checker":
+        rock = (yy + xx) % 2 == 1
+        wet = ~rock
+    elif lay == "cave":
+        rock = _cave(rng, h, w)
+        wet = (yy < h * 0.5) & (rng.random((h, w)) < 0.8)
+    elif lay == "rain":
+        wet = rng.random((h, w)) < 0.3
+        levels = rng.integers(1, 3, (h, w))
+    elif lay == "water_checker":
+        wet = (yy + xx) % 2 == 0
+        levels[:] = M.CAPACITY
+    wet &= ~rock
+    world.mat[:] = np.where(rock, np.where(rng.random((h, w)) < 0.5, M.ROCK, M.DIRT), M.AIR)
+    world.water[:] = np.where(wet, levels, 0)
+    world.flags[:] = np.where(wet, rng.choice(np.array([0, 1, 3], np.uint8), (h, w)), 0)
+    return world
+
+
+def _cave(rng, h: int, w: int) -> np.ndarray:
+    """Rock of a random cave: noise smoothed by the 4-5 majority rule (outside is rock)."""
+    rock = rng.random((h, w)) < 0.45
+    for _ in range(4):
+        pad = np.pad(rock, 1, constant_values=True).astype(np.int8)
+        n = sum(pad[1 + dy:1 + dy + h, 1 + dx:1 + dx + w]
+                for dy in (-1, 0, 1) for dx in (-1, 0, 1))
+        rock = n >= 5
+    return rock
+
+
+def rest_budget(width: int, height: int) -> int:
+    """Ticks within which a closed world under the level rules must come to rest.
+
+    Proportional to size: water falls a row a tick and levels along a row a cell a tick, and
+    every unit may have to cross the world; the worst measured over random small worlds of
+    every layout is given in the README."""
+    return 64 + 16 * (width + height) * M.CAPACITY
+
+
+@dataclass
+class Violation:
+    world: WorldSpec
+    check: str  # an invariant name, "rerun", "other_engine", "rest_reached" or "exception"
+    tick: int | None = None
+    x: int | None = None
+    y: int | None = None
+    detail: str = ""
+
+    def describe(self) -> dict:
+        return {"world": self.world.describe(), "check": self.check, "tick": self.tick,
+                "cell": None if self.x is None else [self.x, self.y], "detail": self.detail}
+
+
+@dataclass
+class Totals:
+    worlds: int = 0
+    cell_ticks: int = 0  # primary run: checked after every tick
+    rerun_cell_ticks: int = 0
+    other_cell_ticks: int = 0
+    by_rules: dict = field(default_factory=dict)
+    cell_ticks_by_layout: dict = field(default_factory=dict)
+    rest_worlds: int = 0  # worlds that had to come to rest, and did
+    rest_ticks_max: int = 0  # the slowest of them: ticks until a tick changed nothing
+    rest_budget_share_max: float = 0.0  # ... as a share of its budget
+    violations: list = field(default_factory=list)
+
+
+def _first_diff(a: np.ndarray, b: np.ndarray):
+    """(x, y) of the first differing cell of two (..., H, W) stacks, else None."""
+    where = np.argwhere((a != b).reshape(-1, *a.shape[-2:]).any(axis=0))
+    return None if where.size == 0 else (int(where[0][1]), int(where[0][0]))
+
+
+def _state(world: World) -> np.ndarray:
+    return np.stack([getattr(world, n) for n in FLUIDS] + [world.flags])
+
+
+def check_world(spec: WorldSpec, totals: Totals, fault=None) -> None:
+    """Run one world's three checks, adding to ``totals`` (violations included)."""
+    world0 = make_world(spec)
+    cells = spec.width * spec.height
+    expect_rest = spec.rules == "level" and spec.kind != "big"
+    record = spec.kind != "big"
+
+    # 1. primary: invariants after every tick, in multi-tick calls.
+    primary = world0.copy()
+    cs = CheckedSimulator(primary, spec.rules)
+    calls, counts, hists = [], [], []
+
+    def run(n, fault=None):
+        changed, bad, hist = cs.run(n, fault=fault, record=record)
+        calls.append(len(changed))
+        counts.append(changed)
+        if record:
+            hists.append(hist)
+        totals.cell_ticks += cells * len(changed)
+        lay = totals.cell_ticks_by_layout
+        lay[spec.layout] = lay.get(spec.layout, 0) + cells * len(changed)
+        if bad is not None:
+            totals.violations.append(Violation(
+                spec, bad["invariant"], bad["tick"], bad["x"], bad["y"],
+                f"got {bad['got']}, want {bad['want']}"))
+        return changed, bad
+
+    if expect_rest:
+        budget = rest_budget(spec.width, spec.height)
+        done, bad = 0, None
+        while bad is None and done < budget:
+            changed, bad = run(min(CHUNK, budget - done), fault if done == 0 else None)
+            done += len(changed)
+            if (changed == 0).any():
+                break
+        if bad is None:
+            quiet = np.nonzero(np.concatenate(counts) == 0)[0]
+            if len(quiet) == 0:
+                totals.violations.append(Violation(
+                    spec, "rest_reached", world0.tick + done,
+                    detail=f"level rules: no tick without change within {budget} ticks"))
+                return
+            totals.rest_worlds += 1
+            totals.rest_ticks_max = max(totals.rest_ticks_max, int(quiet[0]) + 1)
+            totals.rest_budget_share_max = max(totals.rest_budget_share_max,
+                                               (int(quiet[0]) + 1) / budget)
+            _, bad = run(2)  # rest_kept: these must change nothing either
+    else:
+        _, bad = run(TICKS[spec.kind], fault)
+    if bad is not None:
+        return
+    counts = np.concatenate(counts)
+    ticks = len(counts)
+
+    # 2. rerun through the shipped path, same call sizes.
+    again = world0.copy()
+    sim = Simulator(again, spec.rules, "numba")
+    counts2 = np.concatenate([sim.step(n) for n in calls])
+    totals.rerun_cell_ticks += cells * ticks
+    if not np.array_equal(counts, counts2) or not again.same_cells(primary):
+        t = int(np.argmax(counts != counts2)) if not np.array_equal(counts, counts2) else ticks - 1
+        cell = _first_diff(_state(again), _state(primary))
+        totals.violations.append(Violation(
+            spec, "rerun", world0.tick + t, *(cell or (None, None)),
+            detail="Simulator.step differs from the checked run"))
+        return
+
+    # 3. the other engine (tiny: python) or a full scan every tick (small), tick by tick.
+    if not record:
+        return
+    hist = np.concatenate(hists)
+    other = world0.copy()
+    engine = "python" if spec.kind == "tiny" else "numba"
+    osim = Simulator(other, spec.rules, engine)
+    for t in range(ticks):
+        c = int(osim.step(1)[0])
+        cell = _first_diff(_state(other), hist[t])
+        if cell is not None or c != counts[t]:
+            totals.violations.append(Violation(
+                spec, "other_engine", world0.tick + t, *(cell or (None, None)),
+                detail=f"{engine} step(1) x n: changed {c} vs {counts[t]}"))
+            return
+    totals.other_cell_ticks += cells * ticks
+
+
+def fault_for(spec: WorldSpec):
+    """(tick index, x, y) of an open cell that can take one more unit, or None."""
+    world = make_world(spec)
+    room = ~world.solid & (world.water < M.CAPACITY)
+    if spec.kind != "small" or not room.any():
+        return None
+    y, x = np.argwhere(room)[0]
+    return (FAULT_TICK, int(x), int(y))
+
+
+def stress(seconds: float, seed: int = 0, inject_fault: bool = False, clock=time.perf_counter):
+    """Check worlds until ``seconds`` have passed (and, with a fault, until it was injected).
+    Returns the JSON summary as a dict."""
+    from inprofundis_tui.simulation.engine import compile_kernels
+
+    compile_kernels()
+    CheckedSimulator(World.empty(3, 2)).run(1)  # JIT/cache load is not stress time
+    totals = Totals()
+    fault_info = None
+    t0 = clock()
+    index = 0
+    while clock() - t0 < seconds or (inject_fault and fault_info is None):
+        spec = world_spec(seed, index)
+        fault = fault_for(spec) if inject_fault and fault_info is None else None
+        if fault is not None:
+            fault_info = {"world": spec.index, "tick": make_world(spec).tick + fault[0],
+                          "cell": [fault[1], fault[2]]}
+        try:
+            check_world(spec, totals, fault)
+        except Exception as e:  # a crash in a kernel is a finding, not the end of the run
+            totals.violations.append(Violation(spec, "exception", detail=repr(e)))
+        totals.worlds += 1
+        totals.by_rules[spec.rules] = totals.by_rules.get(spec.rules, 0) + 1
+        index += 1
+    elapsed = clock() - t0
+    first = totals.violations[0].describe() if totals.violations else None
+    return {
+        "worlds": totals.worlds,
+        "cell_ticks": totals.cell_ticks,
+        "rerun_cell_ticks": totals.rerun_cell_ticks,
+        "other_engine_cell_ticks": totals.other_cell_ticks,
+        "violations": len(totals.violations),
+        "first_violation": first,
+        "seconds": round(elapsed, 3),
+        "cell_ticks_per_second": int(totals.cell_ticks / elapsed) if elapsed > 0 else None,
+        "seed": seed,
+        "worlds_by_rules": totals.by_rules,
+        "cell_ticks_by_layout": totals.cell_ticks_by_layout,
+        "rest": {"worlds": totals.rest_worlds, "ticks_max": totals.rest_ticks_max,
+                 "budget_share_max": round(totals.rest_budget_share_max, 4)},
+        "fault": fault_info,
+    }

@@ -1,0 +1,157 @@
+"""``inprofundis stress`` and the per-tick invariant checks behind it."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from inprofundis_tui.core import materials as M
+from inprofundis_tui.core.world import World
+from inprofundis_tui.simulation import invariants as I
+from inprofundis_tui.simulation import stress as S
+from inprofundis_tui.simulation.invariants import CheckedSimulator
+
+
+def test_short_stress_run_passes(cli):
+    rc, out, err = cli("stress", "--seconds", "2", "--seed", "5")
+    assert rc == 0, (out, err)
+    summary = json.loads(out)
+    assert summary["violations"] == 0 and summary["first_violation"] is None
+    assert summary["fault"] is None
+    # Every world of the rotation so far was run; both rulesets, every kind of shape.
+    assert summary["worlds"] >= len(S.KINDS) * 2
+    assert set(summary["worlds_by_rules"]) == {"classic", "level"}
+    assert sum(summary["cell_ticks_by_layout"].values()) == summary["cell_ticks"]
+    assert summary["rerun_cell_ticks"] == summary["cell_ticks"]  # every world was rerun
+    assert summary["rest"]["worlds"] >= 1 and summary["rest"]["budget_share_max"] <= 1
+
+
+def test_injected_fault_is_reported_and_exits_1(cli):
+    rc, out, err = cli("stress", "--seconds", "0", "--inject-fault")
+    assert rc == 1, (out, err)
+    summary = json.loads(out)
+    fault, first = summary["fault"], summary["first_violation"]
+    assert summary["violations"] == 1  # the faulty world stops at its first violation
+    assert first["check"] == "ledger"
+    assert first["world"]["index"] == fault["world"]
+    assert first["tick"] == fault["tick"]
+    spec = S.world_spec(0, fault["world"])
+    units = int(S.make_world(spec).water.sum())
+    assert first["detail"] == f"got {units + 1}, want {units}"
+    assert first["world"]["seed"] == spec.seed
+    assert [first["world"]["width"], first["world"]["height"]] == [spec.width, spec.height]
+
+
+@pytest.mark.parametrize("argv", [["--seconds", "-1"], ["--seconds", "abc"], ["--seed", "-3"],
+                                  ["--seconds", "nan"]])
+def test_bad_arguments(cli_error, argv):
+    cli_error("stress", *argv, match=r"--(seconds|seed)")
+
+
+def test_worlds_are_a_pure_function_of_seed_and_index():
+    for i in range(24):
+        a, b = S.world_spec(7, i), S.world_spec(7, i)
+        assert a == b
+        assert S.make_world(a).state_hash() == S.make_world(b).state_hash()
+    assert S.world_spec(7, 3) != S.world_spec(8, 3)
+
+
+def test_rotation_meets_the_awkward_shapes_early():
+    specs = [S.world_spec(0, i) for i in range(8 * 16)]
+    shapes = {(s.width, s.height) for s in specs}
+    assert (1, 1) in shapes
+    assert any(w == 1 and h > 1 for w, h in shapes) and any(h == 1 and w > 1 for w, h in shapes)
+    assert any(w % 8 for w, h in shapes if w > 32)
+    combos = {(s.kind, s.layout, s.rules) for s in specs}
+    for kind in ("tiny", "small", "big"):
+        assert {(lay, r) for k, lay, r in combos if k == kind} == {
+            (lay, r) for lay in S.LAYOUTS for r in ("classic", "level")}
+
+
+# ------------------------------------------------------------------ each invariant fires
+def pool() -> World:
+    w = World.empty(11, 4, seed=3)
+    w.mat[3, :] = M.ROCK
+    w.water[0, 2] = 5
+    w.water[2, 4:9] = 8
+    return w
+
+
+def run_one(world: World, ticks: int = 3, fault=None):
+    return CheckedSimulator(world, "level").run(ticks, fault=fault)
+
+
+def test_clean_world_has_no_violation_and_matches_the_engine():
+    from inprofundis_tui.simulation.engine import Simulator
+
+    a, b = pool(), pool()
+    changed, bad, _ = run_one(a, 5)
+    assert bad is None
+    assert changed.tolist() == Simulator(b, "level").step(5).tolist()
+    assert a.same_cells(b) and a.tick == b.tick
+
+
+def test_fault_breaks_the_ledger():
+    changed, bad, _ = run_one(pool(), 5, fault=(2, 0, 0))
+    assert bad == {"invariant": "ledger", "tick": 2, "x": None, "y": None, "got": 46, "want": 45}
+    assert len(changed) == 3  # stops at the violating tick
+
+
+def test_water_in_rock_is_reported_at_its_cell():
+    w = pool()
+    sim = CheckedSimulator(w, "level")
+    w.water[3, 1] = 2  # in the rock floor under open air, after the ledger was taken
+    sim.ledger[0] += 2
+    _, bad, _ = sim.run(1)
+    assert (bad["invariant"], bad["x"], bad["y"], bad["got"]) == ("in_solid", 1, 3, 2)
+
+
+def test_overfull_cell_is_reported():
+    w = World.empty(1, 1)
+    w.water[0, 0] = 9  # nowhere to go: the kernel leaves it alone
+    _, bad, _ = run_one(w, 1)
+    assert (bad["invariant"], bad["x"], bad["y"], bad["got"], bad["want"]) == ("amount", 0, 0, 9, 8)
+
+
+def test_flags_on_a_dry_cell_are_reported():
+    w = pool()
+    sim = CheckedSimulator(w, "level")
+    w.flags[1, 10] = 3
+    _, bad, _ = sim.run(1)
+    assert (bad["invariant"], bad["x"], bad["y"], bad["got"]) == ("dry_flags", 10, 1, 3)
+
+
+def test_a_wrong_changed_count_is_reported():
+    w = pool()
+    prev = np.stack([w.water, w.flags, w.mat])
+    report = np.zeros(I.REPORT_LEN, np.int64)
+    scratch = np.zeros(w.width, np.int32), np.zeros(w.width, np.int32)
+    w.water[0, 2], w.water[1, 2] = 0, 5  # two cells changed by hand; claim one
+    code = I.check_tick(w.mat, w.flags, (w.water,), I.SOLID_BITS, prev, np.int64([45]), 1,
+                        *scratch, report)
+    assert I.INVARIANTS[code - 1] == "changed_count"
+    assert report[4:].tolist() == [1, 2]
+    code = I.check_tick(w.mat, w.flags, (w.water,), I.SOLID_BITS, prev, np.int64([45]), 0,
+                        *scratch, report)
+    assert code == 0  # prev was brought up to date: nothing changed since
+
+
+def test_rest_must_be_kept():
+    w = pool()
+    sim = CheckedSimulator(w, "level")
+    sim.rest = True  # pretend an earlier tick changed nothing: the falling water breaks it
+    changed, bad, _ = sim.run(3)
+    assert bad["invariant"] == "rest_kept" and bad["tick"] == 0 and bad["got"] == changed[0]
+
+
+def test_history_records_every_tick():
+    from inprofundis_tui.simulation.engine import Simulator
+
+    a, b = pool(), pool()
+    _, _, hist = CheckedSimulator(a, "classic").run(4, record=True)
+    sim = Simulator(b, "classic")
+    for t in range(4):
+        sim.step(1)
+        assert np.array_equal(hist[t, 0], b.water) and np.array_equal(hist[t, 1], b.flags)
