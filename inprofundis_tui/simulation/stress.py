@@ -132,10 +132,11 @@ def _cave(rng, h: int, w: int) -> np.ndarray:
 def rest_budget(width: int, height: int) -> int:
     """Ticks within which a closed world under the level rules must come to rest.
 
-    Proportional to size: water falls a row a tick and levels along a row a cell a tick, and
-    every unit may have to cross the world; the worst measured over random small worlds of
-    every layout is given in the README."""
-    return 64 + 16 * (width + height) * M.CAPACITY
+    Proportional to size: water falls a row a tick and a level evens out along a row about a
+    cell a tick.  Over 2040 tiny and small stress worlds (seeds 0-5, every layout) the slowest
+    came to rest after 8.6 x (width + height) ticks (986 ticks, a 61x54 cave); the budget
+    leaves a margin of ~4x on that."""
+    return 64 + 32 * (width + height)
 
 
 @dataclass
