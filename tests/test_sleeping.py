@@ -8,6 +8,8 @@ per-tick changed counts, on both rulesets and both engines.
 import numpy as np
 import pytest
 
+import naive
+
 from inprofundis_tui.bench.scenes import flowing_cave
 from inprofundis_tui.simulation.engine import Simulator
 
@@ -57,7 +59,15 @@ def test_edit_between_calls_is_seen():
     for _ in range(200):
         if sim.step(50)[-1] == 0:
             break
-    open_cells = np.argwhere((world.mat == 0) & (world.water == 0))
-    y, x = open_cells[0]
+    assert sim.step(1)[0] == 0  # at rest
+    # An empty air cell over an empty air cell: a full cell painted there falls next tick, and
+    # nothing else moves -- exactly two cells change (the naive full scan agrees).
+    air = (world.mat == 0) & (world.water == 0)
+    y, x = np.argwhere(air[:-1] & air[1:])[0]
     world.water[y, x] = 8
-    assert sim.step(1)[0] > 0
+    ref = naive.Grid.from_world(world)
+    assert naive.tick(ref, "level") == 2
+    assert sim.step(1).tolist() == [2]
+    assert world.water[y, x] == 0 and world.water[y + 1, x] == 8
+    assert np.array_equal(world.water, ref.arrays()[0])
+    assert np.array_equal(world.flags, ref.arrays()[1])

@@ -11,8 +11,7 @@ import numpy as np
 from inprofundis_tui.simulation.hashjit import hash4
 from inprofundis_tui.simulation.jitconfig import kernel
 
-#: Noise values are 16-bit: 0..NOISE_MAX.
-NOISE_MAX = 65535
+#: Noise values are 16-bit: 0..65535.
 
 
 @kernel

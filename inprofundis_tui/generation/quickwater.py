@@ -113,7 +113,7 @@ def pour_sources(seg_y, seg_x0, seg_x1, below_start, below, above_start, above, 
                  src_seg, src_x):
     """Pour every source item into the segment graph, in order.
 
-    Returns ``(full, owner, parent, head, nxt, lake_units, lake_state, leftover, anomalies)``:
+    Returns ``(full, parent, head, nxt, lake_units, lake_state, leftover, anomalies)``:
     ``full[s]`` marks full segments; lake roots (``parent[k] == k``) with state LAKE_OPEN carry
     ``lake_units[k]`` units on the surface list starting at ``head[k]`` (linked by ``nxt``).
     ``anomalies`` counts internal surprises (a merge across rows); tests expect 0.
@@ -292,7 +292,7 @@ def pour_sources(seg_y, seg_x0, seg_x1, below_start, below, above_start, above, 
                         anomalies += 1
                         V += new_units
                         lake_units[k] = 0
-    return full, owner, parent, head, nxt, lake_units, lake_state, leftover, anomalies
+    return full, parent, head, nxt, lake_units, lake_state, leftover, anomalies
 
 
 @kernel
@@ -343,7 +343,7 @@ def quick_settle(world, segments: Segments | None = None) -> dict:
     if n == 0 or not world.water.any():
         return {"segments": n, "leftover": 0, "anomalies": 0}
     units, first, arrive = collect_sources(world.water, seg.seg_id)
-    full, _owner, parent, head, nxt, lake_units, lake_state, leftover, anomalies = pour_sources(
+    full, parent, head, nxt, lake_units, lake_state, leftover, anomalies = pour_sources(
         seg.y, seg.x0, seg.x1, seg.below_start, seg.below, seg.above_start, seg.above, units,
         first, arrive
     )

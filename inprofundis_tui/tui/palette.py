@@ -62,10 +62,6 @@ _BRUSH_FG, _BRUSH_BG = "#e8e070", "#3c3a16"
 BLOCK_RANGE = (0x2580, 0x259F)
 
 
-def _cell_ids() -> list[int]:
-    return [i for i in M.CELL_MATERIALS]
-
-
 @dataclass(frozen=True)
 class Palette:
     """Prebuilt tables for one glyph set (see module doc)."""
@@ -94,7 +90,7 @@ def build_palette(glyphs: str = "unicode") -> Palette:
     cursor_chars: list[str] = []
 
     base_code = np.zeros(len(M.MATERIALS), np.uint16)
-    for m in _cell_ids():
+    for m in M.CELL_MATERIALS:
         row = M.MATERIALS[m]
         base_code[m] = len(chars)
         name = str(row["name"])

@@ -57,7 +57,6 @@ class SimRunner:
         self.last_changed = 0  # changed cells in the most recent tick
         self.dropped = 0  # ticks given up because the machine could not keep up
         self.pour_at: tuple[int, int, int] | None = None  # (x, y, size) while pouring
-        self.pour_message = ""
         self._clock = clock
         self._wake = threading.Event()
         self._stop = threading.Event()

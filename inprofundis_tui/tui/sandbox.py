@@ -63,7 +63,6 @@ class EditResult:
     cells: int
     water_delta: int
     message: str = ""
-    rows: tuple[int, int] = (0, 0)  # world rows [y0, y1) that may have changed
 
 
 @dataclass
@@ -125,7 +124,7 @@ class Sandbox:
         really = (mat != old_mat) | (water != old_water)
         n = int(really.sum())
         if n == 0:
-            return EditResult(0, 0, "nothing to change here", (y0, y1))
+            return EditResult(0, 0, "nothing to change here")
         delta = int(water.sum(dtype=np.int64)) - int(old_water.sum(dtype=np.int64))
         wd.mat[sl] = mat
         wd.water[sl] = water
@@ -133,7 +132,7 @@ class Sandbox:
         self.ledger.book(delta)
         self._undo.append(_Edit(self._stroke_id(), y0, x0, old_mat, old_water, old_flags))
         self._trim_undo()
-        return EditResult(n, delta, "", (y0, y1))
+        return EditResult(n, delta, "")
 
     def _trim_undo(self) -> None:
         if not self._undo:
@@ -177,7 +176,7 @@ class Sandbox:
         wd = self.world
         h, w = wd.mat.shape
         if not (0 <= x < w and 0 <= y < h) or not M.SOLID[wd.mat[y, x]]:
-            return EditResult(0, 0, "open dam: put the cursor on a wall", (y, y + 1))
+            return EditResult(0, 0, "open dam: put the cursor on a wall")
         r = max(0, int(size) - 1)
         y0, y1 = max(0, y - r), min(h, y + r + 1)
         x0, x1 = max(0, x - DAM_REACH), min(w, x + DAM_REACH + 1)
@@ -200,9 +199,6 @@ class Sandbox:
         return res
 
     # --------------------------------------------------------------- undo
-    def can_undo(self) -> bool:
-        return bool(self._undo)
-
     def undo(self) -> EditResult:
         """Restore the cells of the last stroke as they were before it (water booked)."""
         if not self._undo:
@@ -210,7 +206,6 @@ class Sandbox:
         wd = self.world
         stroke = self._undo[-1].stroke
         cells = delta = 0
-        ys = []
         while self._undo and self._undo[-1].stroke == stroke:
             e = self._undo.pop()
             h, w = e.mat.shape
@@ -223,8 +218,7 @@ class Sandbox:
             d = int(e.water.sum(dtype=np.int64)) - before
             self.ledger.book(d)
             delta += d
-            ys += [e.y0, e.y0 + h]
-        return EditResult(cells, delta, f"undone ({cells} cells)", (min(ys), max(ys)))
+        return EditResult(cells, delta, f"undone ({cells} cells)")
 
     def check(self) -> bool:
         """The ledger invariant (see module doc)."""

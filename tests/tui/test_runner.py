@@ -27,11 +27,24 @@ def test_faster_slower_walk_the_rate_table():
 
 
 def test_pour_tops_up_every_tick_and_is_booked():
+    """Before every tick the hose tops its cell up to full; the ledger books exactly that."""
     r = SimRunner(parse_level(LEVEL), threaded=False)
+    start = r.world.total_water()
+    assert start == 24
     r.pour_at = (5, 1, 1)
-    r.step_now(10)
-    assert r.sandbox.ledger.added > 0
+    expected = 0
+    for _ in range(10):
+        expected += 8 - int(r.world.water[1, 5])  # what the top-up before this tick adds
+        r.step_now(1)
+        assert r.sandbox.ledger.added == expected
+        assert r.world.total_water() == start + expected
     assert r.sandbox.check()
+    # One call of 10 ticks pours tick by tick too: the same world, the same booking.
+    r10 = SimRunner(parse_level(LEVEL), threaded=False)
+    r10.pour_at = (5, 1, 1)
+    r10.step_now(10)
+    assert r10.sandbox.ledger.added == expected
+    assert r10.world.same_cells(r.world)
 
 
 def test_clock_thread_runs_the_ticks_due_not_the_frames():
