@@ -82,8 +82,8 @@ def assert_same(world: World, expected, changed: int, t: int, how: str) -> None:
     assert changed == want_changed, f"{how}: tick {t}: changed {changed} != {want_changed}"
 
 
-@settings(FAST, max_examples=250)
-@given(worlds(), st.sampled_from(RULESETS), st.integers(1, 12))
+@settings(FAST, max_examples=500)
+@given(worlds(), st.sampled_from(RULESETS), st.integers(1, 25))
 def test_engine_matches_reference_every_tick_sleeping_off(world, rules, ticks):
     expected = reference_run(world, rules, ticks)
     sim = Simulator(world, rules=rules, engine="numba")
@@ -92,8 +92,8 @@ def test_engine_matches_reference_every_tick_sleeping_off(world, rules, ticks):
         assert_same(world, expected[t], changed, t + 1, "step(1) x n")
 
 
-@settings(FAST, max_examples=150)
-@given(worlds(), st.sampled_from(RULESETS), st.integers(1, 12))
+@settings(FAST, max_examples=250)
+@given(worlds(), st.sampled_from(RULESETS), st.integers(1, 20))
 def test_engine_matches_reference_every_tick_sleeping_on(world, rules, ticks):
     expected = reference_run(world, rules, ticks)
     whole = Simulator(world.copy(), rules=rules, engine="numba").step(ticks)

@@ -272,9 +272,12 @@ def fault_for(spec: WorldSpec):
     return (FAULT_TICK, int(x), int(y))
 
 
-def stress(seconds: float, seed: int = 0, inject_fault: bool = False, clock=time.perf_counter):
+def stress(seconds: float, seed: int = 0, inject_fault: bool = False, clock=time.perf_counter,
+           kinds=KINDS):
     """Check worlds until ``seconds`` have passed (and, with a fault, until it was injected).
-    Returns the JSON summary as a dict."""
+    Returns the JSON summary as a dict.  ``kinds``: the sizes to run (others are skipped, not
+    counted) -- with the kernels as plain Python (``NUMBA_DISABLE_JIT=1``) one big world takes
+    hours, so the coverage run keeps to tiny and small ones."""
     from inprofundis_tui.simulation.engine import compile_kernels
 
     compile_kernels()
@@ -285,6 +288,9 @@ def stress(seconds: float, seed: int = 0, inject_fault: bool = False, clock=time
     index = 0
     while clock() - t0 < seconds or (inject_fault and fault_info is None):
         spec = world_spec(seed, index)
+        index += 1
+        if spec.kind not in kinds:
+            continue
         fault = fault_for(spec) if inject_fault and fault_info is None else None
         if fault is not None:
             fault_info = {"world": spec.index, "tick": make_world(spec).tick + fault[0],
@@ -295,7 +301,6 @@ def stress(seconds: float, seed: int = 0, inject_fault: bool = False, clock=time
             totals.violations.append(Violation(spec, "exception", detail=repr(e)))
         totals.worlds += 1
         totals.by_rules[spec.rules] = totals.by_rules.get(spec.rules, 0) + 1
-        index += 1
     elapsed = clock() - t0
     first = totals.violations[0].describe() if totals.violations else None
     return {
