@@ -107,7 +107,7 @@ def test_water_in_rock_is_reported_at_its_cell():
     w = pool()
     sim = CheckedSimulator(w, "level")
     w.water[3, 1] = 2  # in the rock floor under open air, after the ledger was taken
-    sim.ledger[0] += 2
+    sim.start[0] += 2  # the hand-made water is booked
     _, bad, _ = sim.run(1)
     assert (bad["invariant"], bad["x"], bad["y"], bad["got"]) == ("in_solid", 1, 3, 2)
 
@@ -129,17 +129,37 @@ def test_flags_on_a_dry_cell_are_reported():
 
 def test_a_wrong_changed_count_is_reported():
     w = pool()
-    prev = np.stack([w.water, w.flags, w.mat])
+    prev = w.cells.copy()
     report = np.zeros(I.REPORT_LEN, np.int64)
-    scratch = np.zeros(w.width, np.int32), np.zeros(w.width, np.int32)
+    scratch = [np.zeros(w.width, np.int32) for _ in range(3)]
+    expect = np.zeros(M.NFLUID, np.int64)
+    expect[M.WATER] = 45
     w.water[0, 2], w.water[1, 2] = 0, 5  # two cells changed by hand; claim one
-    code = I.check_tick(w.mat, w.flags, (w.water,), I.SOLID_BITS, prev, np.int64([45]), 1,
+    code = I.check_tick(w.cells, I.FLUID_PLANES, I.IS_GAS, I.SOLID_BITS, prev, expect, 1,
                         *scratch, report)
     assert I.INVARIANTS[code - 1] == "changed_count"
     assert report[4:].tolist() == [1, 2]
-    code = I.check_tick(w.mat, w.flags, (w.water,), I.SOLID_BITS, prev, np.int64([45]), 0,
+    code = I.check_tick(w.cells, I.FLUID_PLANES, I.IS_GAS, I.SOLID_BITS, prev, expect, 0,
                         *scratch, report)
     assert code == 0  # prev was brought up to date: nothing changed since
+
+
+def test_gases_have_their_own_capacity():
+    """A full cell of water may also hold gas (core.world); 9 units of gas may not."""
+    w = World.empty(2, 1)
+    prev = w.cells.copy()
+    report = np.zeros(I.REPORT_LEN, np.int64)
+    scratch = [np.zeros(w.width, np.int32) for _ in range(3)]
+    w.water[0, 0] = 8
+    w.fluid(M.GAS)[0, 0] = 8
+    expect = np.array([w.fluid(f).sum() for f in range(M.NFLUID)], np.int64)
+    args = (I.FLUID_PLANES, I.IS_GAS, I.SOLID_BITS, prev, expect, 1, *scratch, report)
+    assert I.check_tick(w.cells, *args) == 0
+    w.fluid(M.GAS)[0, 1] = 9
+    expect[M.GAS] += 9
+    args = (I.FLUID_PLANES, I.IS_GAS, I.SOLID_BITS, prev, expect, 1, *scratch, report)
+    assert I.INVARIANTS[I.check_tick(w.cells, *args) - 1] == "amount"
+    assert report[2:].tolist() == [1, 0, 9, 8]
 
 
 def test_rest_must_be_kept():
@@ -158,4 +178,4 @@ def test_history_records_every_tick():
     sim = Simulator(b, "classic")
     for t in range(4):
         sim.step(1)
-        assert np.array_equal(hist[t, 0], b.water) and np.array_equal(hist[t, 1], b.flags)
+        assert np.array_equal(hist[t], b.cells)

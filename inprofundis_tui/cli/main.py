@@ -20,6 +20,7 @@ SUBCOMMANDS = {
     "play": ("inprofundis_tui.cli.play", "start the terminal app on a level or a new cave"),
     "bench": ("inprofundis_tui.cli.bench", "print the benchmark tables"),
     "stress": ("inprofundis_tui.cli.stress", "check random worlds' invariants after every tick"),
+    "life": ("inprofundis_tui.cli.life", "run Conway's Life on a .cells or RLE pattern"),
 }
 
 

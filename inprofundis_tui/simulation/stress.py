@@ -33,7 +33,7 @@ import numpy as np
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import World
 from inprofundis_tui.simulation.engine import RULESETS, Simulator
-from inprofundis_tui.simulation.invariants import FLUIDS, CheckedSimulator
+from inprofundis_tui.simulation.invariants import CheckedSimulator
 
 KINDS = ("tiny", "tiny", "tiny", "tiny", "small", "small", "small", "big")
 LAYOUTS = ("random", "full", "solid", "checker", "cave", "rain", "water_checker", "empty")
@@ -63,8 +63,9 @@ def world_spec(seed: int, index: int) -> WorldSpec:
     """The index-th world of the run with this seed (a pure function of both).
 
     The n-th world of a kind takes its variant from n: tiny worlds cycle their four shapes
-    fastest, then the layouts, then the rulesets; small and big ones the layouts, then the
-    rulesets -- so a short run already meets every combination of the common kinds."""
+    fastest, then the rulesets, then the layouts; small and big ones the rulesets, then the
+    layouts -- so the first eight worlds hold every tiny shape and both rulesets, and a short
+    run meets every combination of the common kinds."""
     rng = np.random.default_rng([seed, index])
     kind = KINDS[index % len(KINDS)]
     n = (index // len(KINDS)) * KINDS.count(kind) + KINDS[: index % len(KINDS)].count(kind)
@@ -76,8 +77,8 @@ def world_spec(seed: int, index: int) -> WorldSpec:
         w, h = int(rng.integers(9, 121)), int(rng.integers(2, 61))
     else:
         w, h = int(rng.integers(500, 1301)), int(rng.integers(100, 501))
-    layout = LAYOUTS[n % len(LAYOUTS)]
-    rules = RULESETS[(n // len(LAYOUTS)) % len(RULESETS)]
+    rules = RULESETS[n % len(RULESETS)]
+    layout = LAYOUTS[(n // len(RULESETS)) % len(LAYOUTS)]
     return WorldSpec(index, int(rng.integers(0, 2**63)), kind, layout, rules, w, h)
 
 
@@ -174,7 +175,7 @@ def _first_diff(a: np.ndarray, b: np.ndarray):
 
 
 def _state(world: World) -> np.ndarray:
-    return np.stack([getattr(world, n) for n in FLUIDS] + [world.flags])
+    return world.cells
 
 
 def check_world(spec: WorldSpec, totals: Totals, fault=None) -> None:
