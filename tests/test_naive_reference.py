@@ -104,6 +104,30 @@ def test_engine_matches_reference_every_tick_sleeping_on(world, rules, ticks):
         assert_same(w, expected[k - 1], int(counts[-1]), k, f"one step({k}) call")
 
 
+@st.composite
+def wide_worlds(draw):
+    """Several 32-cell sleep segments side by side, run long enough for some to fall asleep
+    while water still moves next to them."""
+    from inprofundis_tui.bench.scenes import flowing_cave
+
+    w = draw(st.integers(65, 110))
+    h = draw(st.integers(3, 10))
+    world = flowing_cave(w, h, seed=draw(st.integers(0, 2**32 - 1)),
+                         water_fraction=draw(st.sampled_from([0.2, 0.35, 0.6])))
+    world.tick = draw(st.integers(0, 1000))
+    return world
+
+
+@settings(FAST, max_examples=20)
+@given(wide_worlds(), st.sampled_from(RULESETS), st.integers(40, 100))
+def test_engine_matches_reference_on_wide_worlds_sleeping_on(world, rules, ticks):
+    """One step(n) call (sleeping kept across its ticks): every tick's count, the end state."""
+    expected = reference_run(world, rules, ticks)
+    counts = Simulator(world, rules=rules, engine="numba").step(ticks)
+    assert counts.tolist() == [e[2] for e in expected]
+    assert_same(world, expected[-1], int(counts[-1]), ticks, f"one step({ticks}) call")
+
+
 def test_long_run_matches_reference_on_a_cave():
     """A few hundred ticks on a mid-size cave: flows, pools forming, sleep and wake."""
     from inprofundis_tui.bench.scenes import flowing_cave
