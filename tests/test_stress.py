@@ -179,3 +179,76 @@ def test_history_records_every_tick():
     for t in range(4):
         sim.step(1)
         assert np.array_equal(hist[t], b.cells)
+
+
+# ------------------------------------------------------------ each cross-check fires
+def _spec(kind: str, rules: str, layout: str = "random"):
+    """The first world of the default run of that kind, ruleset and layout."""
+    for i in range(1000):
+        spec = S.world_spec(0, i)
+        if (spec.kind, spec.rules, spec.layout) == (kind, rules, layout):
+            return spec
+    raise AssertionError("no such world in the rotation")
+
+
+def _checks(spec):
+    totals = S.Totals()
+    S.check_world(spec, totals)
+    return [v.describe() for v in totals.violations]
+
+
+def test_a_rerun_that_differs_is_reported(monkeypatch):
+    class Drifting(S.Simulator):
+        def step(self, ticks=1):
+            out = super().step(ticks)
+            self.world.water[0, 0] = (int(self.world.water[0, 0]) + 1) % 9  # a stray write
+            self.world.flags[0, 0] = 0
+            return out
+
+    monkeypatch.setattr(S, "Simulator", Drifting)
+    spec = _spec("tiny", "classic")
+    [v] = _checks(spec)
+    assert v["check"] == "rerun" and v["cell"] == [0, 0]
+    assert v["world"]["index"] == spec.index
+
+
+def test_another_engine_that_differs_is_reported(monkeypatch):
+    class Python(S.Simulator):
+        def step(self, ticks=1):
+            out = super().step(ticks)
+            if self.engine == "python" and self.world.tick % 5 == 0:
+                out[-1] += 1  # a wrong count on the python engine only
+            return out
+
+    monkeypatch.setattr(S, "Simulator", Python)
+    spec = _spec("tiny", "classic", "full")
+    world = S.make_world(spec)
+    first = next(t for t in range(1, 41) if (world.tick + t) % 5 == 0)  # 1-based tick count
+    [v] = _checks(spec)
+    assert v["check"] == "other_engine" and v["tick"] == world.tick + first - 1
+    assert "python step(1)" in v["detail"]
+
+
+def test_no_rest_within_the_budget_is_reported(monkeypatch):
+    monkeypatch.setattr(S, "rest_budget", lambda w, h: 1)
+    spec = _spec("small", "level", "rain")  # falling water: the first tick changes cells
+    [v] = _checks(spec)
+    assert v["check"] == "rest_reached" and "within 1 ticks" in v["detail"]
+
+
+def test_a_crash_is_a_violation_not_the_end_of_the_run(monkeypatch):
+    real = S.check_world
+
+    def flaky(spec, totals, fault=None):
+        if spec.index == 2:
+            raise IndexError("boom")
+        return real(spec, totals, fault)
+
+    monkeypatch.setattr(S, "check_world", flaky)
+    # A clock that advances a second per reading: the loop visits worlds 0..8, and of those
+    # runs the tiny ones, 0-3 and 8.
+    summary = S.stress(10, kinds=("tiny",), clock=iter(range(10**6)).__next__)
+    assert summary["worlds"] == 5 and summary["violations"] == 1
+    assert summary["first_violation"]["check"] == "exception"
+    assert summary["first_violation"]["world"]["index"] == 2
+    assert summary["first_violation"]["detail"] == "IndexError('boom')"
