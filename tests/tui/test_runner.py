@@ -2,7 +2,10 @@
 
 import time
 
+import pytest
+
 from inprofundis_tui.core.levelfile import parse_level
+from inprofundis_tui.core.materials import fluid_id
 from inprofundis_tui.game.clock import RATES, SimRunner
 
 LEVEL = "#######\n#~~~  #\n#     #\n#######\n"
@@ -26,24 +29,32 @@ def test_faster_slower_walk_the_rate_table():
     assert r.rate == RATES[0]
 
 
-def test_pour_tops_up_every_tick_and_is_booked():
-    """Before every tick the hose tops its cell up to full; the ledger books exactly that."""
+@pytest.mark.parametrize("fluid", ["water", "oil", "gas"])
+def test_pour_tops_up_every_tick_and_is_booked(fluid):
+    """Before every tick the hose tops its cell up; the ledger books exactly what it added
+    (the ticks themselves create and destroy nothing here), and only that fluid."""
+    f = fluid_id(fluid)
     r = SimRunner(parse_level(LEVEL), threaded=False)
-    start = r.world.total_water()
-    assert start == 24
+    start = r.world.units()
+    assert start == {**dict.fromkeys(start, 0), "water": 24}
     r.pour_at = (5, 1, 1)
-    expected = 0
+    r.pour_fluid = fluid
+    increments = []
     for _ in range(10):
-        expected += 8 - int(r.world.water[1, 5])  # what the top-up before this tick adds
+        units, booked = r.world.units()[fluid], int(r.sandbox.ledger.added[f])
         r.step_now(1)
-        assert r.sandbox.ledger.added == expected
-        assert r.world.total_water() == start + expected
+        increments.append(int(r.sandbox.ledger.added[f]) - booked)
+        assert r.world.units()[fluid] - units == increments[-1]
+    assert increments[0] == 8  # the hose's cell started empty: a full cell's worth
+    assert r.sandbox.ledger.added.sum() == r.sandbox.ledger.added[f] == sum(increments)
+    assert r.world.units() == {**start, fluid: start[fluid] + sum(increments)}
     assert r.sandbox.check()
     # One call of 10 ticks pours tick by tick too: the same world, the same booking.
     r10 = SimRunner(parse_level(LEVEL), threaded=False)
     r10.pour_at = (5, 1, 1)
+    r10.pour_fluid = fluid
     r10.step_now(10)
-    assert r10.sandbox.ledger.added == expected
+    assert int(r10.sandbox.ledger.added[f]) == sum(increments)
     assert r10.world.same_cells(r.world)
 
 
@@ -66,3 +77,15 @@ def test_clock_thread_runs_the_ticks_due_not_the_frames():
     paused_at = r.world.tick
     time.sleep(0.1)
     assert r.world.tick == paused_at
+
+
+@pytest.mark.parametrize("region", ["off", "on"])
+def test_fluid_books_stay_exact_whichever_simulator_runs(region):
+    """Reactions counted by region mode's simulators are in the runner's books too."""
+    r = SimRunner(parse_level("#######\n#LL   #\n#~~~  #\n#######\n"), threaded=False,
+                  region=region)
+    r.set_view(0, 0, 7, 4)
+    r.sandbox.paint(4, 1, 1, "oil")
+    r.step_now(20)
+    assert r.reactions().any()  # lava met water
+    assert r.sandbox.check()
