@@ -31,13 +31,31 @@ def test_faster_slower_walk_the_rate_table():
 
 @pytest.mark.parametrize("fluid", ["water", "oil", "gas"])
 def test_pour_tops_up_every_tick_and_is_booked(fluid):
+    """Before every tick the hose tops its cell up; the ledger books exactly what it added
+    (the ticks themselves create and destroy nothing here), and only that fluid."""
+    f = fluid_id(fluid)
     r = SimRunner(parse_level(LEVEL), threaded=False)
+    start = r.world.units()
+    assert start == {**dict.fromkeys(start, 0), "water": 24}
     r.pour_at = (5, 1, 1)
     r.pour_fluid = fluid
-    r.step_now(10)
-    assert r.sandbox.ledger.added[fluid_id(fluid)] > 0
-    assert r.sandbox.ledger.added.sum() == r.sandbox.ledger.added[fluid_id(fluid)]
+    increments = []
+    for _ in range(10):
+        units, booked = r.world.units()[fluid], int(r.sandbox.ledger.added[f])
+        r.step_now(1)
+        increments.append(int(r.sandbox.ledger.added[f]) - booked)
+        assert r.world.units()[fluid] - units == increments[-1]
+    assert increments[0] == 8  # the hose's cell started empty: a full cell's worth
+    assert r.sandbox.ledger.added.sum() == r.sandbox.ledger.added[f] == sum(increments)
+    assert r.world.units() == {**start, fluid: start[fluid] + sum(increments)}
     assert r.sandbox.check()
+    # One call of 10 ticks pours tick by tick too: the same world, the same booking.
+    r10 = SimRunner(parse_level(LEVEL), threaded=False)
+    r10.pour_at = (5, 1, 1)
+    r10.pour_fluid = fluid
+    r10.step_now(10)
+    assert int(r10.sandbox.ledger.added[f]) == sum(increments)
+    assert r10.world.same_cells(r.world)
 
 
 def test_clock_thread_runs_the_ticks_due_not_the_frames():
