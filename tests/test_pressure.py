@@ -310,3 +310,18 @@ def test_tick_pipeline_runs_pressure_too(engine):
     cb = sb.step(90)
     assert ca.tolist() == cb.tolist() and a.same_cells(b)
     assert ca[-1] == 0 and column_surface(b, 4) == column_surface(b, 14)
+
+
+def test_tick_pipeline_certificate_sees_edits():
+    """The pipeline's pressure tick keeps a quiet certificate across ticks and calls; an edit
+    between calls (other passes write water and rock too) is seen, exactly."""
+    w = read_level(LEVELS / "u_tube.txt")
+    sim = Simulator(w)
+    sim.force_pipeline = True
+    assert sim.step(120)[-1] == 0
+    assert sim.step(5).tolist() == [0] * 5  # certified: passes skipped, still at rest
+    w.mat[15, 16] = M.AIR  # dig beside the full pipe
+    fresh = w.copy()
+    got = sim.step(40)
+    want = Simulator(fresh).step(40)
+    assert got.tolist() == want.tolist() and w.same_cells(fresh)

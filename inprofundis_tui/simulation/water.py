@@ -661,7 +661,64 @@ def water_tick_pressure(mat, water, flags, solid, seed, tick, mark, touch, tcnt,
 
 
 water_tick_pressure_jit = kernel(water_tick_pressure)
+
+
+def water_tick_pressure_kept(mat, water, flags, solid, seed, tick, mark, touch, tcnt,
+                             segstate, tc, psave, pvalid):
+    """``water_tick_pressure`` with the quiet certificate of ``pressure_state`` kept across
+    ticks and calls (the tick pipeline's water pass): the pass is skipped when the water and
+    the rock still equal those of the last pass that moved nothing -- it would move nothing
+    again.  Other passes may write anything between ticks (and clear ``segstate``), so only
+    this word-by-word compare is trusted, never the write counters."""
+    H = water.shape[0]
+    W = water.shape[1]
+    if pvalid[1] == 0 or not same_bytes(psave[1], mat):
+        psave[1, :, :] = mat
+        open_mask(mat, solid, psave[2])
+        pvalid[1] = 1
+        pvalid[0] = 0
+    nlog = 0
+    pmark = psave[3]
+    cap = 1
+    plog = np.empty((5, 2 * cap), np.int64)
+    if not (pvalid[0] == 1 and same_bytes(psave[0], water)):
+        cap = H * W // 32 + 64
+        nlog = -1
+        while nlog < 0:
+            runs = np.empty((RUN_ROWS, cap), np.int64)
+            best = np.empty((BEST_ROWS, cap), np.int64)
+            plog = np.empty((5, 2 * cap), np.int64)
+            seg_seen = np.full((H, segstate.shape[2]), -1, np.int64)
+            nlog = pressure_pass(psave[2], water, flags, segstate, runs, best, plog, pmark,
+                                 P_UNITS, seg_seen)
+            cap *= 2
+        if nlog == 0:
+            psave[0, :, :] = water  # a quiet pass saw exactly this water
+            pvalid[0] = 1
+        else:
+            pvalid[0] = 0
+    c = water_tick_level(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate, tc)
+    if nlog > 0:
+        c += changed_correction(water, flags, plog, pmark, nlog)
+    return c
+
+
+water_tick_pressure_kept_jit = kernel(water_tick_pressure_kept)
+
+
+def _kept_pressure_tick(kept):
+    """A one-tick function with the pipeline's signature that brings its own kept state."""
+
+    def tick(mat, water, flags, solid, seed, tick_, mark, touch, tcnt, segstate, tc):
+        psave, pvalid = pressure_state(segstate, water)
+        return kept(mat, water, flags, solid, seed, tick_, mark, touch, tcnt, segstate, tc,
+                    psave, pvalid)
+
+    return tick
+
+
 _PY_TICK = {}
+_KEPT_NUMBA = _kept_pressure_tick(water_tick_pressure_kept_jit)
 
 
 def tick_function(rules, engine):
@@ -669,7 +726,7 @@ def tick_function(rules, engine):
     pass; ``water_ticks`` is the multi-tick loop of water-only worlds)."""
     if engine == "numba":
         if rules == RULES_PRESSURE:
-            return water_tick_pressure_jit
+            return _KEPT_NUMBA
         return water_tick_classic if rules == RULES_CLASSIC else water_tick_level
     if rules not in _PY_TICK:
         from inprofundis_tui.core import hashing
@@ -681,11 +738,12 @@ def tick_function(rules, engine):
             leading_zeros=hashing.leading_zeros64, trailing_zeros=hashing.trailing_zeros64,
         )
         if rules == RULES_PRESSURE:
-            one = rebind(
-                water_tick_pressure, "water_tick_pressure_py", water_tick_level=one,
+            one = _kept_pressure_tick(rebind(
+                water_tick_pressure_kept, "water_tick_pressure_kept_py", water_tick_level=one,
                 pressure_pass=rebind(P.pressure_pass, "pressure_pass_py",
                                      trailing_zeros=hashing.trailing_zeros64),
                 changed_correction=P.changed_correction, open_mask=P.open_mask,
-            )
+                same_bytes=P.same_bytes,
+            ))
         _PY_TICK[rules] = one
     return _PY_TICK[rules]
