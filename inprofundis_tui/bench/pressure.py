@@ -30,7 +30,7 @@ import numpy as np
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.levelfile import read_level
 from inprofundis_tui.simulation import water as W
-from inprofundis_tui.simulation.engine import Simulator, compile_kernels, seed32
+from inprofundis_tui.simulation.engine import compile_kernels, seed32
 from inprofundis_tui.simulation.jitconfig import kernel
 
 LEVELS_DIR = Path(__file__).resolve().parents[2] / "levels"
@@ -118,7 +118,7 @@ def leg_difference(world, groups) -> int:
 @kernel
 def max_body_spread(water, mat, solid):
     """Largest (max - min) surface height over the open, not-full cells resting on one body
-    (a 4-connected component of full cells); 0 if every body is level within... 0 units."""
+    (a 4-connected component of full cells); 0 when every body is perfectly level."""
     H, Wd = water.shape
     label = np.full((H, Wd), -1, np.int64)
     stack = np.empty(H * Wd, np.int64)
