@@ -49,7 +49,7 @@ MAX_DEPTH = 50
 
 #: Version of the generator.  Bump it (and regenerate tests/data/seed_catalog.json with
 #: tests/regen_seed_catalog.py) whenever a change alters any generated cave.
-GENERATOR_VERSION = 1
+GENERATOR_VERSION = 2  # 2: the living cave (sand, boulders, wood, moss, gas, oil, lava)
 
 ATTEMPTS = 12
 SPECK = 3  # regions smaller than this (half-width cells) become rock
@@ -180,22 +180,29 @@ def _rock_border(cells: np.ndarray) -> None:
 
 
 # --------------------------------------------------------------------------- the cave
-def generate_cave(seed: int, width: int, height: int, depth: int = 1, on_stage=None) -> World:
+def generate_cave(seed: int, width: int, height: int, depth: int = 1, on_stage=None,
+                  first_attempt: int = 0) -> World:
     """An unsettled cave: same seed, size and depth -> identical arrays on every machine.
 
     ``on_stage(name)``, if given, is told when each stage starts (for progress displays).
+    ``first_attempt`` skips the attempts before it (``settle.make_cave`` moves on this way
+    when a settled attempt fails its checks).
     Raises ValueError for a seed, size or depth outside the documented ranges.
     """
     check_seed(seed)
     check_size(width, height)
     check_depth(depth)
+    from inprofundis_tui.generation.drypath import passable
     from inprofundis_tui.generation.quickwater import quick_settle
+    from inprofundis_tui.generation.solids import SOLID_PASSES
+    from inprofundis_tui.generation.strata import strata_for_depth
 
     mix = mix_for_depth(depth)
+    strata = strata_for_depth(depth)
     keys_all = attempt_keys(seed)
     min_distance = (width + height) // 4
     stage = on_stage if on_stage is not None else (lambda name: None)
-    for attempt in range(ATTEMPTS):
+    for attempt in range(first_attempt, ATTEMPTS):
         keys = keys_all[attempt]
         stage("terrain" if attempt == 0 else f"terrain (attempt {attempt + 1})")
         open_ = terrain(width, height, mix, keys)
@@ -206,18 +213,23 @@ def generate_cave(seed: int, width: int, height: int, depth: int = 1, on_stage=N
         if sizes[main] * 1000 < width * height * mix.min_open_permille:
             continue
         stage("contents")
-        draft = contents.Draft(open_, np.zeros_like(open_), labels, sizes, main)
+        draft = contents.Draft(open_, np.zeros_like(open_), labels, sizes, main, strata=strata)
         for i, pass_ in enumerate(contents.CONTENT_PASSES):
             # Each pass its own stream, so adding a pass never changes what earlier ones place.
             pass_(draft, mix, hashing.hash4(int(keys[K_CONTENT]), i, 0, 0))
+        # The solid passes place things on floor that stays dry once the water has settled.
+        draft.settled = _settled_water(_world(draft, seed))
+        for i, pass_ in enumerate(SOLID_PASSES):
+            pass_(draft, hashing.hash4(int(keys[K_CONTENT]), 100 + i, 0, 0))
         world = _world(draft, seed)
         stage("start and exit")
-        # Markers stand on floor that stays dry once the water has found its basins.
+        # Markers stand on floor that stays dry once the water has found its basins, and the
+        # exit is reached from the start through such cells (the dry path).
         settled = world.copy()
         if quick_settle(settled)["leftover"] != 0:  # never expected; keep the old water then
             settled = world
-        found = place_markers(open_, draft.main_cells(), settled.water, int(keys[K_MARK]),
-                              min_distance)
+        found = place_markers(passable(settled), settled.solid, draft.labels == draft.main,
+                              int(keys[K_MARK]), min_distance)
         if found is None:
             continue
         world.start, world.exit, walk = found
@@ -227,8 +239,27 @@ def generate_cave(seed: int, width: int, height: int, depth: int = 1, on_stage=N
                        f"after {ATTEMPTS} attempts")
 
 
+def attempt_key(seed: int, attempt: int, slot: int = K_CONTENT, purpose: int = 0) -> int:
+    """A hash key of one attempt's stage (``purpose`` picks an independent stream)."""
+    return hashing.hash4(int(attempt_keys(seed)[attempt][slot]), 200 + purpose, 0, 0)
+
+
+def _settled_water(world: World) -> np.ndarray:
+    from inprofundis_tui.generation.quickwater import quick_settle
+
+    w = world.copy()
+    if quick_settle(w)["leftover"] != 0:
+        return world.water.copy()
+    return w.water.copy()
+
+
 def _world(draft: contents.Draft, seed: int) -> World:
-    mat = np.where(draft.open_ != 0, M.AIR, M.ROCK).astype(np.uint8)
-    water = draft.water.copy()
-    water[mat != M.AIR] = 0  # content passes place liquids in open cells only; make it certain
-    return World(mat, water, np.zeros_like(mat), seed=int(seed))
+    mat = draft.mat.copy()
+    solid = M.SOLID[mat] != 0
+    fluids = {}
+    for name in ("water", "oil", "lava", "gas"):
+        a = getattr(draft, name).copy()
+        a[solid] = 0  # content passes place fluids in open cells only; make it certain
+        fluids[name] = a
+    water = fluids.pop("water")
+    return World(mat, water, np.zeros_like(mat), seed=int(seed), **fluids)

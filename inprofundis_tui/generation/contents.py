@@ -1,13 +1,13 @@
 """What a generated cave holds besides rock: the content passes.
 
 A *content pass* is a function ``pass_(draft, mix, key) -> None`` that edits the draft's arrays
-in place, placing things in open cells only.  ``CONTENT_PASSES`` runs in order.  Today there is
-water; the material issue adds its passes here, each one placing its own material the same way:
+in place, placing things in open cells only.  ``CONTENT_PASSES`` runs in order: the water.
+The other materials come in two later stages, each placing its material at rest:
 
-- oil and lava pockets: like ``water_blobs`` with their own liquid array and share of ``mix``;
-- gas pockets in sealed cavities: like ``sealed_pockets``;
-- boulders and sand on chamber ceilings, fuel (wood, coal) and moss on floors and walls: new
-  ``mat`` rows, placed on open cells next to rock (found from ``draft.open_``).
+- ``generation.solids.SOLID_PASSES`` (still in the draft, knowing where the water will rest):
+  gas, oil and lava in sealed pockets, wood roots, wooden bridges, sand piles, boulders;
+- ``generation.wetcontents`` (in ``settle.make_cave``, on the fast-settled water): oil layers on
+  lakes, lava pools on dry chamber floors, moss grown to saturation near water.
 
 Water starts as *blobs* in open space (some on floors, many in mid-air): the warm-up then moves
 it into the basins, which is the point of the warm-up.  Sealed pockets (cavities the tunnels do
@@ -33,6 +33,19 @@ class Draft:
     labels: np.ndarray  # int32 (H, W): open region of each cell, -1 in rock
     sizes: np.ndarray  # int64: cells per region
     main: int  # the connected cave network's region
+    strata: object = None  # generation.strata.Strata of this depth
+    mat: np.ndarray | None = None  # uint8 (H, W) cell materials (AIR/ROCK from open_ at first)
+    oil: np.ndarray | None = None  # uint8 (H, W) units, like water
+    lava: np.ndarray | None = None
+    gas: np.ndarray | None = None
+    settled: np.ndarray | None = None  # the water once fast-settled (set before SOLID_PASSES)
+
+    def __post_init__(self) -> None:
+        if self.mat is None:
+            self.mat = np.where(self.open_ != 0, M.AIR, M.ROCK).astype(np.uint8)
+        for name in ("oil", "lava", "gas"):
+            if getattr(self, name) is None:
+                setattr(self, name, np.zeros_like(self.open_))
 
     @property
     def height(self) -> int:

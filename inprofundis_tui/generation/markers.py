@@ -1,11 +1,11 @@
 """Where the player starts ('@') and where the exit ('>') is.
 
-Both stand on dry floor: an open cell of the main cave, rock below, open air above, and no water
-there once the warm-up has moved the water into its basins (the caller passes that settled
-water).  The start is high up (the top third, if it has such a floor), the exit is far away
+Both stand on dry floor: a *passable* cell of the main cave (open, holding no liquid and no
+gas once the warm-up has moved the water into its basins: the caller passes that mask, see
+``generation.drypath``) with a solid cell below and a passable one above.  The start is high up (the top third, if it has such a floor), the exit is far away
 along the cave: among the floors at least ``FAR_SHARE`` percent of the farthest walking
-distance, a hashed pick.  The walk is a breadth-first search through open cells, so a found exit
-is reachable from the start by construction.
+distance, a hashed pick.  The walk is a breadth-first search through passable cells, so a found
+exit is reachable from the start along a dry path by construction.
 """
 
 from __future__ import annotations
@@ -18,13 +18,13 @@ from inprofundis_tui.generation.regions import bfs_distance
 FAR_SHARE = 75  # percent of the farthest distance an exit must reach
 
 
-def standing_cells(open_: np.ndarray, main: np.ndarray, settled_water: np.ndarray) -> np.ndarray:
+def standing_cells(passable: np.ndarray, solid: np.ndarray, main: np.ndarray) -> np.ndarray:
     """bool (H, W): dry floor cells of the main cave with headroom."""
-    ok = main & (settled_water == 0)
+    ok = main & (passable != 0)
     ok[-1, :] = False
     ok[0, :] = False
-    ok[:-1] &= open_[1:] == 0  # rock below
-    ok[1:] &= (open_[:-1] != 0) & (settled_water[:-1] == 0)  # dry open air above
+    ok[:-1] &= solid[1:]  # something solid below
+    ok[1:] &= passable[:-1] != 0  # dry open air above
     return ok
 
 
@@ -37,17 +37,18 @@ def _pick(mask: np.ndarray, rank: np.ndarray) -> tuple[int, int] | None:
     return int(xs[i]), int(ys[i])
 
 
-def place_markers(open_, main, settled_water, key, min_distance):
+def place_markers(passable, solid, main, key, min_distance):
     """Return ``(start, exit, distance)`` or None when this cave has no good pair."""
-    H, W = open_.shape
-    stand = standing_cells(open_, main, settled_water)
+    H, W = passable.shape
+    passable = passable.astype(np.uint8)
+    stand = standing_cells(passable, solid, main)
     if not stand.any():
         return None
     rank = white_noise(H, W, key, 11)
     top = stand.copy()
     top[H // 3 :] = False
     start = _pick(top if top.any() else stand, rank)
-    dist = bfs_distance(open_, start[0], start[1])
+    dist = bfs_distance(passable, start[0], start[1])
     reach = stand & (dist > 0)
     if not reach.any():
         return None

@@ -165,9 +165,22 @@ def settle_fast(world: World, max_ticks: int | None = None, max_seconds: float |
                         place_seconds=place, placed=diag["leftover"] == 0, rules=rules)
 
 
+#: Ordinary ticks the warm-up of a generated cave may take to come to rest after the
+#: placements (they are at rest by construction, so normally one tick); a tick budget, not a
+#: time budget, so the result never depends on the machine's speed.
+SETTLE_TICKS = 256
+
+
 def make_cave(seed: int, width: int, height: int, depth: int = 1, settle: bool = True,
               progress=None) -> World:
     """A generated cave, pre-settled (unless ``settle=False``): what ``generate`` writes.
+
+    Pre-settling: the fast water placement, then the contents that sit on the settled water
+    (``generation.wetcontents``: lava pools, oil layers), ordinary ticks of the default rules
+    until at rest (at most SETTLE_TICKS), moss grown to saturation, ticks until at rest again.
+    An attempt that does not come to rest within the budget, burns, or loses its dry path from
+    the start to the exit is rejected and the generator's next attempt is used: a cave that is
+    not at rest is never returned.
 
     The returned world is exactly what its level file loads as: tick 0, flags clear (at rest
     that changes nothing, see the module doc).  ``world.meta["settle"]`` holds the report.
@@ -176,17 +189,71 @@ def make_cave(seed: int, width: int, height: int, depth: int = 1, settle: bool =
 
     t = time.perf_counter()
     throttle = Throttle(progress, t)
-    world = generate_cave(seed, width, height, depth,
-                          on_stage=lambda stage: throttle(f"generate: {stage}", force=True))
-    world.meta["generate_seconds"] = time.perf_counter() - t
-    if settle:
-        def relay(info: Progress) -> None:  # one clock for the whole run
-            if progress is not None:
-                progress(Progress(info.phase, info.ticks, info.changed,
-                                  time.perf_counter() - t, info.eta, info.fraction))
 
-        report = settle_fast(world, progress=relay if progress is not None else None)
-        world.meta["settle"] = report.as_dict()
-        world.tick = 0
-        world.flags[:] = 0
+    def relay(info: Progress) -> None:  # one clock for the whole run
+        if progress is not None:
+            progress(Progress(info.phase, info.ticks, info.changed,
+                              time.perf_counter() - t, info.eta, info.fraction))
+
+    first = 0
+    rejected = []
+    while True:
+        world = generate_cave(seed, width, height, depth, first_attempt=first,
+                              on_stage=lambda stage: throttle(f"generate: {stage}", force=True))
+        world.meta["generate_seconds"] = time.perf_counter() - t
+        if not settle:
+            return world
+        report, why = _pre_settle(world, seed, depth, relay if progress is not None else None)
+        if not why:
+            break
+        rejected.append(f"attempt {world.meta['attempt']}: {why}")
+        first = world.meta["attempt"] + 1
+    world.meta["settle"] = report.as_dict()
+    if rejected:
+        world.meta["rejected"] = rejected
+    world.tick = 0
+    world.flags[:] = 0
+    world.timer[:] = 0
     return world
+
+
+def _pre_settle(world: World, seed: int, depth: int, progress) -> tuple[SettleReport, str]:
+    """Settle one attempt in place.  Returns (report, reason it fails; "" if it passes)."""
+    from inprofundis_tui.core import materials as M
+    from inprofundis_tui.generation import wetcontents as wet
+    from inprofundis_tui.generation.caves import attempt_key
+    from inprofundis_tui.generation.drypath import has_dry_path, path_cells
+    from inprofundis_tui.generation.solids import dilate
+    from inprofundis_tui.generation.strata import strata_for_depth
+
+    t = time.perf_counter()
+    placed = settle_fast(world, max_ticks=0)
+    strata = strata_for_depth(depth)
+    attempt = int(world.meta["attempt"])
+    path = path_cells(world)
+    if path is None:
+        return placed, "no dry path after the water settled"
+    forbid = dilate(path, 1)
+    gas = wet.gas_domes(world, strata, attempt_key(seed, attempt, purpose=4), path)
+    pools = wet.lava_pools(world, strata, attempt_key(seed, attempt, purpose=1), forbid)
+    oiled = wet.oil_layers(world, strata, attempt_key(seed, attempt, purpose=2), forbid)
+    first = settle_until_rest(world, max_ticks=SETTLE_TICKS, progress=progress)
+    ticks = first.ticks
+    if not first.at_rest:
+        return first, f"not at rest after {SETTLE_TICKS} ticks"
+    moss = wet.saturate_moss(world, strata, attempt_key(seed, attempt, purpose=3))
+    last = settle_until_rest(world, max_ticks=SETTLE_TICKS, progress=progress)
+    ticks += last.ticks
+    report = SettleReport("fast", ticks, time.perf_counter() - t, last.changed_last, last.at_rest,
+                          world.total_water(), rest_tick=ticks if last.at_rest else None,
+                          stopped=last.stopped, place_seconds=placed.place_seconds,
+                          placed=placed.placed, rules=last.rules)
+    world.meta.update(gas_dome_units=gas, lava_pools=pools, oil_lakes=oiled, moss_cells=moss)
+    if not last.at_rest:
+        return report, f"not at rest after moss ({SETTLE_TICKS} ticks)"
+    if (world.mat == M.FIRE).any():
+        return report, "something caught fire"
+    if not has_dry_path(world):
+        return report, "the dry path was lost"
+    world.validate()
+    return report, ""
