@@ -218,3 +218,124 @@ def test_generate_keeps_an_existing_file_when_arguments_are_bad(cli_error, tmp_p
     out.write_text("#@>#\n", encoding="utf-8")
     cli_error("generate", "--out", out, "--width", "1", match=r"--width")
     assert out.read_text(encoding="utf-8") == "#@>#\n"
+
+
+# ----------------------------------------------------------------------- the living cave
+from inprofundis_tui.generation.drypath import has_dry_path  # noqa: E402
+from inprofundis_tui.generation.strata import strata_for_depth  # noqa: E402
+from inprofundis_tui.generation.wetcontents import moss_eligible  # noqa: E402
+
+LIVING_SEEDS = (1, 2, 3)
+LIVING_SIZE = (160, 60)
+
+
+def _living(seed, depth, size=LIVING_SIZE):
+    return make_cave(seed, size[0], size[1], depth)
+
+
+def _counts(world) -> dict:
+    n = np.bincount(world.mat.ravel(), minlength=M.NCELL)
+    out = {str(M.MATERIALS["name"][i]): int(n[i]) for i in range(M.NCELL)}
+    out.update({f"{k}_units": v for k, v in world.units().items()})
+    return out
+
+
+def test_materials_appear_by_depth_as_the_table_says():
+    """docs/generation.md: depth 1 gentle (sand, wood, moss, boulders; no gas, oil, lava), gas
+    and oil from depth 2, lava from depth 3, more danger deeper down."""
+    assert strata_for_depth(1).lava_pools_per_100k == 0 and strata_for_depth(1).gas_dome_permille == 0
+    per_depth = {d: [_counts(_living(s, d)) for s in LIVING_SEEDS] for d in (1, 2, 3, 4, 5)}
+    for c in per_depth[1]:
+        assert c["gas_units"] == c["oil_units"] == c["lava_units"] == 0
+        assert c["wood"] > 0 and c["boulder"] > 0
+    assert sum(c["sand"] > 0 for c in per_depth[1]) >= 2
+    assert sum(c["moss"] > 0 for c in per_depth[1]) >= 2
+    for c in per_depth[2]:
+        assert c["lava_units"] == 0 and c["gas_units"] > 0
+    assert sum(c["oil_units"] > 0 for d in (2, 3, 4, 5) for c in per_depth[d]) >= 6
+    for d in (3, 4, 5):
+        assert sum(c["lava_units"] > 0 for c in per_depth[d]) >= 1, d
+    danger = {d: sum(c["gas_units"] + c["lava_units"] + c["water_units"] for c in per_depth[d])
+              for d in per_depth}
+    assert danger[1] < danger[2] < danger[3] < danger[4] < danger[5]
+
+
+def test_lava_and_gas_grow_with_depth_in_a_big_cave():
+    counts = [_counts(_living(1, d, (512, 256))) for d in (2, 3, 5)]
+    assert counts[0]["lava_units"] == 0 < counts[1]["lava_units"] < counts[2]["lava_units"]
+    assert counts[0]["gas_units"] < counts[1]["gas_units"] < counts[2]["gas_units"]
+
+
+def _check_living_cave(world):
+    world.validate()
+    mat = world.mat
+    solid = world.solid
+    assert not (mat == M.FIRE).any(), "no fire in a generated cave"
+    assert has_dry_path(world), "a dry path from the start to the exit"
+    # Falling solids are supported and cannot slide or roll.
+    H, W = mat.shape
+    for y, x in zip(*np.nonzero((mat == M.SAND) | (mat == M.BOULDER))):
+        assert y + 1 < H and solid[y + 1, x], f"unsupported {mat[y, x]} at {x},{y}"
+        for dx in (-1, 1):
+            side_open = not solid[y, x + dx] and not solid[y + 1, x + dx]
+            if mat[y, x] == M.SAND or mat[y + 1, x] == M.BOULDER:
+                assert not side_open, f"{M.MATERIALS['name'][mat[y, x]]} at {x},{y} would move"
+    # Liquids in density order: no oil under a cell holding water, none under lava.
+    liquid = world.liquid_total()
+    above_water = np.zeros_like(solid)
+    above_water[1:] = world.water[:-1] > 0
+    assert not ((world.oil > 0) & above_water).any()
+    held = np.ones_like(solid)
+    held[:-1] = solid[1:] | (liquid[1:] == M.CAPACITY)
+    assert not ((world.oil > 0) & ~held).any() and not ((world.lava > 0) & ~held).any()
+    # Lava touches no water, oil, gas or fuel (it would react or ignite).
+    lava = world.lava > 0
+    for dy, dx in ((0, 0), (-1, 0), (1, 0), (0, -1), (0, 1)):
+        nb = np.roll(np.roll(lava, dy, axis=0), dx, axis=1)
+        assert not (nb & ((world.water > 0) | (world.oil > 0) | (world.gas > 0))).any()
+        assert not (nb & ((mat == M.WOOD) | (mat == M.MOSS))).any()
+    # Moss is saturated: no cell the growth rule could still turn to moss touches moss.
+    moss = mat == M.MOSS
+    near = np.zeros_like(moss)
+    for dy in (-1, 0, 1):
+        for dx in (-1, 0, 1):
+            near |= np.roll(np.roll(moss, dy, axis=0), dx, axis=1)
+    assert not (moss_eligible(world) & near).any()
+
+
+@pytest.mark.parametrize("seed", (1, 2, 3, 4))
+@pytest.mark.parametrize("depth", (1, 2, 3, 4, 5))
+def test_every_living_cave_is_at_rest_dry_and_unburnt(seed, depth):
+    world = make_cave(seed, 120, 48, depth)
+    _check_living_cave(world)
+    assert Simulator(world.copy()).step(1)[0] == 0
+    # What the file loads as is at rest too (tick 0, no flags).
+    loaded = read_level_text(format_level(world))
+    assert loaded.same_cells(world)
+    assert Simulator(loaded).step(1)[0] == 0
+
+
+def read_level_text(text):
+    import tempfile
+    from pathlib import Path
+
+    with tempfile.TemporaryDirectory() as tmp:
+        p = Path(tmp) / "cave.txt"
+        p.write_text(text, encoding="utf-8")
+        return read_level(p)
+
+
+def test_a_big_deep_cave_holds_every_material_at_rest():
+    world = _living(1, 5, (512, 256))
+    c = _counts(world)
+    for name in ("sand", "boulder", "wood", "moss"):
+        assert c[name] > 0, name
+    for name in ("water", "oil", "lava", "gas"):
+        assert c[f"{name}_units"] > 0, name
+    _check_living_cave(world)
+    assert Simulator(world.copy()).step(1)[0] == 0
+
+
+def test_living_caves_give_the_same_bytes_twice():
+    for depth in (2, 5):
+        assert format_level(make_cave(8, 140, 50, depth)) == format_level(make_cave(8, 140, 50, depth))

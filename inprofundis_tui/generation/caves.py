@@ -189,6 +189,14 @@ def generate_cave(seed: int, width: int, height: int, depth: int = 1, on_stage=N
     when a settled attempt fails its checks).
     Raises ValueError for a seed, size or depth outside the documented ranges.
     """
+    return generate_with_settled_water(seed, width, height, depth, on_stage, first_attempt)[0]
+
+
+def generate_with_settled_water(seed: int, width: int, height: int, depth: int = 1,
+                                on_stage=None, first_attempt: int = 0):
+    """``(world, water)``: the cave of ``generate_cave`` and its water once fast-settled (what
+    ``quickwater.quick_settle`` makes of it; the markers were placed on it), so the warm-up
+    need not compute it again."""
     check_seed(seed)
     check_size(width, height)
     check_depth(depth)
@@ -227,14 +235,14 @@ def generate_cave(seed: int, width: int, height: int, depth: int = 1, on_stage=N
         # exit is reached from the start through such cells (the dry path).
         settled = world.copy()
         if quick_settle(settled)["leftover"] != 0:  # never expected; keep the old water then
-            settled = world
+            settled = world.copy()
         found = place_markers(passable(settled), settled.solid, draft.labels == draft.main,
                               int(keys[K_MARK]), min_distance)
         if found is None:
             continue
         world.start, world.exit, walk = found
         world.meta.update(generator=GENERATOR_VERSION, depth=depth, attempt=attempt, walk=walk)
-        return world
+        return world, settled.water
     raise RuntimeError(f"no cave met the targets for seed {seed} at {width}x{height} "
                        f"after {ATTEMPTS} attempts")
 
@@ -247,7 +255,7 @@ def attempt_key(seed: int, attempt: int, slot: int = K_CONTENT, purpose: int = 0
 def _settled_water(world: World) -> np.ndarray:
     from inprofundis_tui.generation.quickwater import quick_settle
 
-    w = world.copy()
+    w = World(world.mat, world.water.copy())  # the fast settle reads only mat and water
     if quick_settle(w)["leftover"] != 0:
         return world.water.copy()
     return w.water.copy()

@@ -185,7 +185,7 @@ def make_cave(seed: int, width: int, height: int, depth: int = 1, settle: bool =
     The returned world is exactly what its level file loads as: tick 0, flags clear (at rest
     that changes nothing, see the module doc).  ``world.meta["settle"]`` holds the report.
     """
-    from inprofundis_tui.generation.caves import generate_cave
+    from inprofundis_tui.generation.caves import generate_with_settled_water
 
     t = time.perf_counter()
     throttle = Throttle(progress, t)
@@ -198,12 +198,14 @@ def make_cave(seed: int, width: int, height: int, depth: int = 1, settle: bool =
     first = 0
     rejected = []
     while True:
-        world = generate_cave(seed, width, height, depth, first_attempt=first,
-                              on_stage=lambda stage: throttle(f"generate: {stage}", force=True))
+        world, water = generate_with_settled_water(
+            seed, width, height, depth, first_attempt=first,
+            on_stage=lambda stage: throttle(f"generate: {stage}", force=True))
         world.meta["generate_seconds"] = time.perf_counter() - t
         if not settle:
             return world
-        report, why = _pre_settle(world, seed, depth, relay if progress is not None else None)
+        report, why = _pre_settle(world, water, seed, depth,
+                                  relay if progress is not None else None)
         if not why:
             break
         rejected.append(f"attempt {world.meta['attempt']}: {why}")
@@ -217,8 +219,10 @@ def make_cave(seed: int, width: int, height: int, depth: int = 1, settle: bool =
     return world
 
 
-def _pre_settle(world: World, seed: int, depth: int, progress) -> tuple[SettleReport, str]:
-    """Settle one attempt in place.  Returns (report, reason it fails; "" if it passes)."""
+def _pre_settle(world: World, water, seed: int, depth: int,
+                progress) -> tuple[SettleReport, str]:
+    """Settle one attempt in place (``water``: its fast-settled water, from the generator).
+    Returns (report, the reason it fails; "" if it passes)."""
     from inprofundis_tui.core import materials as M
     from inprofundis_tui.generation import wetcontents as wet
     from inprofundis_tui.generation.caves import attempt_key
@@ -227,27 +231,37 @@ def _pre_settle(world: World, seed: int, depth: int, progress) -> tuple[SettleRe
     from inprofundis_tui.generation.strata import strata_for_depth
 
     t = time.perf_counter()
-    placed = settle_fast(world, max_ticks=0)
+    if progress is not None:
+        progress(Progress("place water", 0, -1, 0.0, None, None))
+    # The fast water placement (the generator already computed it for the markers).
+    world.water[...] = water
+    world.flags[:] = 0
+    place = time.perf_counter() - t
+    placed = SettleReport("fast", 0, place, -1, False, world.total_water(), place_seconds=place,
+                          placed=True)
     strata = strata_for_depth(depth)
     attempt = int(world.meta["attempt"])
     path = path_cells(world)
     if path is None:
         return placed, "no dry path after the water settled"
     forbid = dilate(path, 1)
-    gas = wet.gas_domes(world, strata, attempt_key(seed, attempt, purpose=4), path)
-    pools = wet.lava_pools(world, strata, attempt_key(seed, attempt, purpose=1), forbid)
-    oiled = wet.oil_layers(world, strata, attempt_key(seed, attempt, purpose=2), forbid)
+    cave = wet.cave_mask(world)
+    gas = wet.gas_domes(world, strata, attempt_key(seed, attempt, purpose=4), path, cave)
+    pools = wet.lava_pools(world, strata, attempt_key(seed, attempt, purpose=1), forbid, cave)
+    oiled = wet.oil_layers(world, strata, attempt_key(seed, attempt, purpose=2), forbid, cave)
     first = settle_until_rest(world, max_ticks=SETTLE_TICKS, progress=progress)
     ticks = first.ticks
     if not first.at_rest:
         return first, f"not at rest after {SETTLE_TICKS} ticks"
-    moss = wet.saturate_moss(world, strata, attempt_key(seed, attempt, purpose=3))
+    moss = wet.saturate_moss(world, strata, attempt_key(seed, attempt, purpose=3), cave)
     last = settle_until_rest(world, max_ticks=SETTLE_TICKS, progress=progress)
     ticks += last.ticks
     report = SettleReport("fast", ticks, time.perf_counter() - t, last.changed_last, last.at_rest,
                           world.total_water(), rest_tick=ticks if last.at_rest else None,
-                          stopped=last.stopped, place_seconds=placed.place_seconds,
-                          placed=placed.placed, rules=last.rules)
+                          stopped=last.stopped, place_seconds=place, placed=True,
+                          rules=last.rules)
+    if progress is not None:  # the total over both runs
+        progress(Progress("settling", ticks, last.changed_last, 0.0, 0.0, None))
     world.meta.update(gas_dome_units=gas, lava_pools=pools, oil_lakes=oiled, moss_cells=moss)
     if not last.at_rest:
         return report, f"not at rest after moss ({SETTLE_TICKS} ticks)"

@@ -116,7 +116,7 @@ def wood_roots(d, key: int) -> None:
     k = n * permille // 1000
     if k <= 0:
         return
-    noise = blur_noise(H, W, key, 1, 2, 3)
+    noise = blur_noise(H, W, key, 1, 2, 3, passes=1)
     vals = noise[cand]
     threshold = np.partition(vals, n - k)[n - k]
     d.mat[cand & (noise >= threshold)] = M.WOOD
@@ -131,6 +131,7 @@ def bridges(d, key: int) -> None:
     if tries <= 0:
         return
     made = 0
+    checks = 0  # relabellings of the whole cave (the costly part), capped
     dry = _dry_air(d)
     for i in range(tries):
         if made >= MAX_BRIDGES:
@@ -151,6 +152,9 @@ def bridges(d, key: int) -> None:
         if not (dry[y - 1, xl:xr + 1].all() and dry[y + 1, xl:xr + 1].all()
                 and dry[y + 2, xl:xr + 1].all()):
             continue  # headroom above, a pit below
+        checks += 1
+        if checks > 2 * MAX_BRIDGES:
+            break
         before = (d.mat == M.AIR) & (d.labels == d.main)
         d.mat[y, xl:xr + 1] = M.WOOD
         labels, _ = label_regions((M.SOLID[d.mat] == 0).astype(np.uint8))

@@ -57,7 +57,7 @@ def _row_counts(mask: np.ndarray, ys, x0, x1) -> np.ndarray:
     return cs[ys, x1 + 1] - cs[ys, x0]
 
 
-def lava_pools(world, strata, key: int, forbid: np.ndarray) -> int:
+def lava_pools(world, strata, key: int, forbid: np.ndarray, cave: np.ndarray) -> int:
     """Fill some dry floor segments in the lower two thirds with lava.  Returns the count."""
     per = strata.lava_pools_per_100k
     if per <= 0:
@@ -65,7 +65,6 @@ def lava_pools(world, strata, key: int, forbid: np.ndarray) -> int:
     H, W = world.height, world.width
     want = max(1, H * W * per // 100000)
     mat = world.mat
-    cave = cave_mask(world)
     floor = (mat == M.AIR) & (world.liquid_total() == 0) & (world.gas_total() == 0) & cave
     floor[:-1] &= mat[1:] == M.ROCK
     floor[-1] = False
@@ -93,8 +92,8 @@ def lava_pools(world, strata, key: int, forbid: np.ndarray) -> int:
     return len(chosen)
 
 
-def gas_domes(world, strata, key: int, forbid: np.ndarray) -> int:
-    """Release ``strata.gas_dome_permille`` of the cave's cells as gas, rest it under the
+def gas_domes(world, strata, key: int, forbid: np.ndarray, cave: np.ndarray) -> int:
+    """Release ``strata.gas_dome_permille`` of the ``cave``'s cells as gas, rest it under the
     ceilings (upside-down fast settle), drop bodies on the path.  Returns the gas units."""
     from inprofundis_tui.core.world import World
     from inprofundis_tui.generation.noise import blur_noise
@@ -104,12 +103,12 @@ def gas_domes(world, strata, key: int, forbid: np.ndarray) -> int:
     if per <= 0:
         return 0
     H, W = world.height, world.width
-    cave = cave_mask(world) & (world.gas_total() == 0)
+    cave = cave & (world.gas_total() == 0)
     n_open = int(cave.sum())
     n_gas = n_open * per // 1000
     if n_gas <= 0:
         return 0
-    noise = blur_noise(H, W, key, 1, 4, 2)
+    noise = blur_noise(H, W, key, 1, 4, 2, passes=2)
     vals = noise[cave]
     threshold = np.partition(vals, n_open - n_gas)[n_open - n_gas]
     released = np.where(cave & (noise >= threshold), M.CAPACITY, 0).astype(np.uint8)
@@ -125,7 +124,7 @@ def gas_domes(world, strata, key: int, forbid: np.ndarray) -> int:
     return int(gas.sum(dtype=np.int64))
 
 
-def oil_layers(world, strata, key: int, forbid: np.ndarray) -> int:
+def oil_layers(world, strata, key: int, forbid: np.ndarray, cave: np.ndarray) -> int:
     """Top some lakes' surface rows up with oil.  Returns the number of lakes oiled."""
     from inprofundis_tui.core.hashing import hash4
 
@@ -133,7 +132,6 @@ def oil_layers(world, strata, key: int, forbid: np.ndarray) -> int:
     if pct <= 0:
         return 0
     H, W = world.height, world.width
-    cave = cave_mask(world)
     wet = (world.water > 0) & cave
     labels, sizes = label_regions(wet.astype(np.uint8))
     if len(sizes) == 0:
@@ -208,7 +206,7 @@ def moss_eligible(world) -> np.ndarray:
     return air & surface & damp
 
 
-def saturate_moss(world, strata, key: int) -> int:
+def saturate_moss(world, strata, key: int, cave: np.ndarray) -> int:
     """Seed moss on eligible cells and grow it to saturation.  Returns the moss cells made."""
     per = strata.moss_seeds_per_10k
     if per <= 0:
@@ -217,7 +215,7 @@ def saturate_moss(world, strata, key: int) -> int:
     # Seeds in the cave, but the closure over every eligible cell: moss reaches diagonally
     # through a gap between two rock corners into a pocket the cave does not 4-connect to.
     eligible = moss_eligible(world)
-    ys, xs = np.nonzero(eligible & cave_mask(world))
+    ys, xs = np.nonzero(eligible & cave)
     if len(ys) == 0:
         return 0
     want = max(1, H * W * per // 10000)
