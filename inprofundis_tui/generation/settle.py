@@ -176,7 +176,7 @@ def make_cave(seed: int, width: int, height: int, depth: int = 1, settle: bool =
     """A generated cave, pre-settled (unless ``settle=False``): what ``generate`` writes.
 
     Pre-settling: the fast water placement, then the contents that sit on the settled water
-    (``generation.wetcontents``: lava pools, oil layers), ordinary ticks of the default rules
+    (``generation.wetcontents``: gas domes, lava pools and pits, oil layers), ordinary ticks of the default rules
     until at rest (at most SETTLE_TICKS), moss grown to saturation, ticks until at rest again.
     An attempt that does not come to rest within the budget, burns, or loses its dry path from
     the start to the exit is rejected and the generator's next attempt is used: a cave that is
@@ -248,6 +248,8 @@ def _pre_settle(world: World, water, seed: int, depth: int,
     cave = wet.cave_mask(world)
     gas = wet.gas_domes(world, strata, attempt_key(seed, attempt, purpose=4), path, cave)
     pools = wet.lava_pools(world, strata, attempt_key(seed, attempt, purpose=1), forbid, cave)
+    pits = wet.lava_pits(world, strata, attempt_key(seed, attempt, purpose=5), forbid, cave)
+    wet.cool_wood_near_lava(world)
     oiled = wet.oil_layers(world, strata, attempt_key(seed, attempt, purpose=2), forbid, cave)
     first = settle_until_rest(world, max_ticks=SETTLE_TICKS, progress=progress)
     ticks = first.ticks
@@ -262,7 +264,7 @@ def _pre_settle(world: World, water, seed: int, depth: int,
                           rules=last.rules)
     if progress is not None:  # the total over both runs
         progress(Progress("settling", ticks, last.changed_last, 0.0, 0.0, None))
-    world.meta.update(gas_dome_units=gas, lava_pools=pools, oil_lakes=oiled, moss_cells=moss)
+    world.meta.update(gas_dome_units=gas, lava_pools=pools, lava_pits=pits, oil_lakes=oiled, moss_cells=moss)
     if not last.at_rest:
         return report, f"not at rest after moss ({SETTLE_TICKS} ticks)"
     if (world.mat == M.FIRE).any():

@@ -30,7 +30,7 @@ from inprofundis_tui.core.hashing import hash4
 from inprofundis_tui.generation.noise import blur_noise, white_noise
 from inprofundis_tui.generation.regions import label_regions
 
-#: Most bridges one cave gets (each costs a relabelling of the cave).
+#: Most bridges one cave gets (each try costs a relabelling of the cave; 2x this many tries).
 MAX_BRIDGES = 8
 GAS_FILL_PERMILLE = 667  # a gas pocket is filled from the top to about this share of its cells
 
@@ -124,37 +124,43 @@ def wood_roots(d, key: int) -> None:
 
 # --------------------------------------------------------------------------- bridges
 def bridges(d, key: int) -> None:
-    """A few planks of wood across pits (a whole open run of a row, over open space)."""
+    """A few planks of wood across pits: a whole row segment (open run between two rock
+    walls, 4..24 cells) with dry air over it and a pit at least two rows deep under it."""
+    from inprofundis_tui.generation.segments import Segments
+
     s = d.strata
     H, W = d.height, d.width
-    tries = s.bridges * (1 + H * W // 200000)
-    if tries <= 0:
+    want = min(MAX_BRIDGES, s.bridges * (1 + H * W // 200000))
+    if want <= 0:
         return
-    made = 0
-    checks = 0  # relabellings of the whole cave (the costly part), capped
     dry = _dry_air(d)
-    for i in range(tries):
-        if made >= MAX_BRIDGES:
+    seg = Segments(d.mat, M.SOLID)
+    if len(seg) == 0:
+        return
+    ys = seg.y.astype(np.int64)
+    x0 = seg.x0.astype(np.int64)
+    x1 = seg.x1.astype(np.int64)
+    length = x1 - x0 + 1
+    inner = (ys >= 1) & (ys + 2 < H)
+    cs = np.zeros((H, W + 1), np.int64)
+    np.cumsum(dry, axis=1, out=cs[:, 1:])
+
+    def full(dy):
+        yy = np.clip(ys + dy, 0, H - 1)
+        return cs[yy, x1 + 1] - cs[yy, x0] == length
+
+    ok = inner & (length >= 4) & (length <= 24) & full(0) & full(-1) & full(1) & full(2)
+    cand = np.flatnonzero(ok)
+    if len(cand) == 0:
+        return
+    rank = white_noise(H, W, key, 3)[ys[cand], x0[cand]].astype(np.int64)
+    made = 0
+    for c in cand[np.lexsort((cand, rank))][: 2 * MAX_BRIDGES].tolist():
+        if made >= want:
             break
-        x = 1 + hash4(key, i, 1, 0) % (W - 2)
-        y = 2 + hash4(key, i, 2, 0) % max(H - 4, 1)
-        if not dry[y, x] or y + 2 >= H:
-            continue
-        xl, xr = x, x
-        while dry[y, xl - 1]:
-            xl -= 1
-        while dry[y, xr + 1]:
-            xr += 1
-        if d.mat[y, xl - 1] == M.AIR or d.mat[y, xr + 1] == M.AIR:
-            continue  # the run does not end on rock at both sides (wet or another region)
-        if not 4 <= xr - xl + 1 <= 16:
-            continue
-        if not (dry[y - 1, xl:xr + 1].all() and dry[y + 1, xl:xr + 1].all()
-                and dry[y + 2, xl:xr + 1].all()):
-            continue  # headroom above, a pit below
-        checks += 1
-        if checks > 2 * MAX_BRIDGES:
-            break
+        y, xl, xr = int(ys[c]), int(x0[c]), int(x1[c])
+        if not dry[y - 1:y + 3, xl:xr + 1].all():
+            continue  # a bridge placed just before took its room
         before = (d.mat == M.AIR) & (d.labels == d.main)
         d.mat[y, xl:xr + 1] = M.WOOD
         labels, _ = label_regions((M.SOLID[d.mat] == 0).astype(np.uint8))

@@ -24,17 +24,21 @@ class Strata:
     oil_pocket_percent: int  # ... is full of oil
     lava_pocket_percent: int  # ... is full of lava
     oil_lake_percent: int  # chance a lake of the cave gets a layer of oil on its surface
-    lava_pools_per_100k: int  # lava pools on dry chamber floors per 100 000 cells (min 1 if > 0)
+    oil_extra_rows: int  # full rows of oil over that layer (where the rows hold them)
+    lava_pools_per_100k: int  # lava pools on dry chamber floors per 100 000 cells (min 1 if > 0),
+    #                           and as many lava pits dug into dry rock floors
+    lava_pit_rows: int  # how deep a lava pit is dug (rows, 1 to this)
 
 
-# depth, sand, boulders, wood, bridges, moss, gas dome, gas%, oil%, lava%, oil lake%, lava pools
+# depth, sand, boulders, wood, bridges, moss, gas dome, gas%, oil%, lava%, oil lake%, oil rows,
+# lava pools, lava pit rows
 _TABLE = (
-    Strata(1, 8, 5, 60, 3, 20, 0, 0, 0, 0, 0, 0),
-    Strata(2, 8, 5, 50, 3, 20, 6, 35, 20, 0, 25, 0),
-    Strata(3, 7, 6, 40, 2, 16, 10, 40, 25, 15, 35, 4),
-    Strata(4, 6, 6, 30, 2, 14, 14, 45, 25, 25, 45, 6),
-    Strata(5, 6, 7, 25, 1, 12, 18, 50, 25, 25, 55, 9),
-    Strata(6, 5, 7, 20, 1, 10, 22, 50, 25, 25, 65, 12),
+    Strata(1, 8, 5, 60, 3, 20, 0, 0, 0, 0, 0, 0, 0, 0),
+    Strata(2, 8, 5, 50, 3, 20, 6, 35, 20, 0, 25, 0, 0, 0),
+    Strata(3, 7, 6, 40, 2, 16, 10, 40, 25, 15, 35, 1, 4, 1),
+    Strata(4, 6, 6, 30, 2, 14, 14, 45, 25, 25, 45, 1, 6, 2),
+    Strata(5, 6, 7, 25, 1, 12, 18, 50, 25, 25, 55, 2, 9, 2),
+    Strata(6, 5, 7, 20, 1, 10, 22, 50, 25, 25, 65, 2, 12, 3),
 )
 
 

@@ -7,6 +7,8 @@ construction (the warm-up's ordinary ticks then confirm it):
   thirds of the cave, never within 3 cells of water or oil (lava touching water reacts) nor 2
   cells of moss or gas (lava ignites fuel it touches; wood that near turns back to rock),
   never on or beside the dry path.
+- *Lava pits*: a pit dug into a dry rock floor, rock on both sides and under it, filled full:
+  a closed basin of full cells (same distances as the pools; the floor over it is open air).
 - *Gas domes*: cave gas released in the cave as blobs is moved straight to where it rests by
   the fast settle run upside down (``quickwater`` on the world flipped top to bottom: the gas
   rules are the water kernel's ``level`` rules with height inverted, and only solids block
@@ -16,7 +18,9 @@ construction (the warm-up's ordinary ticks then confirm it):
   segments, each cell over rock or a full cell, levels L or L+1 after the fast settle) is
   topped up with oil to 8 units a cell, every segment of that row, so oil stands above every
   water unit (each cell's stack is lava, water, oil from the bottom up) and the row is full:
-  no surface or interface left to level.  Never within 3 cells of lava.
+  no surface or interface left to level.  Deeper down whole rows of oil follow
+  (``strata.oil_extra_rows``), each only where every segment of it stands on solid or full
+  cells.  Never within 3 cells of lava, never on the dry path.
 - *Moss* grows (``simulation.growth``) into an air cell holding no liquid, with rock or dirt
   among its 4-neighbours, water in its 3x3 block, and moss among its 8 neighbours.  A cave with
   moss is at rest only if no such cell is left: moss is placed SATURATED.  Seeds are picked
@@ -69,10 +73,7 @@ def lava_pools(world, strata, key: int, forbid: np.ndarray, cave: np.ndarray) ->
     floor[:-1] &= mat[1:] == M.ROCK
     floor[-1] = False
     floor[: H // 3] = False
-    bad = dilate((world.water > 0) | (world.oil > 0), LAVA_NEAR_WATER)
-    bad |= dilate((mat == M.MOSS) | (mat == M.FIRE), LAVA_NEAR_FUEL)
-    bad |= dilate(world.gas > 0, LAVA_NEAR_FUEL)  # cave gas is fuel too
-    bad |= dilate(forbid, 1)
+    bad = _lava_bad(world, forbid)
     seg = Segments(mat, M.SOLID)
     if len(seg) == 0:
         return 0
@@ -87,9 +88,71 @@ def lava_pools(world, strata, key: int, forbid: np.ndarray, cave: np.ndarray) ->
     chosen = cand[np.lexsort((cand, rank))][:want]
     for s in chosen.tolist():
         world.lava[ys[s], x0[s]:x1[s] + 1] = M.CAPACITY
-    # Wood near a pool turns back to rock (both solid: nothing moves): lava ignites fuel.
-    world.mat[dilate(world.lava > 0, LAVA_NEAR_FUEL) & (mat == M.WOOD)] = M.ROCK
     return len(chosen)
+
+
+def _lava_bad(world, forbid) -> np.ndarray:
+    """bool: where no lava may go (near water, oil, moss, fire, gas, or the dry path)."""
+    mat = world.mat
+    bad = dilate((world.water > 0) | (world.oil > 0), LAVA_NEAR_WATER)
+    bad |= dilate((mat == M.MOSS) | (mat == M.FIRE) | (world.gas > 0), LAVA_NEAR_FUEL)
+    bad |= dilate(forbid, 1)
+    return bad
+
+
+def lava_pits(world, strata, key: int, forbid: np.ndarray, cave: np.ndarray) -> int:
+    """Dig some pits into dry rock floors of the lower two thirds and fill them with lava.
+
+    A pit is 3, 5 or 7 cells wide and ``strata.lava_pit_rows`` deep, dug only where rock
+    surrounds it on both sides and below (so the lava, full cells in a closed basin, cannot
+    move) and the floor row over it and one cell past each side is open air (no sand grain or
+    boulder there, which would slide or fall into it).  Returns the number of pits."""
+    from inprofundis_tui.core.hashing import hash4
+
+    per = strata.lava_pools_per_100k
+    rows = strata.lava_pit_rows
+    if per <= 0 or rows <= 0:
+        return 0
+    H, W = world.height, world.width
+    want = max(1, H * W * per // 100000)
+    mat = world.mat
+    air = (mat == M.AIR) & (world.liquid_total() == 0) & (world.gas_total() == 0)
+    bad = _lava_bad(world, forbid)
+    floor = air & cave & ~bad
+    floor[:-1] &= mat[1:] == M.ROCK
+    floor[-1] = False
+    floor[: H // 3] = False
+    ys, xs = np.nonzero(floor)
+    if len(ys) == 0:
+        return 0
+    rank = white_noise(H, W, key, 33)[ys, xs].astype(np.int64)
+    order = np.lexsort((np.arange(len(ys)), rank))
+    made = 0
+    for i, c in enumerate(order[: 40 * want].tolist()):
+        if made >= want:
+            break
+        x, yf = int(xs[c]), int(ys[c])
+        half = 1 + hash4(key, i, 1, 0) % 3
+        depth = 1 + hash4(key, i, 2, 0) % rows
+        xa, xb = x - half, x + half
+        if xa - 2 < 1 or xb + 2 > W - 2 or yf + depth + 1 >= H - 1 or yf < 2:
+            continue
+        if not (mat[yf + 1:yf + depth + 2, xa - 1:xb + 2] == M.ROCK).all():
+            continue  # rock on both sides of the pit and under it
+        if not (air[yf, xa - 2:xb + 3].all() and air[yf - 1, xa - 1:xb + 2].all()):
+            continue  # open air over it: nothing standing there to slide or fall in
+        if bad[yf - 1:yf + depth + 2, xa - 2:xb + 3].any():
+            continue
+        mat[yf + 1:yf + 1 + depth, xa:xb + 1] = M.AIR
+        world.lava[yf + 1:yf + 1 + depth, xa:xb + 1] = M.CAPACITY
+        air[yf + 1:yf + 1 + depth, xa:xb + 1] = False
+        made += 1
+    return made
+
+
+def cool_wood_near_lava(world) -> None:
+    """Wood near lava turns back to rock (both solid: nothing moves): lava ignites fuel."""
+    world.mat[dilate(world.lava > 0, LAVA_NEAR_FUEL) & (world.mat == M.WOOD)] = M.ROCK
 
 
 def gas_domes(world, strata, key: int, forbid: np.ndarray, cave: np.ndarray) -> int:
@@ -165,6 +228,27 @@ def oil_layers(world, strata, key: int, forbid: np.ndarray, cave: np.ndarray) ->
             continue
         world.oil[y0, cells] = room.astype(np.uint8)
         oiled += 1
+        # Thicker layers deeper down: whole rows of oil over the filled row, while every
+        # segment of the next row up over the layer has only solid or full cells under it.
+        y = y0
+        for _ in range(strata.oil_extra_rows):
+            if y - 1 < 1:
+                break
+            above = seg.seg_id[y - 1, cells]
+            ups = np.unique(above[above >= 0])
+            if len(ups) == 0:
+                break
+            up_cells = [(int(seg.x0[u]), int(seg.x1[u])) for u in ups.tolist()]
+            span = np.concatenate([np.arange(a, b + 1) for a, b in up_cells])
+            under = (M.SOLID[world.mat[y, span]] != 0) | (
+                world.water[y, span].astype(np.int64) + world.oil[y, span] + world.lava[y, span]
+                >= M.CAPACITY)
+            if (not under.all() or forbid[y - 1, span].any() or near_lava[y - 1, span].any()
+                    or liquid[y - 1, span].any()):
+                break
+            world.oil[y - 1, span] = M.CAPACITY
+            y -= 1
+            cells = span
     return oiled
 
 
