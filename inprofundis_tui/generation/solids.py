@@ -13,7 +13,7 @@ in the cell) and once the water has found its basins.  Why each placement is at 
 - *Wood* replaces rock within two cells of the cave (roots and veins in the walls): solid like
   the rock it replaces, so nothing moves; never next to a lava pocket (lava ignites fuel).
 - *Bridges*: a plank of wood across a pit, spanning a whole open run of a row (both ends rest
-  on rock); kept only if the cave stays one network.
+  on rock); kept only if the cave stays one network (the rows over and under it still meet).
 - *Sand piles* on flat, dry rock floor: columns 1, 2, .., k, .., 2, 1 high, so neighbouring
   columns differ by one and the outer columns stand next to floor at their own base: no grain
   has an open cell beside it AND below that, which is what makes sand slide (granular.py).
@@ -28,9 +28,9 @@ import numpy as np
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.hashing import hash4
 from inprofundis_tui.generation.noise import blur_noise, white_noise
-from inprofundis_tui.generation.regions import label_regions
+from inprofundis_tui.simulation.jitconfig import kernel
 
-#: Most bridges one cave gets (each try costs a relabelling of the cave; 2x this many tries).
+#: Most bridges one cave gets (2x this many are tried).
 MAX_BRIDGES = 8
 GAS_FILL_PERMILLE = 667  # a gas pocket is filled from the top to about this share of its cells
 
@@ -58,6 +58,40 @@ def dilate4(mask: np.ndarray) -> np.ndarray:
     out[:, 1:] |= mask[:, :-1]
     out[:, :-1] |= mask[:, 1:]
     return out
+
+
+@kernel
+def reaches(mat, solid, x0, y0, x1, y1):
+    """True when (x1, y1) can be reached from (x0, y0) through 4-connected open cells
+    (breadth-first, stopping as soon as it arrives: cheap when a way round is near)."""
+    H, W = mat.shape
+    seen = np.zeros(H * W, np.uint8)
+    queue = np.empty(H * W, np.int64)
+    head = 0
+    tail = 0
+    start = y0 * W + x0
+    goal = y1 * W + x1
+    seen[start] = 1
+    queue[tail] = start
+    tail += 1
+    while head < tail:
+        c = queue[head]
+        head += 1
+        if c == goal:
+            return True
+        y = c // W
+        x = c - y * W
+        for k in range(4):
+            ny = y + (k == 2) - (k == 0)
+            nx = x + (k == 1) - (k == 3)
+            if ny < 0 or ny >= H or nx < 0 or nx >= W:
+                continue
+            n = ny * W + nx
+            if seen[n] == 0 and solid[mat[ny, nx]] == 0:
+                seen[n] = 1
+                queue[tail] = n
+                tail += 1
+    return False
 
 
 def _dry_air(d) -> np.ndarray:
@@ -161,11 +195,10 @@ def bridges(d, key: int) -> None:
         y, xl, xr = int(ys[c]), int(x0[c]), int(x1[c])
         if not dry[y - 1:y + 3, xl:xr + 1].all():
             continue  # a bridge placed just before took its room
-        before = (d.mat == M.AIR) & (d.labels == d.main)
         d.mat[y, xl:xr + 1] = M.WOOD
-        labels, _ = label_regions((M.SOLID[d.mat] == 0).astype(np.uint8))
-        rest = labels[before & (d.mat == M.AIR)]
-        if len(rest) and (rest == rest[0]).all():
+        # The plank only cut the links between the open row over it and the open row under
+        # it (each connected along itself): the cave stays one network iff they still meet.
+        if reaches(d.mat, M.SOLID, xl, y - 1, xl, y + 1):
             made += 1
             dry[y, xl:xr + 1] = False
         else:
