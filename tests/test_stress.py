@@ -1,0 +1,254 @@
+"""``inprofundis stress`` and the per-tick invariant checks behind it."""
+
+from __future__ import annotations
+
+import json
+
+import numba
+import numpy as np
+import pytest
+
+from inprofundis_tui.core import materials as M
+from inprofundis_tui.core.world import World
+from inprofundis_tui.simulation import invariants as I
+from inprofundis_tui.simulation import stress as S
+from inprofundis_tui.simulation.invariants import CheckedSimulator
+
+
+def test_short_stress_run_passes(cli):
+    if numba.config.DISABLE_JIT:  # coverage run: plain-Python kernels, big worlds take hours
+        summary = S.stress(2, seed=5, kinds=("tiny",))
+    else:
+        rc, out, err = cli("stress", "--seconds", "2", "--seed", "5")
+        assert rc == 0, (out, err)
+        summary = json.loads(out)
+    assert summary["violations"] == 0 and summary["first_violation"] is None
+    assert summary["fault"] is None
+    # Every world of the rotation so far was run; both rulesets, every kind of shape.
+    assert summary["worlds"] >= 8
+    assert set(summary["worlds_by_rules"]) == {"classic", "level"}
+    assert sum(summary["cell_ticks_by_layout"].values()) == summary["cell_ticks"]
+    assert summary["rerun_cell_ticks"] == summary["cell_ticks"]  # every world was rerun
+    assert summary["rest"]["worlds"] >= 1 and summary["rest"]["budget_share_max"] <= 1
+
+
+def test_injected_fault_is_reported_and_exits_1(cli):
+    rc, out, err = cli("stress", "--seconds", "0", "--inject-fault")
+    assert rc == 1, (out, err)
+    summary = json.loads(out)
+    fault, first = summary["fault"], summary["first_violation"]
+    assert summary["violations"] == 1  # the faulty world stops at its first violation
+    assert first["check"] == "ledger"
+    assert first["world"]["index"] == fault["world"]
+    assert first["tick"] == fault["tick"]
+    spec = S.world_spec(0, fault["world"])
+    units = int(S.make_world(spec).water.sum())
+    assert first["detail"] == f"got {units + 1}, want {units}"
+    assert first["world"]["seed"] == spec.seed
+    assert [first["world"]["width"], first["world"]["height"]] == [spec.width, spec.height]
+
+
+@pytest.mark.parametrize("argv", [["--seconds", "-1"], ["--seconds", "abc"], ["--seed", "-3"],
+                                  ["--seconds", "nan"]])
+def test_bad_arguments(cli_error, argv):
+    cli_error("stress", *argv, match=r"--(seconds|seed)")
+
+
+def test_worlds_are_a_pure_function_of_seed_and_index():
+    for i in range(24):
+        a, b = S.world_spec(7, i), S.world_spec(7, i)
+        assert a == b
+        assert S.make_world(a).state_hash() == S.make_world(b).state_hash()
+    assert S.world_spec(7, 3) != S.world_spec(8, 3)
+
+
+def test_rotation_meets_the_awkward_shapes_early():
+    specs = [S.world_spec(0, i) for i in range(8 * 16)]
+    shapes = {(s.width, s.height) for s in specs}
+    assert (1, 1) in shapes
+    assert any(w == 1 and h > 1 for w, h in shapes) and any(h == 1 and w > 1 for w, h in shapes)
+    assert any(w % 8 for w, h in shapes if w > 32)
+    combos = {(s.kind, s.layout, s.rules) for s in specs}
+    for kind in ("tiny", "small", "big"):
+        assert {(lay, r) for k, lay, r in combos if k == kind} == {
+            (lay, r) for lay in S.LAYOUTS for r in ("classic", "level")}
+
+
+# ------------------------------------------------------------------ each invariant fires
+def pool() -> World:
+    w = World.empty(11, 4, seed=3)
+    w.mat[3, :] = M.ROCK
+    w.water[0, 2] = 5
+    w.water[2, 4:9] = 8
+    return w
+
+
+def run_one(world: World, ticks: int = 3, fault=None):
+    return CheckedSimulator(world, "level").run(ticks, fault=fault)
+
+
+def test_clean_world_has_no_violation_and_matches_the_engine():
+    from inprofundis_tui.simulation.engine import Simulator
+
+    a, b = pool(), pool()
+    changed, bad, _ = run_one(a, 5)
+    assert bad is None
+    assert changed.tolist() == Simulator(b, "level").step(5).tolist()
+    assert a.same_cells(b) and a.tick == b.tick
+
+
+def test_fault_breaks_the_ledger():
+    changed, bad, _ = run_one(pool(), 5, fault=(2, 0, 0))
+    assert bad == {"invariant": "ledger", "tick": 2, "x": None, "y": None, "got": 46, "want": 45}
+    assert len(changed) == 3  # stops at the violating tick
+
+
+def test_water_in_rock_is_reported_at_its_cell():
+    w = pool()
+    sim = CheckedSimulator(w, "level")
+    w.water[3, 1] = 2  # in the rock floor under open air, after the ledger was taken
+    sim.start[0] += 2  # the hand-made water is booked
+    _, bad, _ = sim.run(1)
+    assert (bad["invariant"], bad["x"], bad["y"], bad["got"]) == ("in_solid", 1, 3, 2)
+
+
+def test_overfull_cell_is_reported():
+    w = World.empty(1, 1)
+    w.water[0, 0] = 9  # nowhere to go: the kernel leaves it alone
+    _, bad, _ = run_one(w, 1)
+    assert (bad["invariant"], bad["x"], bad["y"], bad["got"], bad["want"]) == ("amount", 0, 0, 9, 8)
+
+
+def test_flags_on_a_dry_cell_are_reported():
+    w = pool()
+    sim = CheckedSimulator(w, "level")
+    w.flags[1, 10] = 3
+    _, bad, _ = sim.run(1)
+    assert (bad["invariant"], bad["x"], bad["y"], bad["got"]) == ("dry_flags", 10, 1, 3)
+
+
+def test_a_wrong_changed_count_is_reported():
+    w = pool()
+    prev = w.cells.copy()
+    report = np.zeros(I.REPORT_LEN, np.int64)
+    scratch = [np.zeros(w.width, np.int32) for _ in range(3)]
+    expect = np.zeros(M.NFLUID, np.int64)
+    expect[M.WATER] = 45
+    w.water[0, 2], w.water[1, 2] = 0, 5  # two cells changed by hand; claim one
+    code = I.check_tick(w.cells, I.FLUID_PLANES, I.IS_GAS, I.SOLID_BITS, prev, expect, 1,
+                        *scratch, report)
+    assert I.INVARIANTS[code - 1] == "changed_count"
+    assert report[4:].tolist() == [1, 2]
+    code = I.check_tick(w.cells, I.FLUID_PLANES, I.IS_GAS, I.SOLID_BITS, prev, expect, 0,
+                        *scratch, report)
+    assert code == 0  # prev was brought up to date: nothing changed since
+
+
+def test_gases_have_their_own_capacity():
+    """A full cell of water may also hold gas (core.world); 9 units of gas may not."""
+    w = World.empty(2, 1)
+    prev = w.cells.copy()
+    report = np.zeros(I.REPORT_LEN, np.int64)
+    scratch = [np.zeros(w.width, np.int32) for _ in range(3)]
+    w.water[0, 0] = 8
+    w.fluid(M.GAS)[0, 0] = 8
+    expect = np.array([w.fluid(f).sum() for f in range(M.NFLUID)], np.int64)
+    args = (I.FLUID_PLANES, I.IS_GAS, I.SOLID_BITS, prev, expect, 1, *scratch, report)
+    assert I.check_tick(w.cells, *args) == 0
+    w.fluid(M.GAS)[0, 1] = 9
+    expect[M.GAS] += 9
+    args = (I.FLUID_PLANES, I.IS_GAS, I.SOLID_BITS, prev, expect, 1, *scratch, report)
+    assert I.INVARIANTS[I.check_tick(w.cells, *args) - 1] == "amount"
+    assert report[2:].tolist() == [1, 0, 9, 8]
+
+
+def test_rest_must_be_kept():
+    w = pool()
+    sim = CheckedSimulator(w, "level")
+    sim.rest = True  # pretend an earlier tick changed nothing: the falling water breaks it
+    changed, bad, _ = sim.run(3)
+    assert bad["invariant"] == "rest_kept" and bad["tick"] == 0 and bad["got"] == changed[0]
+
+
+def test_history_records_every_tick():
+    from inprofundis_tui.simulation.engine import Simulator
+
+    a, b = pool(), pool()
+    _, _, hist = CheckedSimulator(a, "classic").run(4, record=True)
+    sim = Simulator(b, "classic")
+    for t in range(4):
+        sim.step(1)
+        assert np.array_equal(hist[t], b.cells)
+
+
+# ------------------------------------------------------------ each cross-check fires
+def _spec(kind: str, rules: str, layout: str = "random"):
+    """The first world of the default run of that kind, ruleset and layout."""
+    for i in range(1000):
+        spec = S.world_spec(0, i)
+        if (spec.kind, spec.rules, spec.layout) == (kind, rules, layout):
+            return spec
+    raise AssertionError("no such world in the rotation")
+
+
+def _checks(spec):
+    totals = S.Totals()
+    S.check_world(spec, totals)
+    return [v.describe() for v in totals.violations]
+
+
+def test_a_rerun_that_differs_is_reported(monkeypatch):
+    class Drifting(S.Simulator):
+        def step(self, ticks=1):
+            out = super().step(ticks)
+            self.world.water[0, 0] = (int(self.world.water[0, 0]) + 1) % 9  # a stray write
+            self.world.flags[0, 0] = 0
+            return out
+
+    monkeypatch.setattr(S, "Simulator", Drifting)
+    spec = _spec("tiny", "classic")
+    [v] = _checks(spec)
+    assert v["check"] == "rerun" and v["cell"] == [0, 0]
+    assert v["world"]["index"] == spec.index
+
+
+def test_another_engine_that_differs_is_reported(monkeypatch):
+    class Python(S.Simulator):
+        def step(self, ticks=1):
+            out = super().step(ticks)
+            if self.engine == "python" and self.world.tick % 5 == 0:
+                out[-1] += 1  # a wrong count on the python engine only
+            return out
+
+    monkeypatch.setattr(S, "Simulator", Python)
+    spec = _spec("tiny", "classic", "full")
+    world = S.make_world(spec)
+    first = next(t for t in range(1, 41) if (world.tick + t) % 5 == 0)  # 1-based tick count
+    [v] = _checks(spec)
+    assert v["check"] == "other_engine" and v["tick"] == world.tick + first - 1
+    assert "python step(1)" in v["detail"]
+
+
+def test_no_rest_within_the_budget_is_reported(monkeypatch):
+    monkeypatch.setattr(S, "rest_budget", lambda w, h: 1)
+    spec = _spec("small", "level", "rain")  # falling water: the first tick changes cells
+    [v] = _checks(spec)
+    assert v["check"] == "rest_reached" and "within 1 ticks" in v["detail"]
+
+
+def test_a_crash_is_a_violation_not_the_end_of_the_run(monkeypatch):
+    real = S.check_world
+
+    def flaky(spec, totals, fault=None):
+        if spec.index == 2:
+            raise IndexError("boom")
+        return real(spec, totals, fault)
+
+    monkeypatch.setattr(S, "check_world", flaky)
+    # A clock that advances a second per reading: the loop visits worlds 0..8, and of those
+    # runs the tiny ones, 0-3 and 8.
+    summary = S.stress(10, kinds=("tiny",), clock=iter(range(10**6)).__next__)
+    assert summary["worlds"] == 5 and summary["violations"] == 1
+    assert summary["first_violation"]["check"] == "exception"
+    assert summary["first_violation"]["world"]["index"] == 2
+    assert summary["first_violation"]["detail"] == "IndexError('boom')"
