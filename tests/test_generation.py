@@ -339,3 +339,29 @@ def test_a_big_deep_cave_holds_every_material_at_rest():
 def test_living_caves_give_the_same_bytes_twice():
     for depth in (2, 5):
         assert format_level(make_cave(8, 140, 50, depth)) == format_level(make_cave(8, 140, 50, depth))
+
+
+def test_an_attempt_that_fails_the_pre_settle_checks_is_rejected_for_the_next(monkeypatch):
+    from inprofundis_tui.generation import drypath
+
+    plain = make_cave(6, 100, 40, 3)
+    real = drypath.has_dry_path
+    calls = []
+
+    def first_fails(world):
+        calls.append(world.meta["attempt"])
+        return real(world) and len(calls) > 1
+
+    monkeypatch.setattr(drypath, "has_dry_path", first_fails)
+    world = make_cave(6, 100, 40, 3)
+    assert world.meta["attempt"] > plain.meta["attempt"]
+    assert world.meta["rejected"] == [f"attempt {plain.meta['attempt']}: the dry path was lost"]
+    assert Simulator(world.copy()).step(1)[0] == 0 and real(world)
+
+
+def test_a_cave_that_cannot_rest_within_the_budget_is_never_returned(monkeypatch):
+    from inprofundis_tui.generation import settle
+
+    monkeypatch.setattr(settle, "SETTLE_TICKS", 0)  # no tick may run: no attempt can pass
+    with pytest.raises(RuntimeError, match="no cave met the targets"):
+        make_cave(6, 100, 40, 3)
