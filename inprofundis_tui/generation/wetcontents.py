@@ -74,6 +74,9 @@ def lava_pools(world, strata, key: int, forbid: np.ndarray, cave: np.ndarray) ->
     floor[-1] = False
     floor[: H // 3] = False
     bad = _lava_bad(world, forbid)
+    # A pool's segment may end at a sand pile or a boulder: filled, its open cells would let
+    # the grains over the end slide in.  Keep pools clear of them.
+    bad |= dilate((mat == M.SAND) | (mat == M.BOULDER), 2)
     seg = Segments(mat, M.SOLID)
     if len(seg) == 0:
         return 0
