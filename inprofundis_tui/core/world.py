@@ -64,6 +64,7 @@ _HASH_ORDER = ("mat", "water", "flags") + tuple(
 FLAG_HAS_DIR = np.uint8(1)
 #: Flow direction: set = right, clear = left (only meaningful with FLAG_HAS_DIR).
 FLAG_DIR_RIGHT = np.uint8(2)
+#: Bits 6-7 (64, 128): the liquids pass's viscosity wait counter (simulation/liquids.py).
 
 
 def _layer_property(index: int, doc: str):

@@ -12,6 +12,9 @@ segments).  It adds reaction amounts to ``ctx.sim.ledger`` (created, destroyed p
 appends impacts to ``ctx.sim.hits``.
 
 To add a phenomenon: a module with its kernel and a ``run(ctx)``, and one ``Pass`` line below.
+A pass that ``replaces`` another does that pass's work as well and runs in its place whenever
+both would be on (the liquids pass moves water too, so the water kernel runs only in worlds
+without oil and lava -- and there, alone, it keeps its own fast path).
 """
 
 from __future__ import annotations
@@ -33,6 +36,9 @@ class Pass:
     run: Callable[[TickContext], int]
     wakes: tuple[str, ...]  # layer or material names whose presence switches the pass on
     makes: tuple[str, ...] = ()  # what it can create (switches on the passes that act on it)
+    #: Passes this one stands in for when both are on (it does their work too): the liquids
+    #: pass moves water as well, so with oil or lava present the water kernel is left out.
+    replaces: tuple[str, ...] = ()
 
 
 def _water_pass(ctx: TickContext) -> int:
@@ -47,8 +53,16 @@ def _water_pass(ctx: TickContext) -> int:
     return 0
 
 
+def _liquids_pass(ctx: TickContext) -> int:
+    """Water, oil and lava together, one tick (``simulation/liquids.py``)."""
+    from inprofundis_tui.simulation import liquids
+
+    return liquids.run(ctx)
+
+
 PASSES: list[Pass] = [
     Pass("water", _water_pass, wakes=("water",)),
+    Pass("liquids", _liquids_pass, wakes=("oil", "lava"), replaces=("water",)),
 ]
 
 
@@ -64,7 +78,8 @@ def active(present: dict[str, bool]) -> list[Pass]:
                 chosen.append(p)
                 on.update(p.makes)
                 changed = True
-    return [p for p in PASSES if p in chosen]
+    gone = {r for p in chosen for r in p.replaces}
+    return [p for p in PASSES if p in chosen and p.name not in gone]
 
 
 def compile_all() -> None:

@@ -1,0 +1,548 @@
+"""Several liquids in one automaton: water, oil and lava (SPEC sections 5 and 7).
+
+This pass replaces the water kernel (``simulation/water.py``) for every tick of a ``step``
+call whose world holds any oil or lava (``passes.Pass.replaces``); a world holding only water
+keeps the water kernel's own fast path, untouched.  One readable source for both engines, in
+numba's subset: compiled per ruleset with ``jitconfig.kernel`` and run by the interpreter via
+``jitconfig.rebind`` for ``--engine python``.  The rule is inline on purpose (a per-cell helper
+taking arrays costs 8-10x in numba); values are read with ``int(...)``.
+
+SPEC 5 style, as in the water kernel: one tick visits the grid in place, rows from the bottom
+up, each row left-to-right or right-to-left by the parity of (row + tick); a cell that received
+liquid this tick is *nocalc* (``mark`` holds the row stamp); each cell carries one flow flag
+(flags bits 0-1, shared by the cell's liquids).  No segment sleeping: every row is scanned, and
+only aligned 8-cell words holding no liquid at all are skipped (exact: a cell that was empty when
+the scan reached its word and then got liquid was marked nocalc, so a full scan would not
+process it either).  Without sleeping nothing outside the world carries over between ticks, so
+``step(n)`` == n x ``step(1)`` by construction.
+
+The model (choices written down so they stay stable):
+
+- **A cell's liquids are a stack**: lava at the bottom, water, oil on top (heaviest first, by
+  ``materials.DENSITY``).  The stack order is implicit; a cell stores only the three amounts.
+  It helps to read a cell through its three cumulative *surfaces*, S_lava = lava,
+  S_water = lava + water, S_top = lava + water + oil (the cell's total, <= 8).
+- **Falling** (steps 1 and 2 of SPEC 5): the cell below is open with room: the cell's contents
+  pour into it *heaviest first* (its bottom goes first), all of it if it fits.  As in the water
+  kernel, a cell that falls whole into an empty cell hands it its flags.
+- **Density exchange** with the cell below, when that cell is full: if the heaviest liquid here
+  is denser than the lightest liquid there, they swap ``min(both amounts)`` units (whole
+  amounts: oil under a full cell of water comes up in one tick, a cell at a time).  The swap is
+  the cell's move for the tick.  Nothing rises twice in one tick: the cell that received the
+  risen units is marked, and a cell whose cell below received anything this tick (sideways or
+  from below: ``mark`` == the previous row's stamp) does not exchange with it.
+- **Sideways**, when below is solid or full: the surfaces are treated one at a time, the top
+  first, and the first surface that moves (or waits, see viscosity) ends the cell's turn.
+  * Top surface: exactly the water kernel's rule with the cell's total for the level and the
+    *top (lightest) liquid* of the cell as what moves: classic moves half the difference
+    (rounded up) to a lower side or spreads over both; level moves only down a 2-unit gradient
+    (rounding down) plus the plateau transfer (one unit across a run of cells at v-1 to a cell at
+    <= v-2 or a draining one).  One liquid per turn: the units moved are all of the top liquid
+    (a cell of oil over water gives only oil this tick).
+  * Interfaces (S_water, then S_lava): the same gradient and plateau rules applied to the
+    surface, but a move is a *swap* of one unit pair: the unit just under the surface here (the
+    lightest liquid at least as heavy as the surface's liquid) with the unit just above the
+    surface in the other cell (the lightest liquid there lighter than it, or its air).  This is
+    how water slides under a neighbouring cell of oil and how an oil/water interface levels.
+    One unit pair per turn.  "Draining" for an interface: the cell below holds something
+    lighter than the surface's liquid, or has room (S of the cell below < 8).
+  * With only water every interface coincides with the top surface and never moves, so **a
+    water-only world advances bit for bit as under the water kernel** (ties use the water
+    kernel's own hash purpose; the tests compare the two).  That is what lets the engine swap
+    kernels when the last oil burns away or the first is poured, also inside one step call.
+- **Viscosity** (``materials.VISCOSITY``: water 1, oil 2, lava 4): a sideways move of a liquid
+  of viscosity n happens only after the cell has *wanted* it on n-1 earlier turns: a wait
+  counter in flags bits 6-7 counts those turns (a swap waits for the slower of its two
+  liquids).  A counter rather than a (tick + x) gate, so that waiting is a change of state: a
+  tick that changes nothing really means nothing wants to move, and "at rest" (one more tick
+  changes no cell) stays honest.  Falling and the density exchange are not slowed.
+- Rulesets: ``classic`` = the article's rule per surface (flaws kept: restless units at the top
+  and at interfaces, no pressure); every other ruleset name (``level``, and any ruleset added
+  on top of it, such as pressure for water) runs the ``level`` rules here.
+
+Why the ``level`` rules always come to rest, with several liquids.  Let the potential be
+PE = sum over units of density x height, a unit's height being 8 x (rows above the floor) + its
+place in its cell's stack.  Written with the surfaces, a row's PE is
+sum_f (density_f - density_of_next_lighter) x S_f (S_f - 1) / 2 + (terms fixed by each fluid's
+amount in the row), so every surface weighs like a water surface of its own, with a positive
+weight.  Then:
+- falling and pouring move units down (and the rest of the cell's stack with them): PE drops;
+- the density exchange swaps a heavier unit above with a lighter one below (then each cell
+  re-sorts, each step of that a heavier unit passing a lighter one downwards): PE drops;
+- a sideways unit or unit pair that moves surfaces between two cells of one row changes PE by
+  sum over the moved surfaces f of weight_f x (S_f(there) - S_f(here) + 1), and every moved
+  surface has S_f(there) <= S_f(here) - 2 (the gradient or plateau rule's hole; the unit just
+  under / above a surface lies between it and the next surfaces, which sit at least as far
+  apart): PE drops strictly;
+- the one exception is the plateau transfer to a *draining* cell at v-1, which can leave PE
+  unchanged; that cell then holds the surface's liquid over a cell with room or with a lighter
+  liquid, so its next turn is a fall or an exchange (strict) unless a strict move changed the
+  cell below first -- as in the water kernel's proof;
+- a viscosity wait changes only a counter, and only while a move is wanted; whether a cell
+  wants a move depends on the liquids alone, not the tick.  If PE stopped dropping for good,
+  no liquid would move any more, so every waiting counter would reach its bound and move:
+  impossible.
+PE is a bounded integer, so every closed world comes to rest.  At rest no cell has liquid over
+a cell with room, no heavier liquid sits on a full cell holding a lighter one, and along each
+row every surface is level within one unit with no 1-unit step leading down across a plateau
+(the same argument as the water kernel's): the liquids lie in layers, oil over water over lava.
+The property tests check PE never rising and rest being reached.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from inprofundis_tui.core import materials as M
+from inprofundis_tui.core.world import FLUID_LAYERS
+from inprofundis_tui.simulation import water as Wk
+from inprofundis_tui.simulation.hashjit import hash5
+from inprofundis_tui.simulation.jitconfig import kernel, rebind
+
+RULES_CLASSIC = Wk.RULES_CLASSIC
+RULES_LEVEL = Wk.RULES_LEVEL
+RULES = RULES_LEVEL  # replaced per specialisation by rebind
+
+CAP = M.CAPACITY
+HAS_DIR = Wk.HAS_DIR
+DIR_RIGHT = Wk.DIR_RIGHT
+DIR_BITS = HAS_DIR | DIR_RIGHT
+#: flags bits 6-7: the viscosity wait counter (claimed in core/world.py).
+WAIT_SHIFT = 6
+WAIT_MASK = 3 << WAIT_SHIFT
+KEEP_NOT_WAIT = 0xFF ^ WAIT_MASK
+#: Ties on the top surface use the water kernel's purpose (a water-only world must advance
+#: exactly as under the water kernel); interface ties have their own (10 + surface).
+PURPOSE_TIE = Wk.PURPOSE_TIE
+PURPOSE_IFACE = 10
+
+WATER = M.WATER
+OIL = M.OIL
+LAVA = M.LAVA
+AIR = 3  # "no liquid" as a swap partner (index of VISC_TABLE's last entry)
+
+# The kernel hard-codes the stack order and that the three liquids are consecutive layers.
+assert M.DENSITY[LAVA] > M.DENSITY[WATER] > M.DENSITY[OIL]
+assert FLUID_LAYERS[WATER] + 1 == FLUID_LAYERS[OIL] and FLUID_LAYERS[OIL] + 1 == FLUID_LAYERS[LAVA]
+assert (WATER, OIL, LAVA) == (0, 1, 2)
+#: Viscosity by liquid id, then AIR (1: a swap with air waits only for the liquid).
+VISC_TABLE = np.array([M.VISCOSITY[WATER], M.VISCOSITY[OIL], M.VISCOSITY[LAVA], 1], np.int64)
+assert 1 <= VISC_TABLE.min() and VISC_TABLE.max() <= 4  # the wait counter holds 0..3
+
+FULL8 = Wk.FULL8
+
+
+def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
+    """Advance the water, oil and lava of one world by one tick, in place.
+
+    mat, flags: uint8 (H, W).  liq: uint8 (3, H, W), the water, oil and lava layers (indexed by
+    fluid id).  solid: uint8 per material id.  visc: int64 (4,) viscosity per liquid id + air.
+    mark: int64 (W,) scratch.  Returns the number of moves made (writes to liquid layers).
+    """
+    H = liq.shape[1]
+    W = liq.shape[2]
+    classic = RULES == RULES_CLASSIC  # a compile-time constant in each specialisation
+    need = 1 if classic else 2
+    nwords = W >> 3
+    nw = (W + 7) >> 3
+    writes = 0
+    for i in range(W):
+        mark[i] = 0
+    stamp = 0
+    for y in range(H - 1, -1, -1):
+        stamp += 1
+        has_below = y + 1 < H
+        yb = y + 1 if has_below else y  # aliases row y on the last row; has_below guards it
+        ww = liq[WATER, y, : nwords * 8].view(np.int64)
+        ow = liq[OIL, y, : nwords * 8].view(np.int64)
+        lw = liq[LAVA, y, : nwords * 8].view(np.int64)
+        bww = liq[WATER, yb, : nwords * 8].view(np.int64)
+        rtl = ((y + tick) & 1) == 1
+        for wi in range(nw):
+            wj = nw - 1 - wi if rtl else wi
+            x0 = 8 * wj
+            x1 = x0 + 8 if x0 + 8 < W else W
+            if x1 - x0 == 8:
+                if (ww[wj] | ow[wj] | lw[wj]) == 0:
+                    continue  # no liquid in these 8 cells
+                if ww[wj] == FULL8 and (not has_below or bww[wj] == FULL8):
+                    # Full water over full water, between full-water or solid cells: nothing
+                    # here can move (no fall, no exchange, no surface differs).  Pure speed.
+                    xl = x0 - 1
+                    xr = x1
+                    okl = xl < 0 or solid[mat[y, xl]] != 0 or liq[WATER, y, xl] == CAP
+                    okr = xr >= W or solid[mat[y, xr]] != 0 or liq[WATER, y, xr] == CAP
+                    if okl and okr:
+                        continue
+            for xi in range(x1 - x0):
+                x = x1 - 1 - xi if rtl else x0 + xi
+                cw = int(liq[WATER, y, x])
+                co = int(liq[OIL, y, x])
+                cl = int(liq[LAVA, y, x])
+                t = cw + co + cl
+                if t == 0:
+                    continue
+                if mark[x] == stamp:
+                    continue  # nocalc: received liquid this tick
+                f = int(flags[y, x])
+
+                # -- steps 1 and 2: fall whole into room below, or pour what fits, heaviest
+                # first; then the density exchange with a full cell below.
+                if has_below:
+                    bw = int(liq[WATER, yb, x])
+                    bo = int(liq[OIL, yb, x])
+                    bl = int(liq[LAVA, yb, x])
+                    bt = bw + bo + bl
+                    if bt < CAP and (bt > 0 or solid[mat[yb, x]] == 0):
+                        room = CAP - bt
+                        writes += 1
+                        if t <= room:
+                            liq[WATER, yb, x] = bw + cw
+                            liq[OIL, yb, x] = bo + co
+                            liq[LAVA, yb, x] = bl + cl
+                            if bt == 0:
+                                flags[yb, x] = f  # a falling body keeps its flow direction
+                            liq[WATER, y, x] = 0
+                            liq[OIL, y, x] = 0
+                            liq[LAVA, y, x] = 0
+                            flags[y, x] = 0  # an empty cell carries no flags
+                            continue
+                        ml = cl if cl < room else room
+                        mw = cw if cw < room - ml else room - ml
+                        mo = room - ml - mw  # t > room: the oil fills what is left
+                        cl -= ml
+                        cw -= mw
+                        co -= mo
+                        bl += ml
+                        bw += mw
+                        bo += mo
+                        t -= room
+                        liq[WATER, yb, x] = bw
+                        liq[OIL, yb, x] = bo
+                        liq[LAVA, yb, x] = bl
+                        liq[WATER, y, x] = cw
+                        liq[OIL, y, x] = co
+                        liq[LAVA, y, x] = cl
+                        bt = CAP
+                    if bt == CAP and mark[x] != stamp - 1:
+                        # heaviest here (bottom of this stack), lightest there (its top)
+                        if cl > 0:
+                            hc = LAVA
+                            hrank = 2
+                            ha = cl
+                        elif cw > 0:
+                            hc = WATER
+                            hrank = 1
+                            ha = cw
+                        else:
+                            hc = OIL
+                            hrank = 0
+                            ha = co
+                        if bo > 0:
+                            gc = OIL
+                            grank = 0
+                            ga = bo
+                        elif bw > 0:
+                            gc = WATER
+                            grank = 1
+                            ga = bw
+                        else:
+                            gc = LAVA
+                            grank = 2
+                            ga = bl
+                        if hrank > grank:
+                            k = ha if ha < ga else ga
+                            here_g = cw if gc == WATER else (co if gc == OIL else cl)
+                            there_h = bw if hc == WATER else (bo if hc == OIL else bl)
+                            liq[hc, y, x] = ha - k
+                            liq[gc, y, x] = here_g + k
+                            liq[gc, yb, x] = ga - k
+                            liq[hc, yb, x] = there_h + k
+                            mark[x] = stamp  # received risen units: the row above leaves them
+                            writes += 1
+                            continue
+
+                # -- step 3: below is solid or full.  The neighbours' amounts, read once.
+                nlw = 0
+                nlo = 0
+                nll = 0
+                lblock = True
+                if x > 0:
+                    nlw = int(liq[WATER, y, x - 1])
+                    nlo = int(liq[OIL, y, x - 1])
+                    nll = int(liq[LAVA, y, x - 1])
+                    lblock = nlw + nlo + nll == 0 and solid[mat[y, x - 1]] != 0
+                nrw = 0
+                nro = 0
+                nrl = 0
+                rblock = True
+                if x + 1 < W:
+                    nrw = int(liq[WATER, y, x + 1])
+                    nro = int(liq[OIL, y, x + 1])
+                    nrl = int(liq[LAVA, y, x + 1])
+                    rblock = nrw + nro + nrl == 0 and solid[mat[y, x + 1]] != 0
+
+                for s in range(2, -1, -1):  # the top surface first, then S_water, S_lava
+                    # This cell's surface s and the liquid of the unit just under it.
+                    if s == 2:
+                        v = t
+                        cu = OIL if co > 0 else (WATER if cw > 0 else LAVA)
+                    elif s == 1:
+                        v = cl + cw
+                        cu = WATER if cw > 0 else LAVA
+                    else:
+                        v = cl
+                        cu = LAVA
+                    if v == 0:
+                        break  # no liquid at or under this surface, nor under the lower ones
+                    lv = 99  # 99: blocked (solid or the border)
+                    if not lblock:
+                        lv = nll
+                        if s >= 1:
+                            lv += nlw
+                        if s == 2:
+                            lv += nlo
+                    rv = 99
+                    if not rblock:
+                        rv = nrl
+                        if s >= 1:
+                            rv += nrw
+                        if s == 2:
+                            rv += nro
+                    purpose = PURPOSE_TIE if s == 2 else PURPOSE_IFACE + s
+
+                    if v - lv < need and v - rv < need:
+                        if classic:
+                            continue
+                        # -- level only: plateau transfer (water.py's, on surface s).  Scan
+                        # each side over a run of cells whose surface is at v-1 for a hole: a
+                        # cell at <= v-2, or one at v-1 that drains (the cell below it has room,
+                        # or, for an interface, a lighter liquid).  The scan stops at rock, at
+                        # a higher cell, and at a cell that received liquid this tick.
+                        hl = -1
+                        hr = -1
+                        for d in (-1, 1):
+                            if (rv if d == 1 else lv) != v - 1:
+                                continue
+                            hole = -1
+                            k = x + d
+                            while 0 <= k < W:
+                                wk = int(liq[LAVA, y, k])
+                                if s >= 1:
+                                    wk += int(liq[WATER, y, k])
+                                if s == 2:
+                                    wk += int(liq[OIL, y, k])
+                                if wk == 0 and solid[mat[y, k]] != 0:
+                                    break
+                                if wk <= v - 2:
+                                    hole = k
+                                    break
+                                if wk != v - 1:
+                                    break
+                                if mark[k] == stamp:
+                                    break
+                                if has_below and solid[mat[yb, k]] == 0:
+                                    bk = int(liq[LAVA, yb, k])
+                                    if s >= 1:
+                                        bk += int(liq[WATER, yb, k])
+                                    if s == 2:
+                                        bk += int(liq[OIL, yb, k])
+                                    if bk < CAP:
+                                        hole = k  # drains
+                                        break
+                                k += d
+                            if d == 1:
+                                hr = hole
+                            else:
+                                hl = hole
+                        if hl < 0 and hr < 0:
+                            continue
+                        if hl >= 0 and hr >= 0:
+                            if (f & HAS_DIR) != 0:
+                                go_right = (f & DIR_RIGHT) != 0
+                            else:
+                                go_right = (hash5(seed, tick, x, y, purpose) & 1) == 1
+                        else:
+                            go_right = hr >= 0
+                        h = hr if go_right else hl
+                    else:
+                        h = -1  # a gradient move (below)
+                        go_right = False
+
+                    if h < 0 and s < 2:
+                        # Interface, gradient move: one unit pair to the lower side that can
+                        # take it (ties: the flow flag, else the hash).
+                        okl = v - lv >= need
+                        okr = v - rv >= need
+                        if okl and okr:
+                            if lv < rv:
+                                go_right = False
+                            elif rv < lv:
+                                go_right = True
+                            elif (f & HAS_DIR) != 0:
+                                go_right = (f & DIR_RIGHT) != 0
+                            else:
+                                go_right = (hash5(seed, tick, x, y, purpose) & 1) == 1
+                        else:
+                            go_right = okr
+                        h = x + 1 if go_right else x - 1
+
+                    if h >= 0:
+                        # A one-unit move of surface s from here to cell h: the unit just under
+                        # the surface here (cu) changes places with the unit just above it there
+                        # (cp: its lightest liquid lighter than cu's surface, or its air).
+                        hw = int(liq[WATER, y, h])
+                        ho = int(liq[OIL, y, h])
+                        hla = int(liq[LAVA, y, h])
+                        if s == 2:
+                            cp = AIR
+                        elif s == 1:
+                            cp = OIL if ho > 0 else AIR
+                        else:
+                            cp = WATER if hw > 0 else (OIL if ho > 0 else AIR)
+                        vv = visc[cu] if visc[cu] > visc[cp] else visc[cp]
+                        if vv > 1:
+                            wait = (f >> WAIT_SHIFT) & 3
+                            if wait < vv - 1:
+                                flags[y, x] = (f & KEEP_NOT_WAIT) | ((wait + 1) << WAIT_SHIFT)
+                                break  # viscous: this turn is spent waiting
+                        dflag = HAS_DIR | DIR_RIGHT if go_right else HAS_DIR
+                        writes += 1
+                        if cu == WATER:
+                            liq[WATER, y, x] = cw - 1
+                            liq[WATER, y, h] = hw + 1
+                        elif cu == OIL:
+                            liq[OIL, y, x] = co - 1
+                            liq[OIL, y, h] = ho + 1
+                        else:
+                            liq[LAVA, y, x] = cl - 1
+                            liq[LAVA, y, h] = hla + 1
+                        if cp != AIR:
+                            # (cp is lighter than cu, so it is a different layer)
+                            liq[cp, y, h] = int(liq[cp, y, h]) - 1
+                            liq[cp, y, x] = int(liq[cp, y, x]) + 1
+                        flags[y, x] = dflag
+                        flags[y, h] = dflag
+                        mark[h] = stamp
+                        break
+
+                    # -- top surface, gradient move: water.py's step 3, moving the top liquid.
+                    # One unit at a time to the lower side that can take it (ties: the flow
+                    # flag, else the hash); with one side the count has a closed form (classic
+                    # ceil(d/2), level floor(d/2)).  At most the top liquid's amount moves.
+                    vv = visc[cu]
+                    if vv > 1:
+                        wait = (f >> WAIT_SHIFT) & 3
+                        if wait < vv - 1:
+                            flags[y, x] = (f & KEEP_NOT_WAIT) | ((wait + 1) << WAIT_SHIFT)
+                            break
+                        f = f & KEEP_NOT_WAIT
+                    amt = co if cu == OIL else (cw if cu == WATER else cl)
+                    gl = 0
+                    gr = 0
+                    okl = v - lv >= need
+                    okr = v - rv >= need
+                    if okl and not okr:
+                        gl = (v - lv + 2 - need) // 2
+                        if gl > amt:
+                            gl = amt
+                        v -= gl
+                    elif okr and not okl:
+                        gr = (v - rv + 2 - need) // 2
+                        if gr > amt:
+                            gr = amt
+                        v -= gr
+                    else:
+                        pref_known = False
+                        pref_right = False
+                        while gl + gr < amt:
+                            okl = v - lv >= need
+                            okr = v - rv >= need
+                            if okl and okr:
+                                if lv < rv:
+                                    okr = False
+                                elif rv < lv:
+                                    okl = False
+                                else:
+                                    if not pref_known:
+                                        if (f & HAS_DIR) != 0:
+                                            pref_right = (f & DIR_RIGHT) != 0
+                                        else:
+                                            pref_right = (
+                                                hash5(seed, tick, x, y, PURPOSE_TIE) & 1
+                                            ) == 1
+                                        pref_known = True
+                                    if pref_right:
+                                        okl = False
+                                    else:
+                                        okr = False
+                            if okl:
+                                lv += 1
+                                gl += 1
+                                v -= 1
+                            elif okr:
+                                rv += 1
+                                gr += 1
+                                v -= 1
+                            else:
+                                break
+                    writes += 1
+                    liq[cu, y, x] = amt - gl - gr
+                    if gl > 0:
+                        liq[cu, y, x - 1] = int(liq[cu, y, x - 1]) + gl
+                        flags[y, x - 1] = HAS_DIR
+                        mark[x - 1] = stamp
+                    if gr > 0:
+                        liq[cu, y, x + 1] = int(liq[cu, y, x + 1]) + gr
+                        flags[y, x + 1] = HAS_DIR | DIR_RIGHT
+                        mark[x + 1] = stamp
+                    if v == 0:
+                        flags[y, x] = 0
+                    elif gl > 0 and gr == 0:
+                        flags[y, x] = HAS_DIR
+                    elif gr > 0 and gl == 0:
+                        flags[y, x] = HAS_DIR | DIR_RIGHT
+                    elif vv > 1:
+                        flags[y, x] = f  # a fork keeps the cell's flag, minus the wait
+                    break
+    return writes
+
+
+# One source, one compiled loop per ruleset (RULES is folded into a constant).
+liquids_tick_classic = kernel(rebind(liquids_tick, "liquids_tick_classic", RULES=RULES_CLASSIC))
+liquids_tick_level = kernel(rebind(liquids_tick, "liquids_tick_level", RULES=RULES_LEVEL))
+
+_PY_TICK = {}
+
+
+def tick_function(classic: bool, engine: str):
+    """The one-tick kernel for ``engine``: classic, or level for every other ruleset."""
+    rules = RULES_CLASSIC if classic else RULES_LEVEL
+    if engine == "numba":
+        return liquids_tick_classic if classic else liquids_tick_level
+    if rules not in _PY_TICK:
+        from inprofundis_tui.core import hashing
+
+        _PY_TICK[rules] = rebind(
+            liquids_tick, f"liquids_tick_py{rules}", RULES=rules, hash5=hashing.hash5
+        )
+    return _PY_TICK[rules]
+
+
+def liquid_layers(world) -> np.ndarray:
+    """The (3, H, W) view of the water, oil and lava layers, indexed by fluid id."""
+    a = FLUID_LAYERS[WATER]
+    return world.cells[a : a + 3]
+
+
+def run(ctx) -> int:
+    """The liquids pass: one tick of water, oil and lava (``passes.TickContext``)."""
+    sim = ctx.sim
+    wd = sim.world
+    mark = sim.scratch.get("liquids_mark")
+    if mark is None or mark.shape[0] != wd.width:
+        mark = np.zeros(wd.width, np.int64)
+        sim.scratch["liquids_mark"] = mark
+    fn = tick_function(sim.classic, sim.engine)
+    return int(fn(wd.mat, liquid_layers(wd), wd.flags, sim._solid, VISC_TABLE, sim.seed32,
+                  ctx.tick, mark))
