@@ -28,12 +28,16 @@ def record(path: Path, rules: str, engine: str = "numba") -> dict:
     world = read_level(path)
     changed = Simulator(world, rules=rules, engine=engine).step(TICKS)
     quiet = np.nonzero(changed == 0)[0]
-    return {
+    out = {
         "hash": world.state_hash(),
         "water": world.total_water(),
         "changed_last_tick": int(changed[-1]),
         "first_quiet_tick": int(quiet[0]) + 1 if len(quiet) else None,
     }
+    others = {k: v for k, v in world.units().items() if k != "water" and v}
+    if others:  # levels with other fluids also pin their amounts (water-only records unchanged)
+        out["units"] = others
+    return out
 
 
 def compute(levels_dir: Path = LEVELS_DIR, engine: str = "numba") -> dict:

@@ -26,3 +26,19 @@ def flowing_cave(width: int, height: int, seed: int = 1, water_fraction: float =
     fill = open_ & upper & (rng.random((height, width)) < 0.8)
     world.water[fill] = rng.integers(1, M.CAPACITY + 1, size=int(fill.sum()), dtype=np.uint8)
     return world
+
+
+def with_oil_and_lava(world: World, seed: int = 1, oil_share: float = 1 / 3,
+                      lava_share: float = 0.05) -> World:
+    """A copy of ``world`` with about ``oil_share`` of its water cells turned wholly into oil
+    and ``lava_share`` of them into lava (seeded; the fluids then sort themselves by density)."""
+    out = world.copy()
+    rng = np.random.Generator(np.random.PCG64(seed))
+    wet = out.water > 0
+    roll = rng.random(out.water.shape)
+    to_oil = wet & (roll < oil_share)
+    to_lava = wet & (roll >= oil_share) & (roll < oil_share + lava_share)
+    out.oil[to_oil] = out.water[to_oil]
+    out.lava[to_lava] = out.water[to_lava]
+    out.water[to_oil | to_lava] = 0
+    return out
