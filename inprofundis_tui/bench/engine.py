@@ -3,12 +3,14 @@
 Scenes: the generated cave of seed 1 (``generation.caves.generate_cave``) with its water just
 released -- the cave a player meets, unsettled -- and the same cave settled to rest; plus the
 "flood" stress scene (``bench.scenes.flowing_cave``: water over the upper half of a cave, far
-wetter than any generated cave).  "Cell-updates per second" counts every cell of the
-grid once per tick (W x H x ticks / seconds), whether the kernel visited it or proved it
-asleep -- the figure a player feels.  Each row also gives the ratio to a memory-scan floor
+wetter than any generated cave), and the generated cave with oil and lava
+(``bench.scenes.with_oil_and_lava``: the liquids pass's scene).  "Cell-updates per second"
+counts every cell of the grid once per tick (W x H x ticks / seconds), whether the kernel
+visited it or proved it asleep -- the figure a player feels.  Each row also gives the ratio to a memory-scan floor
 measured in the same run: numpy ``count_nonzero`` over the same number of cells.
-Every timed call also checks mass: the total water after its ticks equals the total before
-(the property tests check it after every single tick).
+Every timed call also checks mass: each fluid's total after its ticks equals the total before
+plus what reactions created minus what they used up (the ledger; the property tests check it
+after every single tick).
 """
 
 from __future__ import annotations
@@ -18,8 +20,9 @@ import sys
 import time
 from pathlib import Path
 
-from inprofundis_tui.bench.scenes import flowing_cave
+from inprofundis_tui.bench.scenes import flowing_cave, with_oil_and_lava
 from inprofundis_tui.bench.timing import Timing, memory_floor
+from inprofundis_tui.core.materials import FLUID_NAMES
 from inprofundis_tui.simulation.engine import Simulator, compile_kernels
 
 QUICK_SIZES = [(256, 128), (1024, 512)]
@@ -33,15 +36,19 @@ class MassError(AssertionError):
 def _timed_ticks(world, rules, engine, ticks, repeats):
     """Median seconds per tick over ``repeats`` runs of ``ticks`` ticks from a copy of world."""
     samples = []
-    mass = world.total_water()
+    before = world.units()
     for _ in range(repeats):
         w = world.copy()
         sim = Simulator(w, rules=rules, engine=engine)
         t0 = time.perf_counter()
         changed = sim.step(ticks)
         samples.append((time.perf_counter() - t0) / ticks)
-        if w.total_water() != mass:
-            raise MassError(f"mass changed: {mass} -> {w.total_water()}")
+        after = w.units()
+        for f, name in enumerate(FLUID_NAMES):  # every fluid, net of what reactions made/used
+            expect = before[name] + int(sim.ledger[f, 0]) - int(sim.ledger[f, 1])
+            if after[name] != expect:
+                raise MassError(f"{name} changed: {before[name]} -> {after[name]} "
+                                f"(ledger says {expect})")
     return Timing.of(samples), int(changed[-1])
 
 
@@ -58,6 +65,9 @@ def _scenes(width, height):
     rest.tick = 0
     yield "cave, at rest", rest
     yield "flood, flowing", flowing_cave(width, height, seed=1)
+    # The same generated cave with a third of its water cells turned into oil and a twentieth
+    # into lava (the liquids pass instead of the water kernel; they sort themselves by density).
+    yield "cave with oil and lava, flowing", with_oil_and_lava(cave, seed=1)
 
 
 def _record(scene, width, height, engine, rules, ticks, timing, changed, floor, world, **extra):
@@ -79,6 +89,7 @@ def _record(scene, width, height, engine, rules, ticks, timing, changed, floor, 
         changed_last_tick=changed,
         water=world.total_water(),
         mass_exact=True,  # _timed_ticks raises MassError otherwise
+        units=world.units(),
         repeats=timing.n,
         **extra,
     )

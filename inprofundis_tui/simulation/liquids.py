@@ -96,7 +96,7 @@ import numpy as np
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import FLUID_LAYERS
 from inprofundis_tui.simulation import water as Wk
-from inprofundis_tui.simulation.hashjit import hash5
+from inprofundis_tui.simulation.hashjit import hash5, leading_zeros, trailing_zeros
 from inprofundis_tui.simulation.jitconfig import kernel, rebind
 
 RULES_CLASSIC = Wk.RULES_CLASSIC
@@ -130,6 +130,7 @@ VISC_TABLE = np.array([M.VISCOSITY[WATER], M.VISCOSITY[OIL], M.VISCOSITY[LAVA], 
 assert 1 <= VISC_TABLE.min() and VISC_TABLE.max() <= 4  # the wait counter holds 0..3
 
 FULL8 = Wk.FULL8
+LOW_BITS = Wk.LOW_BITS
 
 
 def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
@@ -157,25 +158,79 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
         ow = liq[OIL, y, : nwords * 8].view(np.int64)
         lw = liq[LAVA, y, : nwords * 8].view(np.int64)
         bww = liq[WATER, yb, : nwords * 8].view(np.int64)
+        bow = liq[OIL, yb, : nwords * 8].view(np.int64)
+        blw = liq[LAVA, yb, : nwords * 8].view(np.int64)
+        # A "pure" row: no oil or lava in it and no oil in the row below.  There every surface
+        # of every cell coincides with the top one (S_water = total) for every read the rule
+        # makes (the plateau's "drains" test reads the row below), no exchange is possible
+        # (water over water or lava), and no move can bring oil or lava in: the interfaces
+        # would find exactly what the top surface found, so only the top is evaluated -- the
+        # water kernel's work, no more.
+        other = 0
+        for k in range(nwords):
+            other |= ow[k] | lw[k]
+            if has_below:
+                other |= bow[k]
+        for xx in range(nwords * 8, W):
+            other |= liq[OIL, y, xx] | liq[LAVA, y, xx]
+            if has_below:
+                other |= liq[OIL, yb, xx]
+        s_low = 2 if other == 0 else 0  # the lowest surface evaluated
         rtl = ((y + tick) & 1) == 1
         for wi in range(nw):
             wj = nw - 1 - wi if rtl else wi
             x0 = 8 * wj
             x1 = x0 + 8 if x0 + 8 < W else W
             if x1 - x0 == 8:
-                if (ww[wj] | ow[wj] | lw[wj]) == 0:
+                wv = ww[wj] | ow[wj] | lw[wj]
+                if wv == 0:
                     continue  # no liquid in these 8 cells
-                if ww[wj] == FULL8 and (not has_below or bww[wj] == FULL8):
-                    # Full water over full water, between full-water or solid cells: nothing
-                    # here can move (no fall, no exchange, no surface differs).  Pure speed.
+                # Pure speed, exact: skip a word whose cells cannot move.  Full water over
+                # full cells holding no oil, between full-water or solid cells (no fall, no
+                # exchange, no surface differs); full oil over full cells, between full or
+                # solid cells (oil never sinks; it has no interface of its own).
+                fullw = ww[wj] == FULL8
+                fullo = ow[wj] == FULL8
+                if (fullw or fullo) and (
+                    not has_below
+                    or (bww[wj] + bow[wj] + blw[wj] == FULL8 and (fullo or bow[wj] == 0))
+                ):
                     xl = x0 - 1
                     xr = x1
-                    okl = xl < 0 or solid[mat[y, xl]] != 0 or liq[WATER, y, xl] == CAP
-                    okr = xr >= W or solid[mat[y, xr]] != 0 or liq[WATER, y, xr] == CAP
+                    if fullw:
+                        okl = xl < 0 or solid[mat[y, xl]] != 0 or liq[WATER, y, xl] == CAP
+                        okr = xr >= W or solid[mat[y, xr]] != 0 or liq[WATER, y, xr] == CAP
+                    else:
+                        okl = xl < 0 or solid[mat[y, xl]] != 0 or (
+                            int(liq[WATER, y, xl]) + int(liq[OIL, y, xl])
+                            + int(liq[LAVA, y, xl]) == CAP)
+                        okr = xr >= W or solid[mat[y, xr]] != 0 or (
+                            int(liq[WATER, y, xr]) + int(liq[OIL, y, xr])
+                            + int(liq[LAVA, y, xr]) == CAP)
                     if okl and okr:
                         continue
-            for xi in range(x1 - x0):
-                x = x1 - 1 - xi if rtl else x0 + xi
+                # One bit (bit 0 of each byte) per cell holding liquid: amounts are <= 8, so
+                # bits 0-3 of a byte fold into its bit 0 without touching other bytes.
+                nz = wv | (wv >> 1)
+                nz = nz | (nz >> 2)
+                nz = nz & LOW_BITS
+            else:
+                nz = 0
+                for xx in range(x0, x1):
+                    if liq[WATER, y, xx] != 0 or liq[OIL, y, xx] != 0 or liq[LAVA, y, xx] != 0:
+                        nz = nz | (1 << (8 * (xx - x0)))
+            # Visit the cells that held liquid when the scan reached this word, in scan order:
+            # exactly the cells a full scan processes (a cell gains liquid before its turn
+            # only by receiving some, which marks it nocalc; no cell but the one whose turn
+            # it is ever loses liquid).
+            while nz != 0:
+                if rtl:
+                    bpos = 63 - leading_zeros(nz)
+                    nz = nz ^ (1 << bpos)
+                else:
+                    bpos = trailing_zeros(nz)
+                    nz = nz & (nz - 1)
+                x = x0 + (bpos >> 3)
                 cw = int(liq[WATER, y, x])
                 co = int(liq[OIL, y, x])
                 cl = int(liq[LAVA, y, x])
@@ -282,7 +337,13 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                     nrl = int(liq[LAVA, y, x + 1])
                     rblock = nrw + nro + nrl == 0 and solid[mat[y, x + 1]] != 0
 
-                for s in range(2, -1, -1):  # the top surface first, then S_water, S_lava
+                scan_oil = False  # the top surface's plateau scans read a cell with oil
+                for s in range(2, s_low - 1, -1):  # the top first, then S_water, S_lava
+                    if s == 1 and co + cl + nlo + nro == 0 and not scan_oil:
+                        # No oil or lava here, no oil beside: S_water = S_top in every value
+                        # the top surface read (and S_lava = 0 here), so the interfaces would
+                        # find what the top found -- nothing.  Exact, and the water kernel's cost.
+                        break
                     # This cell's surface s and the liquid of the unit just under it.
                     if s == 2:
                         v = t
@@ -334,6 +395,8 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                                     wk += int(liq[OIL, y, k])
                                 if wk == 0 and solid[mat[y, k]] != 0:
                                     break
+                                if s == 2 and liq[OIL, y, k] != 0:
+                                    scan_oil = True
                                 if wk <= v - 2:
                                     hole = k
                                     break
@@ -342,6 +405,8 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                                 if mark[k] == stamp:
                                     break
                                 if has_below and solid[mat[yb, k]] == 0:
+                                    if s == 2 and liq[OIL, yb, k] != 0:
+                                        scan_oil = True
                                     bk = int(liq[LAVA, yb, k])
                                     if s >= 1:
                                         bk += int(liq[WATER, yb, k])
@@ -524,7 +589,8 @@ def tick_function(classic: bool, engine: str):
         from inprofundis_tui.core import hashing
 
         _PY_TICK[rules] = rebind(
-            liquids_tick, f"liquids_tick_py{rules}", RULES=rules, hash5=hashing.hash5
+            liquids_tick, f"liquids_tick_py{rules}", RULES=rules, hash5=hashing.hash5,
+            leading_zeros=hashing.leading_zeros64, trailing_zeros=hashing.trailing_zeros64,
         )
     return _PY_TICK[rules]
 
