@@ -1,13 +1,16 @@
 """The liquids pass (simulation/liquids.py): water, oil and lava sharing cells, layering by
 density, viscosity; hand-built cases, then properties over random small worlds.
 
+Two levels: ``LiquidsOnly`` runs the pass alone (its own rules: each fluid's mass exact, rest,
+layering -- in the whole pipeline lava touching water turns to rock and steam, so lava and water
+never lie layered at rest there), and ``Simulator`` runs every pass (the ledger exact, engines
+identical, ``step(n)`` == n x ``step(1)`` with fire and the rest switched on).
 Worlds stay small (up to 10x8) so the pure-Python engine keeps the file fast.
 """
 
 from __future__ import annotations
 
 import numpy as np
-import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -58,8 +61,27 @@ def potential(world) -> int:
     return sum(int(M.DENSITY[f]) * int(unit_heights(world, f).sum()) for f in LIQ)
 
 
+class LiquidsOnly:
+    """Ticks a world with the liquids pass alone (no reactions, no gases): ``step`` returns the
+    changed-cell count of each tick, like ``Simulator.step``."""
+
+    def __init__(self, world, rules="level", engine="numba"):
+        self.world = world
+        self.sim = Simulator(world, rules=rules, engine=engine)
+
+    def step(self, ticks=1) -> np.ndarray:
+        out = np.zeros(ticks, np.int64)
+        for i in range(ticks):
+            before = self.world.cells.copy()
+            LQ.run(P.TickContext(self.sim, self.world.tick, i + 1))
+            out[i] = int((before != self.world.cells).any(axis=0).sum())
+            self.world.tick += 1
+        return out
+
+
 def run_to_rest(world, rules="level", budget=3000, engine="numba") -> int:
-    sim = Simulator(world, rules=rules, engine=engine)
+    """Ticks of the liquids pass alone until one changes nothing (-1: not within budget)."""
+    sim = LiquidsOnly(world, rules=rules, engine=engine)
     for t in range(1, budget + 1):
         if sim.step(1)[0] == 0:
             return t
@@ -123,7 +145,7 @@ def test_mixed_cell_stack_pours_heaviest_first():
     w = World.empty(1, 2)
     w.water[0, 0], w.oil[0, 0], w.lava[0, 0] = 2, 3, 2
     w.water[1, 0] = 5  # room for 3 below
-    Simulator(w).step(1)
+    LiquidsOnly(w).step(1)
     # lava 2 then water 1 pour into the room; oil stays on top
     assert (w.lava[1, 0], w.water[1, 0], w.oil[1, 0]) == (2, 6, 0)
     assert (w.lava[0, 0], w.water[0, 0], w.oil[0, 0]) == (0, 1, 3)
@@ -133,7 +155,7 @@ def spread_width(fluid: int, ticks: int) -> int:
     w = World.empty(41, 4)
     w.mat[3, :] = M.ROCK
     w.fluid(fluid)[0:3, 20] = 8
-    Simulator(w).step(ticks)
+    Simulator(w).step(ticks)  # one liquid alone: the whole pipeline (no reactions happen)
     return int((w.fluid(fluid)[2] > 0).sum())
 
 
@@ -147,7 +169,7 @@ def test_viscosity_is_a_visible_wait():
     the cell), then moves: a slow liquid is never mistaken for one at rest."""
     w = World.empty(3, 1)
     w.lava[0, 1] = 8
-    sim = Simulator(w)
+    sim = Simulator(w)  # (lava alone: the fire pass runs too, and finds nothing to do)
     counts = sim.step(4)
     assert counts.tolist() == [1, 1, 1, 3]  # three ticks of waiting, then it spreads
     assert sorted(w.lava[0].tolist()) == [2, 3, 3]  # floor(d/2) a side, as water
@@ -171,7 +193,7 @@ def test_the_pass_replaces_water_only_when_oil_or_lava_is_present():
     names = lambda **kw: [p.name for p in P.active(dict(dict(water=True), **kw))]  # noqa: E731
     assert names() == ["water"]
     assert names(oil=True) == ["liquids"]
-    assert names(lava=True) == ["liquids"]
+    assert "liquids" in names(lava=True) and "water" not in names(lava=True)
     assert names(water=False, oil=True) == ["liquids"]
     w = vessel(["~~..", "3..."])
     assert [p.name for p in Simulator(w).active_passes()] == ["water"]
@@ -228,26 +250,50 @@ rules_st = st.sampled_from(RULES)
 @settings(FAST, max_examples=250)
 @given(worlds(), rules_st, st.integers(1, 20))
 def test_each_fluid_exact_capacity_and_solids_hold_after_every_tick(world, rules, ticks):
+    """The pass alone moves liquid and never makes or destroys any."""
     before = units(world)
-    mat = world.mat.copy()
-    sim = Simulator(world, rules=rules)
+    others = world.cells[[0, 4, 5, 7]].copy()  # mat, steam, gas, timer: never touched
+    sim = LiquidsOnly(world, rules=rules)
     for _ in range(ticks):
         sim.step(1)
         assert units(world) == before
-        assert np.array_equal(world.mat, mat)
+        assert np.array_equal(world.cells[[0, 4, 5, 7]], others)
         world.validate()  # levels <= 8, liquids of a cell <= 8, nothing inside a solid
-        assert not sim.ledger.any()
+
+
+@settings(FAST, max_examples=100)
+@given(worlds(), rules_st, st.integers(1, 15))
+def test_in_the_whole_pipeline_every_fluid_matches_its_ledger(world, rules, ticks):
+    """With every pass on (lava and water react), each fluid's total is its start plus what
+    reactions created minus what they destroyed, after every tick."""
+    start = world.units()
+    sim = Simulator(world, rules=rules)
+    for _ in range(ticks):
+        sim.step(1)
+        now = world.units()
+        for f, name in enumerate(M.FLUID_NAMES):
+            assert now[name] == start[name] + sim.ledger[f, 0] - sim.ledger[f, 1], name
+        world.validate()
 
 
 @settings(FAST, max_examples=250)
 @given(worlds(), rules_st, st.integers(1, 15))
 def test_numba_and_python_are_bit_identical(world, rules, ticks):
     a, b = world.copy(), world.copy()
-    sa, sb = Simulator(a, rules=rules, engine="numba"), Simulator(b, rules=rules, engine="python")
+    sa, sb = LiquidsOnly(a, rules, "numba"), LiquidsOnly(b, rules, "python")
     for _ in range(ticks):
         ca, cb = sa.step(1), sb.step(1)
         assert a.same_cells(b)
         assert ca.tolist() == cb.tolist()
+
+
+@settings(FAST, max_examples=60)
+@given(worlds(), rules_st, st.integers(1, 10))
+def test_numba_and_python_are_bit_identical_in_the_whole_pipeline(world, rules, ticks):
+    a, b = world.copy(), world.copy()
+    ca = Simulator(a, rules=rules, engine="numba").step(ticks)
+    cb = Simulator(b, rules=rules, engine="python").step(ticks)
+    assert a.same_cells(b) and ca.tolist() == cb.tolist()
 
 
 @settings(FAST, max_examples=80)
@@ -283,7 +329,7 @@ def test_on_water_only_worlds_the_pass_equals_the_water_kernel(world, engine, ti
 @settings(FAST, max_examples=200)
 @given(worlds(max_w=8, max_h=6))
 def test_level_rules_never_raise_the_potential_and_come_to_rest(world):
-    sim = Simulator(world, rules="level")
+    sim = LiquidsOnly(world, rules="level")
     pe = potential(world)
     for _ in range(4000):
         changed = sim.step(1)[0]
@@ -317,14 +363,18 @@ def test_layered_check_sees_disorder():
     assert layered(w)  # oil at the top of row 2 under the water of row 1
 
 
-@pytest.mark.parametrize("engine", ["numba", "python"])
-def test_pipeline_water_only_fast_path_is_untouched(engine, level_paths):
-    """The shipped water levels never see the liquids pass (force_pipeline runs the water
-    kernel pass, not this one) and give the same worlds either way."""
+def test_levels_without_oil_or_lava_never_run_the_pass(level_paths):
+    """Every shipped level without oil or lava keeps the water kernel (and the water-only ones
+    its fast path: tests/test_schema.py compares that path with the pipeline)."""
     from inprofundis_tui.core.levelfile import read_level
 
+    seen = 0
     for p in level_paths:
         w = read_level(p)
+        names = [q.name for q in Simulator(w).active_passes()]
         if w.oil.any() or w.lava.any():
-            continue
-        assert [q.name for q in Simulator(w).active_passes()] == ["water"], p.name
+            assert "liquids" in names and "water" not in names, p.name
+        else:
+            assert "liquids" not in names and "water" in names, p.name
+            seen += 1
+    assert seen >= 8
