@@ -59,6 +59,12 @@ The model (choices written down so they stay stable):
 - Rulesets: ``classic`` = the article's rule per surface (flaws kept: restless units at the top
   and at interfaces, no pressure); every other ruleset name (``level``, and any ruleset added
   on top of it, such as pressure for water) runs the ``level`` rules here.
+- This pass only moves liquid: it never creates or destroys a unit, never changes ``mat`` and
+  ignores the gas layers (gases have their own capacity and pass).  Reactions are the fire
+  pass's, later in the same tick: lava that sinks into a pool's cell meets the water there and
+  crusts.  So in the whole pipeline lava and water never lie layered at rest; the layering
+  below is this pass's own guarantee (oil over water, oil over lava, water over lava when no
+  reaction intervenes), tested with the pass alone.
 
 Why the ``level`` rules always come to rest, with several liquids.  Let the potential be
 PE = sum over units of density x height, a unit's height being 8 x (rows above the floor) + its
