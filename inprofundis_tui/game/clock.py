@@ -83,7 +83,6 @@ class SimRunner:
         self.dropped = 0  # ticks given up because the machine could not keep up
         self.pour_at: tuple[int, int, int] | None = None  # (x, y, size) while pouring
         self.pour_fluid = "water"  # what the hose pours (a fluid name)
-        self.pour_message = ""
         self._clock = clock
         self._wake = threading.Event()
         self._stop = threading.Event()
@@ -200,7 +199,7 @@ class SimRunner:
                 self.sandbox.pour(x, y, size, self.pour_fluid)
                 self.last_changed = int(stepper.step(1)[-1])
         else:
-            self.last_changed = int(stepper.step(n)[-1])
+            self.last_changed = int(stepper.step(n, count="last")[-1])
         self._samples.append((self._clock(), self.world.tick))
         return self.last_changed
 

@@ -104,7 +104,6 @@ class EditResult:
     cells: int
     delta: np.ndarray = field(default_factory=lambda: np.zeros(M.NFLUID, np.int64))
     message: str = ""
-    rows: tuple[int, int] = (0, 0)  # world rows [y0, y1) that may have changed
 
     @property
     def water_delta(self) -> int:
@@ -166,7 +165,7 @@ class Sandbox:
         return m
 
     # --------------------------------------------------------------- committing
-    def _commit(self, ys: np.ndarray, xs: np.ndarray, new: np.ndarray, rows) -> EditResult:
+    def _commit(self, ys: np.ndarray, xs: np.ndarray, new: np.ndarray) -> EditResult:
         """Write ``new`` (every layer, (L, n)) into the cells (ys, xs): undo record + ledger.
 
         Flags (flow direction) are cleared where the material or a fluid changed, the timer
@@ -177,7 +176,7 @@ class Sandbox:
         really = mat_ch | (old[_FLUID] != new[_FLUID]).any(axis=0)
         n = int(really.sum())
         if n == 0:
-            return EditResult(0, message="nothing to change here", rows=rows)
+            return EditResult(0, message="nothing to change here")
         ys, xs, old, new = ys[really], xs[really], old[:, really], new[:, really].copy()
         new[_FLAGS] = 0
         new[_TIMER] = np.where(mat_ch[really], 0, old[_TIMER])
@@ -187,7 +186,7 @@ class Sandbox:
         self.ledger.book(delta)
         self._undo.append(_Edit(self._stroke_id(), ys, xs, old))
         self._trim_undo()
-        return EditResult(n, delta, "", (int(ys.min()), int(ys.max()) + 1))
+        return EditResult(n, delta, "")
 
     def _commit_box(self, y0, y1, x0, x1, block: np.ndarray, extra=None) -> EditResult:
         """Commit a rectangular block of new cells (plus ``extra`` {(y, x): cell} outside it)."""
@@ -198,7 +197,7 @@ class Sandbox:
             ys = np.concatenate([ys, np.array([p[0] for p in pts], ys.dtype)])
             xs = np.concatenate([xs, np.array([p[1] for p in pts], xs.dtype)])
             new = np.concatenate([new, np.stack([extra[p] for p in pts], axis=1)], axis=1)
-        return self._commit(ys, xs, new, (y0, y1))
+        return self._commit(ys, xs, new)
 
     def _trim_undo(self) -> None:
         if not self._undo:
@@ -320,7 +319,7 @@ class Sandbox:
             extra = self._push_aside(y0, x0, block, mask, amounts)
             if extra is None:
                 return EditResult(0, message=f"no room to push the fluid aside: {tool} not "
-                                  "painted (erase the fluid first)", rows=(y0, y1))
+                                  "painted (erase the fluid first)")
         return self._commit_box(y0, y1, x0, x1, block, extra)
 
     @staticmethod
@@ -346,7 +345,7 @@ class Sandbox:
         wd = self.world
         h, w = wd.mat.shape
         if not (0 <= x < w and 0 <= y < h) or not M.SOLID[wd.mat[y, x]]:
-            return EditResult(0, message="open dam: put the cursor on a wall", rows=(y, y + 1))
+            return EditResult(0, message="open dam: put the cursor on a wall")
         r = max(0, int(size) - 1)
         y0, y1 = max(0, y - r), min(h, y + r + 1)
         x0, x1 = max(0, x - DAM_REACH), min(w, x + DAM_REACH + 1)
@@ -383,7 +382,6 @@ class Sandbox:
         stroke = self._undo[-1].stroke
         cells = 0
         delta = np.zeros(M.NFLUID, np.int64)
-        ys = []
         while self._undo and self._undo[-1].stroke == stroke:
             e = self._undo.pop()
             now = wd.cells[:, e.ys, e.xs]
@@ -392,8 +390,7 @@ class Sandbox:
             wd.cells[:, e.ys, e.xs] = e.old
             self.ledger.book(d)
             delta += d
-            ys += [int(e.ys.min()), int(e.ys.max()) + 1]
-        return EditResult(cells, delta, f"undone ({cells} cells)", (min(ys), max(ys)))
+        return EditResult(cells, delta, f"undone ({cells} cells)")
 
     # --------------------------------------------------------------- the ledger
     def reaction_ledger(self) -> np.ndarray | None:
