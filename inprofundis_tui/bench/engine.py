@@ -6,8 +6,9 @@ released -- the cave a player meets, unsettled -- and the same cave settled to r
 wetter than any generated cave), and the generated cave with oil and lava
 (``bench.scenes.with_oil_and_lava``: the liquids pass's scene).  "Cell-updates per second"
 counts every cell of the grid once per tick (W x H x ticks / seconds), whether the kernel
-visited it or proved it asleep -- the figure a player feels.  Each row also gives the ratio to a memory-scan floor
-measured in the same run: numpy ``count_nonzero`` over the same number of cells.
+visited it or proved it asleep -- the figure a player feels.  Each row also gives the ratio to
+a memory-scan floor measured in the same run: numpy ``count_nonzero`` over the same number of
+cells.
 Every timed call also checks mass: each fluid's total after its ticks equals the total before
 plus what reactions created minus what they used up (the ledger; the property tests check it
 after every single tick).
