@@ -12,6 +12,9 @@ segments).  It adds reaction amounts to ``ctx.sim.ledger`` (created, destroyed p
 appends impacts to ``ctx.sim.hits``.
 
 To add a phenomenon: a module with its kernel and a ``run(ctx)``, and one ``Pass`` line below.
+A pass that ``replaces`` another does that pass's work as well and runs in its place whenever
+both would be on (the liquids pass moves water too, so the water kernel runs only in worlds
+without oil and lava -- and there, alone, it keeps its own fast path).
 """
 
 from __future__ import annotations
@@ -35,6 +38,9 @@ class Pass:
     run: Callable[[TickContext], int]
     wakes: tuple[str, ...]  # layer or material names whose presence switches the pass on
     makes: tuple[str, ...] = ()  # what it can create (switches on the passes that act on it)
+    #: Passes this one stands in for when both are on (it does their work too): the liquids
+    #: pass moves water as well, so with oil or lava present the water kernel is left out.
+    replaces: tuple[str, ...] = ()
 
 
 def _water_pass(ctx: TickContext) -> int:
@@ -47,6 +53,13 @@ def _water_pass(ctx: TickContext) -> int:
     fn(wd.mat, wd.water, wd.flags, sim._solid, sim.seed32, ctx.tick, sim._mark, sim._touch,
        sim._tcnt, sim._segstate, ctx.tc)
     return 0
+
+
+def _liquids_pass(ctx: TickContext) -> int:
+    """Water, oil and lava together, one tick (``simulation/liquids.py``)."""
+    from inprofundis_tui.simulation import liquids
+
+    return liquids.run(ctx)
 
 
 def _fire_pass(ctx: TickContext) -> int:
@@ -63,6 +76,7 @@ def _growth_pass(ctx: TickContext) -> int:
 
 PASSES: list[Pass] = [
     Pass("water", _water_pass, wakes=("water",)),
+    Pass("liquids", _liquids_pass, wakes=("oil", "lava"), replaces=("water",)),
     Pass("gases", gases.run, wakes=("steam", "gas"), makes=("water",)),
     Pass("granular", granular.run, wakes=("sand", "boulder")),
     # fire and lava: nothing burns or boils without a fire cell or lava; they make fire (lava
@@ -84,7 +98,8 @@ def active(present: dict[str, bool]) -> list[Pass]:
                 chosen.append(p)
                 on.update(p.makes)
                 changed = True
-    return [p for p in PASSES if p in chosen]
+    gone = {r for p in chosen for r in p.replaces}
+    return [p for p in PASSES if p in chosen and p.name not in gone]
 
 
 def compile_all() -> None:
