@@ -242,7 +242,9 @@ def test_lava_over_a_pool_crusts_in_the_full_pipeline():
     w.lava[1, 1] = 8
     w.water[2, 1] = 8
     s = Ledgered(w, alone=False).step()
-    assert w.mat[1, 1] == M.ROCK and w.water[2, 1] == 7 and w.steam[2, 1] == 1
+    # the liquids pass runs first: the lava sinks into the pool's cell (density exchange), the
+    # water rises into the lava's, and there they meet: the lava crusts, the water boils
+    assert w.mat[2, 1] == M.ROCK and w.water[1, 1] == 7 and w.steam[1, 1] == 1
     assert s.ledger[M.LAVA].tolist() == [0, 8]
 
 
