@@ -244,7 +244,8 @@ def test_random_closed_worlds_come_to_rest_level(level_check, world):
 
 def test_quiet_certificate_between_calls_sees_every_edit():
     """A world at rest skips its first pass on the next call only while it still equals the
-    saved quiet state: digging rock or adding water between calls is seen, exactly."""
+    saved quiet state: digging rock or adding water between calls (reported with
+    ``invalidate``, as every outside writer must since sleep lasts across calls) is seen."""
     world = read_level(LEVELS / "u_tube.txt")
     sim = Simulator(world)
     assert run_to_rest(world) is not None
@@ -252,6 +253,7 @@ def test_quiet_certificate_between_calls_sees_every_edit():
     assert sim.step(5).tolist() == [0] * 5
     # Dig a side pocket beside the full pipe (rock -> air): pressure must push into it.
     world.mat[15, 16] = M.AIR
+    sim.invalidate(16, 15, 17, 16)
     fresh = world.copy()
     got = sim.step(30)
     want = Simulator(fresh).step(30)
@@ -260,6 +262,7 @@ def test_quiet_certificate_between_calls_sees_every_edit():
     # Water added into the right leg (the same rock): seen too.
     sim.step(500)
     world.water[5, 14] = CAP
+    sim.invalidate(14, 5, 15, 6)
     fresh = world.copy()
     assert sim.step(40).tolist() == Simulator(fresh).step(40).tolist()
     assert world.same_cells(fresh)

@@ -90,7 +90,7 @@ class ParamSim:
         out = np.zeros(n, np.int64)
         W.water_ticks_with_jit(wd.mat, wd.water, wd.flags, self.solid, seed32(wd.seed), wd.tick,
                                self.rules_id, self.mark, self.touch, self.tcnt, self.segstate,
-                               out, self.units, self.every, self.psave, self.pvalid)
+                               out, self.units, self.every, self.psave, self.pvalid, 1)
         wd.tick += n
         return out
 

@@ -74,7 +74,8 @@ class SimRunner:
             raise ValueError(f"unknown region mode {region!r} (choose from {', '.join(REGION_MODES)})")
         self.world = world
         self.sim = Simulator(world, rules=rules or DEFAULT_RULES, engine=engine)
-        self.sandbox = Sandbox(world, reactions=self.reactions)
+        self.sandbox = Sandbox(world, reactions=self.reactions,
+                               on_write=self.sim.invalidate_cells)
         self.lock = threading.RLock()
         self.rate = int(rate)
         self.threaded = threaded
@@ -96,6 +97,7 @@ class SimRunner:
         self.view: tuple[int, int, int, int] | None = None
         self._full_cost: float | None = None  # seconds per tick of the whole world (measured)
         self._full_batches = 0
+        self._last_stepper = None
         self.regional = RegionSimulator(
             world, rules=self.sim.rules, engine=engine, margin=REGION_MARGIN, catch_up="auto",
             catch_ticks=REGION_CATCH_TICKS, settle=settle_fast,
@@ -192,6 +194,9 @@ class SimRunner:
         if n <= 0:
             return self.last_changed
         stepper = self.regional if self._regional_now() else self.sim
+        if stepper is self.sim and self._last_stepper is self.regional:
+            self.sim.invalidate()  # region mode wrote the world behind the full simulator's back
+        self._last_stepper = stepper
         if self.pour_at is not None:
             # The hose tops its cells up before every tick, so it is applied tick by tick.
             x, y, size = self.pour_at

@@ -117,6 +117,9 @@ class Sandbox:
     #: ``Simulator.ledger``, or a function returning it (``SimRunner.reactions``: the whole
     #: world's and region mode's simulators together).
     reactions: object = None
+    #: Called with (ys, xs) of the cells every edit wrote (``Simulator.invalidate_cells``:
+    #: the engine's sleep lasts across steps, so it must hear of every outside write).
+    on_write: object = None
     ledger: Ledger = field(init=False)
     _undo: list = field(default_factory=list, init=False)
     _stroke: int = field(default=0, init=False)
@@ -183,6 +186,8 @@ class Sandbox:
         delta = (new[_FLUID].sum(axis=1, dtype=np.int64)
                  - old[_FLUID].sum(axis=1, dtype=np.int64))
         wd.cells[:, ys, xs] = new
+        if self.on_write is not None:
+            self.on_write(ys, xs)
         self.ledger.book(delta)
         self._undo.append(_Edit(self._stroke_id(), ys, xs, old))
         self._trim_undo()
@@ -388,6 +393,8 @@ class Sandbox:
             cells += int((now != e.old).any(axis=0).sum())
             d = e.old[_FLUID].sum(axis=1, dtype=np.int64) - now[_FLUID].sum(axis=1, dtype=np.int64)
             wd.cells[:, e.ys, e.xs] = e.old
+            if self.on_write is not None:
+                self.on_write(e.ys, e.xs)
             self.ledger.book(d)
             delta += d
         return EditResult(cells, delta, f"undone ({cells} cells)")

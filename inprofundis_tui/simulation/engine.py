@@ -136,6 +136,9 @@ class Simulator:
         #: Debug / oracle switch: never take the water-only fast path (every tick through the
         #: pipeline).  Results are identical either way; tests compare the two.
         self.force_pipeline = False
+        #: Debug / oracle switch: every tick starts with every segment awake (no sleep kept
+        #: between ticks or calls).  Results are identical either way; tests compare the two.
+        self.always_awake = False
         self._resize()
 
     def _resize(self) -> None:
@@ -146,6 +149,39 @@ class Simulator:
         self._segstate = np.zeros((7, self.world.height + 1, (w + W.SEG - 1) // W.SEG), np.int64)
         self._snap = None
         self.scratch: dict[str, np.ndarray] = {}  # per-pass buffers, keyed by the pass
+        self._awake = True  # the next fast-path call starts all-awake
+
+    # ------------------------------------------------------------------ invalidation
+    def invalidate(self, x0: int = 0, y0: int = 0, x1: int | None = None,
+                   y1: int | None = None) -> None:
+        """Report that cells [x0, x1) x [y0, y1) were written outside the kernels (painting,
+        pouring, the player, undo, a quick settle...).  Sleep lasts across ``step`` calls, so
+        every such writer must report here; with no arguments, the whole world.
+
+        The rectangle's row segments get a write, exactly as if a kernel had written them: a
+        sleeping segment whose reach covers one wakes (its own row and the row above read it).
+        """
+        wd = self.world
+        h, w = wd.height, wd.width
+        x1 = w if x1 is None else min(int(x1), w)
+        y1 = h if y1 is None else min(int(y1), h)
+        x0, y0 = max(0, int(x0)), max(0, int(y0))
+        if x0 >= x1 or y0 >= y1:
+            return
+        if (x1 - x0) * (y1 - y0) * 4 >= w * h or self._segstate.shape[1] != h + 1:
+            self._awake = True  # most of the world: cheaper to wake everything
+            return
+        wcount = self._segstate[1]
+        rcnt = self._segstate[5]
+        g0, g1 = x0 // W.SEG, (x1 - 1) // W.SEG + 1
+        wcount[y0:y1, g0:g1] += 1
+        rcnt[y0:y1, 0] += 1
+
+    def invalidate_cells(self, ys, xs) -> None:
+        """``invalidate`` of the bounding box of the cells (ys[i], xs[i])."""
+        if len(ys):
+            self.invalidate(int(np.min(xs)), int(np.min(ys)), int(np.max(xs)) + 1,
+                            int(np.max(ys)) + 1)
 
     @property
     def seed32(self) -> int:
@@ -174,9 +210,15 @@ class Simulator:
             return out
         passes = self.active_passes()
         if not self.force_pipeline and [p.name for p in passes] == ["water"]:
-            self._water_only(ticks, out)
+            if self.always_awake:
+                for i in range(ticks):  # the oracle: each tick from all-awake
+                    self._awake = True
+                    self._water_only(1, out[i:i + 1])
+            else:
+                self._water_only(ticks, out)
         else:
             self._pipeline(passes, ticks, out, count == "every")
+            self._awake = True  # the pipeline keeps no sleep state for the fast path
         return out
 
     # ------------------------------------------------------------------ the two paths
@@ -185,8 +227,9 @@ class Simulator:
         ticks_fn = W.water_ticks_jit if self.engine == "numba" else _water_ticks_py
         ticks_fn(
             wd.mat, wd.water, wd.flags, self._solid, self.seed32, wd.tick, self._rules_id,
-            self._mark, self._touch, self._tcnt, self._segstate, out,
+            self._mark, self._touch, self._tcnt, self._segstate, out, 1 if self._awake else 0,
         )
+        self._awake = False  # sleep lasts into the next call (writers report: invalidate)
         wd.tick += ticks
 
     def _pipeline(self, passes, ticks: int, out: np.ndarray, every: bool) -> None:
@@ -203,6 +246,8 @@ class Simulator:
             counted = every or i == ticks - 1
             if counted and (i == 0 or not every):
                 self._snap[...] = wd.cells  # later counted ticks: diff leaves snap == cells
+            if self.always_awake:
+                self._segstate[...] = 0
             ctx = P.TickContext(self, wd.tick, i + 1)
             for p in passes:
                 foreign = p.run(ctx)

@@ -617,5 +617,29 @@ def run(ctx) -> int:
         mark = np.zeros(wd.width, np.int64)
         sim.scratch["liquids_mark"] = mark
     fn = tick_function(sim.classic, sim.engine)
-    return int(fn(wd.mat, liquid_layers(wd), wd.flags, sim._solid, VISC_TABLE, sim.seed32,
-                  ctx.tick, mark))
+    pressured = 0
+    if sim.rules == "pressure":
+        # Pressure acts on the water first, as the water pass's pressure tick does, with the
+        # cells holding oil or lava closed to it (simulation/pressure.py).
+        pressured = int(_pressure_fn(sim.engine)(wd.mat, wd.water, wd.oil, wd.lava, wd.flags,
+                                                 sim._solid, sim._segstate))
+    return pressured + int(fn(wd.mat, liquid_layers(wd), wd.flags, sim._solid, VISC_TABLE,
+                              sim.seed32, ctx.tick, mark))
+
+
+_PRESSURE_PY = []
+
+
+def _pressure_fn(engine):
+    from inprofundis_tui.simulation import pressure as PR
+
+    if engine == "numba":
+        return PR.pressure_among_liquids_jit
+    if not _PRESSURE_PY:
+        from inprofundis_tui.core import hashing
+
+        _PRESSURE_PY.append(rebind(
+            PR.pressure_among_liquids, "pressure_among_liquids_py",
+            pressure_pass=rebind(PR.pressure_pass, "pressure_pass_py",
+                                 trailing_zeros=hashing.trailing_zeros64)))
+    return _PRESSURE_PY[0]

@@ -74,7 +74,7 @@ from __future__ import annotations
 import numpy as np
 
 from inprofundis_tui.simulation.hashjit import trailing_zeros
-from inprofundis_tui.simulation.jitconfig import kernel
+from inprofundis_tui.simulation.jitconfig import kernel, rebind
 
 CAP = 8
 SEG = 32  # must equal water.SEG (the sleep segment width)
@@ -452,3 +452,33 @@ def open_mask(mat, solid, opn):
 
 
 open_mask_jit = kernel(open_mask)
+
+
+def pressure_among_liquids(mat, water, oil, lava, flags, solid, segstate):
+    """The pressure pass on the water of a world that also holds oil or lava (the liquids
+    pass runs it first under the ``pressure`` rules).  A cell holding oil or lava is closed to
+    it -- neither part of a body nor a target -- so no cell ever exceeds its capacity; on a
+    world without oil and lava this is exactly the pressure tick's pass, so which kernel runs a
+    tick (liquids or water) never changes the result.  Returns the cells it wrote."""
+    H = water.shape[0]
+    W = water.shape[1]
+    opn = np.empty((H, W), np.uint8)
+    for y in range(H):
+        for x in range(W):
+            opn[y, x] = 1 if (solid[mat[y, x]] == 0 and oil[y, x] == 0 and lava[y, x] == 0) else 0
+    cap = H * W // 32 + 64
+    nlog = -1
+    while nlog < 0:
+        runs = np.empty((RUN_ROWS, cap), np.int64)
+        best = np.empty((BEST_ROWS, cap), np.int64)
+        plog = np.empty((5, 2 * cap), np.int64)
+        pmark = np.zeros((H, W), np.uint8)
+        seg_seen = np.full((H, segstate.shape[2]), -1, np.int64)
+        nlog = pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, UNITS,
+                             seg_seen)
+        cap *= 2
+    return nlog
+
+
+pressure_among_liquids_jit = kernel(rebind(pressure_among_liquids, "pressure_among_liquids_jit",
+                                           pressure_pass=pressure_pass_jit))

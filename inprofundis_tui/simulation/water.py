@@ -474,7 +474,7 @@ water_tick_level = kernel(rebind(water_tick, "water_tick_level", RULES=RULES_LEV
 
 
 def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt, segstate,
-                     out_changed, p_units, p_every, psave, pvalid):
+                     out_changed, p_units, p_every, psave, pvalid, awake):
     """``water_ticks`` with the pressure pass's parameters: ``p_units`` units per move at most,
     a pass on every tick whose number is a multiple of ``p_every`` (``simulation/pressure.py``).
 
@@ -484,8 +484,12 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
     when pvalid[0] is 1).  If the world still equals it the first pass is skipped too, so a
     world at rest pays two compares per call, not a pass.  psave[3] is the pass's all-zero
     mark plane (kept, so no call clears H x W bytes).
+    awake: 1 clears the sleep bookkeeping (every segment awake), 0 keeps the sleep state of
+    the previous call -- exact as long as every write made between calls was reported into
+    ``segstate`` (``engine.Simulator.invalidate``).
     """
-    segstate[:] = 0
+    if awake != 0:
+        segstate[:] = 0
     touch[0:2] = 0  # stamps
     tcnt[:] = 0
     H = water.shape[0]
@@ -578,19 +582,20 @@ def pressure_state(segstate, water):
 def make_water_ticks(ticks_with):
     """``water_ticks(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt, segstate,
     out_changed)``: run ``len(out_changed)`` ticks from tick ``tick0``; out_changed[i] gets tick
-    i's count.  The sleep bookkeeping starts from all-awake on every call (``segstate`` is
-    cleared), so edits made between calls (painting, quick settling) need no notification.  The
+    i's count.  ``awake=1`` (the default) starts the sleep bookkeeping all-awake (``segstate``
+    cleared), so edits made between calls need no notification; ``awake=0`` keeps the previous
+    call's sleep state (the engine does, and reports every edit: ``Simulator.invalidate``).  The
     ``pressure`` rules run the pressure pass before each tick's ordinary rules with the default
     parameters; its quiet certificate is checked against the world, never trusted."""
 
     def water_ticks(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt, segstate,
-                    out_changed):
+                    out_changed, awake=1):
         if rules == RULES_PRESSURE:
             psave, pvalid = pressure_state(segstate, water)
         else:
             psave, pvalid = _NO_SAVE, np.zeros(2, np.int64)
         return ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt,
-                          segstate, out_changed, P_UNITS, P_EVERY, psave, pvalid)
+                          segstate, out_changed, P_UNITS, P_EVERY, psave, pvalid, awake)
 
     return water_ticks
 
