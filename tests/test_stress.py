@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import numba
 import numpy as np
@@ -63,7 +64,7 @@ def test_worlds_are_a_pure_function_of_seed_and_index():
 
 
 def test_rotation_meets_the_awkward_shapes_early():
-    specs = [S.world_spec(0, i) for i in range(8 * 16)]
+    specs = [S.world_spec(0, i) for i in range(len(S.KINDS) * 16)]
     shapes = {(s.width, s.height) for s in specs}
     assert (1, 1) in shapes
     assert any(w == 1 and h > 1 for w, h in shapes) and any(h == 1 and w > 1 for w, h in shapes)
@@ -71,7 +72,31 @@ def test_rotation_meets_the_awkward_shapes_early():
     combos = {(s.kind, s.layout, s.rules) for s in specs}
     for kind in ("tiny", "small", "big"):
         assert {(lay, r) for k, lay, r in combos if k == kind} == {
-            (lay, r) for lay in S.LAYOUTS for r in ("classic", "level")}
+            (lay, r) for lay in S.LAYOUTS for r in S.RULESETS}
+    for kind in S.MATERIAL_KINDS:  # every material layout on every ruleset, at every size
+        assert {(lay, r) for k, lay, r in combos if k == kind} == {
+            (lay, r) for lay in S.MATERIAL_LAYOUTS for r in S.RULESETS}
+    shapes = {(s.width, s.height) for s in specs if s.kind == "mtiny"}
+    assert (1, 1) in shapes
+    assert any(w == 1 and h > 1 for w, h in shapes) and any(h == 1 and w > 1 for w, h in shapes)
+
+
+def test_material_worlds_hold_every_material_and_fluid():
+    mats, fluids, mixed = set(), set(), False
+    for i in range(len(S.KINDS) * 8):
+        spec = S.world_spec(0, i)
+        if spec.kind != "msmall":
+            continue
+        w = S.make_world(spec)
+        w.validate()
+        mats |= set(np.unique(w.mat).tolist())
+        fluids |= {f for f in range(M.NFLUID) if w.fluid(f).any()}
+        mixed |= bool(((w.cells[[1, 2, 3]] > 0).sum(axis=0) >= 2).any())
+        if spec.layout == "mix_full":
+            assert (w.liquid_total() == 8).all() and (w.gas_total() == 8).all()
+        if spec.layout == "mix_solid":
+            assert w.solid.all()
+    assert mats == set(M.CELL_MATERIALS) and fluids == set(range(M.NFLUID)) and mixed
 
 
 # ------------------------------------------------------------------ each invariant fires
@@ -246,9 +271,94 @@ def test_a_crash_is_a_violation_not_the_end_of_the_run(monkeypatch):
 
     monkeypatch.setattr(S, "check_world", flaky)
     # A clock that advances a second per reading: the loop visits worlds 0..8, and of those
-    # runs the tiny ones, 0-3 and 8.
+    # runs the tiny ones, 0-3.
     summary = S.stress(10, kinds=("tiny",), clock=iter(range(10**6)).__next__)
-    assert summary["worlds"] == 5 and summary["violations"] == 1
+    assert summary["worlds"] == 4 and summary["violations"] == 1
     assert summary["first_violation"]["check"] == "exception"
     assert summary["first_violation"]["world"]["index"] == 2
     assert summary["first_violation"]["detail"] == "IndexError('boom')"
+
+
+# ------------------------------------------------------------------ material worlds
+def test_short_material_run_passes(cli):
+    if numba.config.DISABLE_JIT:  # coverage run: plain-Python kernels
+        summary = S.stress(1, seed=3, kinds=("mtiny",))
+    else:
+        rc, out, err = cli("stress", "--seconds", "3", "--seed", "3", "--kinds", "mtiny,msmall")
+        assert rc == 0, (out, err)
+        summary = json.loads(out)
+        assert summary["cell_ticks_by_kind"]["msmall"] > 0
+    assert summary["violations"] == 0 and summary["first_violation"] is None
+    assert set(summary["cell_ticks_by_kind"]) <= {"mtiny", "msmall"}
+    assert set(summary["cell_ticks_by_layout"]) <= set(S.MATERIAL_LAYOUTS)
+    assert len(summary["cell_ticks_by_layout"]) >= 3
+    assert summary["rerun_cell_ticks"] == summary["cell_ticks"]  # step(n) rerun of each
+    assert summary["other_engine_cell_ticks"] > 0  # tiny ones on the python engine too
+    assert summary["rest"]["worlds"] >= 1
+
+
+def test_injected_fault_on_a_material_world_exits_1(cli):
+    rc, out, err = cli("stress", "--seconds", "0", "--inject-fault", "--kinds", "msmall")
+    assert rc == 1, (out, err)
+    summary = json.loads(out)
+    fault, first = summary["fault"], summary["first_violation"]
+    assert summary["violations"] == 1
+    assert first["check"] == "ledger" and first["tick"] == fault["tick"]
+    spec = S.world_spec(0, fault["world"])
+    assert spec.kind == "msmall" and first["world"]["index"] == spec.index
+    got, want = map(int, re.fullmatch(r"oil: got (\d+), want (\d+)", first["detail"]).groups())
+    assert got == want + 1  # (fire may have burnt oil before: want is the ledger's figure)
+
+
+def test_bad_kinds(cli_error):
+    cli_error("stress", "--kinds", "huge", match=r"--kinds")
+
+
+def _material_world():
+    w = World.empty(6, 4, seed=9)
+    w.mat[3, :] = M.ROCK
+    w.mat[0, 1] = M.SAND
+    w.mat[2, 4] = M.PLAYER
+    w.oil[2, 0] = 3
+    w.fluid(M.GAS)[2, 2] = 4
+    return w
+
+
+def test_material_run_checks_fire():
+    from inprofundis_tui.simulation.stress_materials import MaterialRun
+
+    clean = MaterialRun(_material_world(), "level", record=False)
+    assert all(clean.tick()[1] is None for _ in range(6))
+
+    run = MaterialRun(_material_world(), "level", record=False)
+    run.world.mat[2, 4] = M.AIR  # the player vanishes (not by the simulation)
+    run.prev[...] = run.world.cells  # (an edit before the tick: not the tick's change)
+    c, bad = run.tick()
+    assert (bad["invariant"], bad["x"], bad["y"]) == ("player", 4, 2)
+
+    run = MaterialRun(_material_world(), "level", record=False)
+    run.world.mat[0, 5] = M.NCELL  # an unknown material id
+    run.prev[...] = run.world.cells
+    _, bad = run.tick()
+    assert (bad["invariant"], bad["x"], bad["y"], bad["got"]) == ("material", 5, 0, M.NCELL)
+
+    run = MaterialRun(_material_world(), "level", record=False)
+    _, bad = run.tick(fault=(0, 3, 1))  # one oil unit from nowhere
+    assert bad["invariant"] == "ledger" and bad["fluid"] == "oil"
+
+    run = MaterialRun(_material_world(), "level", record=False, rest_promised=True)
+    run.rest = True  # pretend an earlier tick changed nothing: the falling sand breaks it
+    _, bad = run.tick()
+    assert bad["invariant"] == "rest_kept"
+
+
+@pytest.mark.parametrize("index", [10, 13])
+def test_stress_findings_stay_fixed(index):
+    """Two worlds of the default rotation that found dry cells left with flow flags: the fire
+    pass boiling a cell's last water (index 10), and the liquids pass's one-unit move emptying
+    its giver (index 13; the same fix main made in the water kernel)."""
+    spec = S.world_spec(0, index)
+    assert spec.kind in S.MATERIAL_KINDS
+    totals = S.Totals()
+    S.check_world(spec, totals)
+    assert [v.describe() for v in totals.violations] == []

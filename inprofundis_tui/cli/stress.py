@@ -1,8 +1,8 @@
 """``inprofundis stress``: random worlds checked after every tick; one JSON line (SPEC 4).
 
 Exit status 0 when no invariant was violated, 1 when one was (the JSON names the first: its
-world, tick and cell), 2 for bad arguments.  ``--inject-fault`` adds a unit of water to one
-world mid-run, so a run that reports nothing is known to be able to report something.
+world, tick and cell), 2 for bad arguments.  ``--inject-fault`` adds a unit of water (oil, in
+a material world) to one world mid-run, so a run that reports nothing is known to be able to report something.
 """
 
 from __future__ import annotations
@@ -24,6 +24,17 @@ def seconds_arg(text: str) -> float:
     return value
 
 
+def kinds_arg(text: str) -> tuple[str, ...]:
+    from inprofundis_tui.simulation.stress import KINDS
+
+    kinds = tuple(k for k in text.split(",") if k)
+    unknown = [k for k in kinds if k not in KINDS]
+    if unknown or not kinds:
+        raise CliError(f"--kinds: unknown kind {','.join(unknown) or text!r} (choose from "
+                       f"{', '.join(dict.fromkeys(KINDS))})")
+    return kinds
+
+
 def add_parser(sub, help_text: str) -> None:
     p = sub.add_parser("stress", help=help_text, description=help_text)
     p.add_argument("--seconds", type=seconds_arg, default=10.0,
@@ -32,11 +43,15 @@ def add_parser(sub, help_text: str) -> None:
                    help="seed of the world generator (default 0)")
     p.add_argument("--inject-fault", action="store_true",
                    help="corrupt one world mid-run: the run must report it and exit 1")
+    p.add_argument("--kinds", type=kinds_arg, default=None,
+                   help="only these world kinds, comma-separated (default: all of "
+                        "tiny,small,big water-only and mtiny,msmall,mbig with every material)")
 
 
 def run(args) -> int:
     from inprofundis_tui.simulation.stress import stress
 
-    summary = stress(args.seconds, seed=args.seed, inject_fault=args.inject_fault)
+    kw = {} if args.kinds is None else {"kinds": args.kinds}
+    summary = stress(args.seconds, seed=args.seed, inject_fault=args.inject_fault, **kw)
     print(json.dumps(summary, sort_keys=True))
     return 1 if summary["violations"] else 0

@@ -62,6 +62,7 @@ L_LAVA = LAYER_INDEX["lava"]
 L_STEAM = LAYER_INDEX["steam"]
 L_GAS = LAYER_INDEX["gas"]
 L_FLAGS = LAYER_INDEX["flags"]
+DRY_KEEP = 0xFF ^ (3 | (3 << 6))  # flags bits a cell keeps when its liquids are gone
 L_TIMER = LAYER_INDEX["timer"]
 
 AIR = M.AIR
@@ -305,6 +306,10 @@ def fire_tick(cells, words, solid, fuel, burn, flammable, seed, tick, plane, can
         cells[L_STEAM, y, x] = stm
         cells[L_GAS, y, x] = gas
         cells[L_TIMER, y, x] = tmr
+        if wat + oil + lav == 0 and wat0 + oil0 + lav0 > 0:
+            # the last liquid boiled or burnt away: its flow direction and viscosity wait go
+            # with it ("an empty cell carries no flags", as in the liquid kernels)
+            cells[L_FLAGS, y, x] = int(cells[L_FLAGS, y, x]) & DRY_KEEP
         if m != m0 or wat != wat0 or oil != oil0 or lav != lav0:
             writes += 1
     return writes

@@ -492,7 +492,10 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                             # (cp is lighter than cu, so it is a different layer)
                             liq[cp, y, h] = int(liq[cp, y, h]) - 1
                             liq[cp, y, x] = int(liq[cp, y, x]) + 1
-                        flags[y, x] = dflag
+                        if cp == AIR and cw + co + cl == 1:
+                            flags[y, x] = 0  # the giver is empty: an empty cell carries no flags
+                        else:
+                            flags[y, x] = dflag
                         flags[y, h] = dflag
                         mark[h] = stamp
                         break

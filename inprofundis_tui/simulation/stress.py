@@ -34,10 +34,22 @@ from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import World
 from inprofundis_tui.simulation.engine import RULESETS, Simulator
 from inprofundis_tui.simulation.invariants import CheckedSimulator
+from inprofundis_tui.simulation.stress_materials import (
+    MATERIAL_LAYOUTS, REST_LAYOUTS, MaterialRun, make_material_world, material_fault_for)
 
-KINDS = ("tiny", "tiny", "tiny", "tiny", "small", "small", "small", "big")
+#: The rotation: water-only kinds first (as before the material worlds), then the material
+#: kinds (prefix "m", ``stress_materials``).  A material world costs ~5x more per cell-tick
+#: (the whole pass pipeline, one ``step(1)`` call per tick: measured 1.0e7 cell-ticks/s on
+#: big material worlds against 5.8e7 on big water worlds), so big material worlds come once
+#: per two water blocks: about a third of the run's time, and the total still passes 1e9
+#: cell-ticks in 30 s.
+_WATER_BLOCK = ("tiny", "tiny", "tiny", "tiny", "small", "small", "small", "big")
+_MATERIAL_BLOCK = ("mtiny", "mtiny", "msmall", "mtiny", "mtiny", "msmall")
+KINDS = _WATER_BLOCK + _MATERIAL_BLOCK + ("mbig",) + _WATER_BLOCK + _MATERIAL_BLOCK
+WATER_KINDS = ("tiny", "small", "big")
+MATERIAL_KINDS = ("mtiny", "msmall", "mbig")
 LAYOUTS = ("random", "full", "solid", "checker", "cave", "rain", "water_checker", "empty")
-TICKS = {"tiny": 40, "small": 160, "big": 120}
+TICKS = {"tiny": 40, "small": 160, "big": 120, "mtiny": 24, "msmall": 120, "mbig": 50}
 CHUNK = 64  # ticks per call while waiting for rest (each call starts all-awake)
 FAULT_TICK = 10  # --inject-fault: the tick index (within its world) that gets the extra unit
 
@@ -69,21 +81,27 @@ def world_spec(seed: int, index: int) -> WorldSpec:
     rng = np.random.default_rng([seed, index])
     kind = KINDS[index % len(KINDS)]
     n = (index // len(KINDS)) * KINDS.count(kind) + KINDS[: index % len(KINDS)].count(kind)
-    if kind == "tiny":
+    if kind in ("tiny", "mtiny"):
         shape, n = n % 4, n // 4
         w, h = [(1, 1), (1, int(rng.integers(2, 13))), (int(rng.integers(2, 13)), 1),
                 (int(rng.integers(1, 13)), int(rng.integers(1, 13)))][shape]
-    elif kind == "small":
+    elif kind in ("small", "msmall"):
         w, h = int(rng.integers(9, 121)), int(rng.integers(2, 61))
+    elif kind == "mbig":
+        w, h = int(rng.integers(200, 701)), int(rng.integers(60, 251))
     else:
         w, h = int(rng.integers(500, 1301)), int(rng.integers(100, 501))
     rules = RULESETS[n % len(RULESETS)]
-    layout = LAYOUTS[(n // len(RULESETS)) % len(LAYOUTS)]
+    layouts = MATERIAL_LAYOUTS if kind in MATERIAL_KINDS else LAYOUTS
+    layout = layouts[(n // len(RULESETS)) % len(layouts)]
     return WorldSpec(index, int(rng.integers(0, 2**63)), kind, layout, rules, w, h)
 
 
 def make_world(spec: WorldSpec) -> World:
-    """The world a spec describes: rock, water levels, flags on wet cells, a random tick."""
+    """The world a spec describes: rock, water levels, flags on wet cells, a random tick
+    (material kinds: ``stress_materials.make_material_world``)."""
+    if spec.kind in MATERIAL_KINDS:
+        return make_material_world(spec)
     rng = np.random.default_rng([spec.seed, 1])
     h, w, lay = spec.height, spec.width, spec.layout
     world = World.empty(w, h, seed=spec.seed)
@@ -162,6 +180,8 @@ class Totals:
     other_cell_ticks: int = 0
     by_rules: dict = field(default_factory=dict)
     cell_ticks_by_layout: dict = field(default_factory=dict)
+    cell_ticks_by_kind: dict = field(default_factory=dict)
+    seconds_by_kind: dict = field(default_factory=dict)
     rest_worlds: int = 0  # worlds that had to come to rest, and did
     rest_ticks_max: int = 0  # the slowest of them: ticks until a tick changed nothing
     rest_budget_share_max: float = 0.0  # ... as a share of its budget
@@ -180,6 +200,8 @@ def _state(world: World) -> np.ndarray:
 
 def check_world(spec: WorldSpec, totals: Totals, fault=None) -> None:
     """Run one world's three checks, adding to ``totals`` (violations included)."""
+    if spec.kind in MATERIAL_KINDS:
+        return check_material_world(spec, totals, fault)
     world0 = make_world(spec)
     cells = spec.width * spec.height
     expect_rest = spec.rules == "level" and spec.kind != "big"
@@ -263,8 +285,83 @@ def check_world(spec: WorldSpec, totals: Totals, fault=None) -> None:
     totals.other_cell_ticks += cells * ticks
 
 
+def check_material_world(spec: WorldSpec, totals: Totals, fault=None) -> None:
+    """A material world's checks (``stress_materials``): the primary run, ``step(1)`` per tick
+    with every invariant after each; the same world in one ``step(n)`` call (rerun and
+    step(n) == n x step(1)); tiny worlds on the python engine, tick by tick."""
+    world0 = make_world(spec)
+    cells = spec.width * spec.height
+    expect_rest = spec.layout in REST_LAYOUTS and spec.rules != "classic" and spec.kind != "mbig"
+    primary = world0.copy()
+    run = MaterialRun(primary, spec.rules, record=spec.kind == "mtiny", rest_promised=expect_rest)
+    lay = totals.cell_ticks_by_layout
+    budget = rest_budget(spec.width, spec.height) if expect_rest else TICKS[spec.kind]
+    extra = None  # ticks still to run after the first quiet tick (rest_kept)
+    for i in range(budget):
+        c, bad = run.tick(fault if fault is not None and i == fault[0] else None)
+        totals.cell_ticks += cells
+        lay[spec.layout] = lay.get(spec.layout, 0) + cells
+        if bad is not None:
+            detail = f"got {bad['got']}, want {bad['want']}"
+            if "fluid" in bad:
+                detail = f"{bad['fluid']}: {detail}"
+            totals.violations.append(Violation(spec, bad["invariant"], bad["tick"], bad["x"],
+                                               bad["y"], detail))
+            return
+        if expect_rest:
+            if extra is None and c == 0:
+                totals.rest_worlds += 1
+                totals.rest_ticks_max = max(totals.rest_ticks_max, i + 1)
+                totals.rest_budget_share_max = max(totals.rest_budget_share_max,
+                                                   (i + 1) / budget)
+                extra = 2
+            elif extra is not None:
+                extra -= 1
+                if extra == 0 and (fault is None or i >= fault[0]):
+                    break
+    else:
+        if expect_rest and extra is None:
+            totals.violations.append(Violation(
+                spec, "rest_reached", world0.tick + budget,
+                detail=f"{spec.rules} rules: no tick without change within {budget} ticks"))
+            return
+    counts = np.array(run.counts, np.int64)
+    ticks = len(counts)
+
+    # 2. the same world in one step(n) call: a rerun, and step(n) == n x step(1).
+    again = world0.copy()
+    sim = Simulator(again, spec.rules, "numba")
+    counts2 = sim.step(ticks)
+    totals.rerun_cell_ticks += cells * ticks
+    if not np.array_equal(counts, counts2) or not again.same_cells(primary):
+        t = int(np.argmax(counts != counts2)) if not np.array_equal(counts, counts2) else ticks - 1
+        cell = _first_diff(_state(again), _state(primary))
+        totals.violations.append(Violation(
+            spec, "rerun", world0.tick + t, *(cell or (None, None)),
+            detail=f"one step({ticks}) call differs from {ticks} x step(1)"))
+        return
+
+    # 3. tiny worlds on the python engine, tick by tick.
+    if run.hist is None:
+        return
+    other = world0.copy()
+    osim = Simulator(other, spec.rules, "python")
+    for t in range(ticks):
+        c = int(osim.step(1)[0])
+        cell = _first_diff(_state(other), run.hist[t])
+        if cell is not None or c != counts[t]:
+            totals.violations.append(Violation(
+                spec, "other_engine", world0.tick + t, *(cell or (None, None)),
+                detail=f"python step(1) x n: changed {c} vs {counts[t]}"))
+            return
+    totals.other_cell_ticks += cells * ticks
+
+
 def fault_for(spec: WorldSpec):
-    """(tick index, x, y) of an open cell that can take one more unit, or None."""
+    """(tick index, x, y) of an open cell that can take one more unit, or None.  Small water
+    worlds get a unit of water, material worlds (not tiny) a unit of oil."""
+    if spec.kind in ("msmall", "mbig"):
+        return material_fault_for(spec)
     world = make_world(spec)
     room = ~world.solid & (world.water < M.CAPACITY)
     if spec.kind != "small" or not room.any():
@@ -283,6 +380,10 @@ def stress(seconds: float, seed: int = 0, inject_fault: bool = False, clock=time
 
     compile_kernels()
     CheckedSimulator(World.empty(3, 2)).run(1)  # JIT/cache load is not stress time
+    warm = World.empty(3, 3)
+    warm.mat[0, 0], warm.mat[0, 1], warm.mat[2, 2] = M.SAND, M.FIRE, M.PLAYER
+    warm.fluid(M.OIL)[1, 1] = 2
+    MaterialRun(warm, "level", record=False).tick()
     totals = Totals()
     fault_info = None
     t0 = clock()
@@ -296,10 +397,15 @@ def stress(seconds: float, seed: int = 0, inject_fault: bool = False, clock=time
         if fault is not None:
             fault_info = {"world": spec.index, "tick": make_world(spec).tick + fault[0],
                           "cell": [fault[1], fault[2]]}
+        c0, s0 = totals.cell_ticks, time.perf_counter()
         try:
             check_world(spec, totals, fault)
         except Exception as e:  # a crash in a kernel is a finding, not the end of the run
             totals.violations.append(Violation(spec, "exception", detail=repr(e)))
+        k = totals.cell_ticks_by_kind
+        k[spec.kind] = k.get(spec.kind, 0) + totals.cell_ticks - c0
+        k = totals.seconds_by_kind
+        k[spec.kind] = k.get(spec.kind, 0) + time.perf_counter() - s0
         totals.worlds += 1
         totals.by_rules[spec.rules] = totals.by_rules.get(spec.rules, 0) + 1
     elapsed = clock() - t0
@@ -316,6 +422,8 @@ def stress(seconds: float, seed: int = 0, inject_fault: bool = False, clock=time
         "seed": seed,
         "worlds_by_rules": totals.by_rules,
         "cell_ticks_by_layout": totals.cell_ticks_by_layout,
+        "cell_ticks_by_kind": totals.cell_ticks_by_kind,
+        "seconds_by_kind": {k: round(v, 3) for k, v in totals.seconds_by_kind.items()},
         "rest": {"worlds": totals.rest_worlds, "ticks_max": totals.rest_ticks_max,
                  "budget_share_max": round(totals.rest_budget_share_max, 4)},
         "fault": fault_info,
