@@ -319,3 +319,250 @@ def bfs_distance(open_: np.ndarray, x0: int, y0: int) -> np.ndarray:
     return dist
 
 
+
+
+# ------------------------------------------------------------ materials: plain layer lists
+# The material passes act on every layer of a world; their naive twins work on ``Layers``:
+# ``world.cells`` as nested Python lists, indexed [layer][y][x], with the material table's
+# facts looked up by id.  Written from the rules in the module docstrings of
+# simulation/granular.py and simulation/gases.py, one cell at a time, full scans.
+from inprofundis_tui.core import materials as _M  # noqa: E402
+from inprofundis_tui.core import world as _WL  # noqa: E402
+
+L_MAT = _WL.LAYER_INDEX["mat"]
+L_FLAGS = _WL.LAYER_INDEX["flags"]
+L_TIMER = _WL.LAYER_INDEX["timer"]
+L_FLUIDS = tuple(_WL.FLUID_LAYERS)
+L_STEAM = _WL.FLUID_LAYERS[_M.STEAM]
+L_GAS = _WL.FLUID_LAYERS[_M.GAS]
+L_LIQUIDS = tuple(_WL.LIQUID_LAYERS)
+L_WATER = _WL.FLUID_LAYERS[_M.WATER]
+
+
+@dataclass
+class Layers:
+    cells: list  # [layer][y][x] ints
+    seed: int  # folded to 32 bits
+    tick: int
+
+    @classmethod
+    def from_world(cls, world) -> "Layers":
+        return cls(world.cells.tolist(), seed32(world.seed), int(world.tick))
+
+    def array(self) -> np.ndarray:
+        return np.array(self.cells, np.uint8)
+
+    @property
+    def height(self) -> int:
+        return len(self.cells[0])
+
+    @property
+    def width(self) -> int:
+        return len(self.cells[0][0])
+
+    def mat(self, x: int, y: int) -> int:
+        return self.cells[L_MAT][y][x]
+
+    def is_open(self, x: int, y: int) -> bool:
+        """Inside the world and not a solid material (air, moss, fire)."""
+        return (0 <= x < self.width and 0 <= y < self.height
+                and not bool(_M.MATERIALS["solid"][self.mat(x, y)]))
+
+
+FALLING = 4  # flags bit 2: a falling solid moved this tick
+DIR_BITS = 3  # flags bits 0-1: the liquids' flow direction
+PURPOSE_SIDE = 30  # granular: which way to slide or roll when both sides are free
+
+
+def granular_cell(g: Layers, x: int, y: int, hits: list) -> None:
+    """One sand or boulder cell (simulation/granular.py, rules 1-3).
+
+    1. The cell below is open (air, moss, fire): fall into it.
+    2. Else, unless this is the bottom row (the floor stops it, no report): if the solid was
+       falling (flags bit 2) it has landed -- report (x, y+1, material below) -- and sand, or a
+       boulder on a boulder, goes diagonally down to a side whose neighbour and the cell under
+       that are both open; both sides free: hash5(..., 30) & 1 == 1 picks the right.
+    3. Nothing to do: the falling bit clears.  A move is a swap: every fluid of the target moves
+       up into the cell left behind (which becomes air, with the target's flow bits and timer
+       0); the target gets the solid, its flags (flow bits cleared, falling bit set) and timer.
+    """
+    m = g.mat(x, y)
+    f = g.cells[L_FLAGS][y][x]
+    target = None
+    if y + 1 < g.height:
+        below = g.mat(x, y + 1)
+        if g.is_open(x, y + 1):
+            target = x
+        else:
+            if f & FALLING:
+                hits.append((x, y + 1, below))
+            if m == _M.SAND or below == _M.BOULDER:
+                left = g.is_open(x - 1, y) and g.is_open(x - 1, y + 1)
+                right = g.is_open(x + 1, y) and g.is_open(x + 1, y + 1)
+                if left and right:
+                    target = x + 1 if hash5(g.seed, g.tick, x, y, PURPOSE_SIDE) & 1 else x - 1
+                elif left:
+                    target = x - 1
+                elif right:
+                    target = x + 1
+    c = g.cells
+    if target is None:
+        c[L_FLAGS][y][x] = f & ~FALLING
+        return
+    tx, ty = target, y + 1
+    for k in L_FLUIDS:
+        c[k][y][x] = c[k][ty][tx]
+        c[k][ty][tx] = 0
+    c[L_MAT][ty][tx] = m
+    c[L_MAT][y][x] = _M.AIR
+    c[L_FLAGS][y][x] = c[L_FLAGS][ty][tx] & DIR_BITS
+    c[L_FLAGS][ty][tx] = (f & ~DIR_BITS) | FALLING
+    c[L_TIMER][ty][tx] = c[L_TIMER][y][x]
+    c[L_TIMER][y][x] = 0
+
+
+def granular_tick(g: Layers) -> list:
+    """One falling-solids tick in place: rows bottom-up, each row left-to-right when (row +
+    tick) is even, right-to-left when odd; every sand and boulder cell gets its rule (solids
+    only move down a row, so none is met twice).  Returns the impacts (x, y, material)."""
+    hits: list = []
+    for y in range(g.height - 1, -1, -1):
+        xs = range(g.width)
+        if (y + g.tick) % 2 == 1:
+            xs = reversed(xs)
+        for x in xs:
+            if g.mat(x, y) in (_M.SAND, _M.BOULDER):
+                granular_cell(g, x, y, hits)
+    g.tick += 1
+    return hits
+
+
+GAS_PURPOSE_TIE = 20
+GAS_PURPOSE_CONDENSE = 21  # steam units 0-3: hash bytes 0-3
+GAS_PURPOSE_CONDENSE_MORE = 22  # steam units 4-7
+CONDENSE_CHANCE = 2  # in 256, per unit and tick
+
+
+def gas_total(g: Layers, x: int, y: int) -> int:
+    return g.cells[L_STEAM][y][x] + g.cells[L_GAS][y][x]
+
+
+def gas_capped(g: Layers, x: int, y: int) -> bool:
+    """Gas here cannot rise: the cell above is solid, the top border, or full of gas."""
+    return y == 0 or not g.is_open(x, y - 1) or gas_total(g, x, y - 1) >= FULL
+
+
+def take_units(g: Layers, x: int, y: int, n: int) -> tuple[int, int]:
+    """Remove n gas units from (x, y), steam first; returns (steam, gas) taken."""
+    s = min(n, g.cells[L_STEAM][y][x])
+    g.cells[L_STEAM][y][x] -= s
+    g.cells[L_GAS][y][x] -= n - s
+    return s, n - s
+
+
+def gas_cell(g: Layers, x: int, y: int, nocalc: set, ledger) -> None:
+    """One cell holding gas (simulation/gases.py, steps 1-3)."""
+    c = g.cells
+    # 1. condense: one hash byte per steam unit; as many as the liquid room allows
+    s = c[L_STEAM][y][x]
+    if s > 0:
+        room = FULL - sum(c[k][y][x] for k in L_LIQUIDS)
+        if room > 0:
+            wins = 0
+            for i in range(s):
+                h = hash5(g.seed, g.tick, x, y,
+                          GAS_PURPOSE_CONDENSE if i < 4 else GAS_PURPOSE_CONDENSE_MORE)
+                if (h >> (8 * (i % 4))) & 255 < CONDENSE_CHANCE:
+                    wins += 1
+            n = min(wins, room)
+            c[L_STEAM][y][x] -= n
+            c[L_WATER][y][x] += n
+            ledger[_M.STEAM][1] += n
+            ledger[_M.WATER][0] += n
+    # 2. rise as much as fits, steam first
+    t = gas_total(g, x, y)
+    if t == 0:
+        return
+    if y > 0 and g.is_open(x, y - 1):
+        n = min(t, FULL - gas_total(g, x, y - 1))
+        if n > 0:
+            ms, mg = take_units(g, x, y, n)
+            c[L_STEAM][y - 1][x] += ms
+            c[L_GAS][y - 1][x] += mg
+            t -= n
+    if t == 0:
+        return
+    # 3. spread under the ceiling (the level rules' sideways step, height inverted)
+    left = gas_total(g, x - 1, y) if g.is_open(x - 1, y) else None
+    right = gas_total(g, x + 1, y) if g.is_open(x + 1, y) else None
+    gl = gr = 0
+    while True:
+        here = t - gl - gr
+        ok_l = left is not None and here - (left + gl) >= 2
+        ok_r = right is not None and here - (right + gr) >= 2
+        if ok_l and ok_r:
+            lv, rv = left + gl, right + gr
+            if lv != rv:
+                ok_l = lv < rv
+            else:
+                ok_l = hash5(g.seed, g.tick, x, y, GAS_PURPOSE_TIE) & 1 == 0
+            ok_r = not ok_l
+        if ok_l:
+            gl += 1
+        elif ok_r:
+            gr += 1
+        else:
+            break
+    if gl or gr:
+        for side, n in ((x - 1, gl), (x + 1, gr)):  # the left side is served first
+            if n:
+                ms, mg = take_units(g, x, y, n)
+                c[L_STEAM][y][side] += ms
+                c[L_GAS][y][side] += mg
+                nocalc.add(side)
+        return
+    # plateau transfer: one unit across capped cells at t-1 to a hole
+    holes = {}
+    for step in (-1, 1):
+        k = x + step
+        if not g.is_open(k, y) or gas_total(g, k, y) != t - 1:
+            continue
+        while g.is_open(k, y):
+            level = gas_total(g, k, y)
+            if level <= t - 2:
+                holes[step] = k
+                break
+            if level != t - 1 or k in nocalc:
+                break
+            if not gas_capped(g, k, y):
+                holes[step] = k
+                break
+            k += step
+    if not holes:
+        return
+    if len(holes) == 2:
+        step = 1 if hash5(g.seed, g.tick, x, y, GAS_PURPOSE_TIE) & 1 else -1
+    else:
+        (step,) = holes
+    hole = holes[step]
+    ms, mg = take_units(g, x, y, 1)
+    c[L_STEAM][y][hole] += ms
+    c[L_GAS][y][hole] += mg
+    nocalc.add(hole)
+
+
+def gas_tick(g: Layers, ledger) -> None:
+    """One gases tick in place: rows TOP-down, each row left-to-right when (row + tick) is
+    even, right-to-left when odd; every open cell holding steam or gas that has not received
+    gas sideways this tick gets ``gas_cell``.  ``ledger``: [[created, destroyed]] per fluid."""
+    for y in range(g.height):
+        nocalc: set = set()  # x of cells of this row that received gas sideways
+        xs = range(g.width)
+        if (y + g.tick) % 2 == 1:
+            xs = reversed(xs)
+        for x in xs:
+            if x in nocalc or not g.is_open(x, y):
+                continue
+            if gas_total(g, x, y) > 0:
+                gas_cell(g, x, y, nocalc, ledger)
+    g.tick += 1

@@ -207,3 +207,85 @@ def test_tunnel_tree_joins_every_kept_region(open_, pick):
     dist = naive.bfs_distance((open_ | dug).astype(np.uint8), int(x0), int(y0))
     for r in np.nonzero(keep)[0]:
         assert (dist[labels == r] >= 0).all(), f"region {r} not joined"
+
+
+# ------------------------------------------------------------ material passes, tick by tick
+@st.composite
+def material_worlds(draw):
+    """A small world of an awkward shape holding sand, boulders and every other material, with
+    mixed liquids and gases within the capacities, random flags (flow bits and the liquids'
+    viscosity wait on wet cells, the falling bit on solids), timers, seed and tick."""
+    w, h = draw(WIDTHS), draw(HEIGHTS)
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    share = np.array(draw(st.sampled_from([
+        [5, 1, 1, 3, 2, 1, 1, 1, 1],  # a bit of everything
+        [3, 0, 0, 4, 0, 0, 0, 0, 0],  # sand in air
+        [3, 0, 0, 0, 4, 0, 0, 0, 0],  # boulders in air
+        [1, 0, 0, 2, 2, 0, 0, 0, 0],  # crowded
+        [8, 1, 0, 1, 1, 0, 1, 1, 0],  # mostly open
+    ])), float)
+    mat = rng.choice(np.arange(M.NCELL), (h, w), p=share / share.sum()).astype(np.uint8)
+    world = World.empty(w, h, seed=draw(st.integers(0, 2**40)))
+    world.tick = draw(st.one_of(st.integers(0, 1000), st.integers(2**31, 2**40)))
+    world.mat[:] = mat
+    open_ = ~world.solid
+    steam = draw(st.booleans())
+    for group, names in ((M.LIQUIDS, None), (M.GASES if steam else (M.GAS,), None)):
+        total = np.where(open_ & (rng.random((h, w)) < draw(st.sampled_from([0.2, 0.6, 1.0]))),
+                         rng.integers(0, 9, (h, w)), 0)
+        left = total
+        for f in group[:-1]:
+            a = (rng.random((h, w)) * (left + 1)).astype(np.int64)
+            world.fluid(f)[:] = a
+            left = left - a
+        world.fluid(group[-1])[:] = left
+    wet = world.liquid_total() > 0
+    flags = np.where(wet, rng.choice([0, 1, 3], (h, w)) | rng.choice([0, 64, 128], (h, w)), 0)
+    falls = (mat == M.SAND) | (mat == M.BOULDER)
+    flags |= np.where(falls & (rng.random((h, w)) < 0.5), naive.FALLING, 0)
+    world.flags[:] = flags
+    world.timer[:] = np.where(rng.random((h, w)) < 0.3, rng.integers(0, 40, (h, w)), 0)
+    world.validate()
+    return world
+
+
+def _pass_sim(world: World, engine: str):
+    sim = Simulator(world, "level", engine)
+    return sim
+
+
+@settings(FAST, max_examples=300)
+@given(material_worlds(), st.integers(1, 12), st.sampled_from(["numba", "python"]))
+def test_granular_kernel_matches_reference_every_tick(world, ticks, engine):
+    from inprofundis_tui.simulation import granular
+    from inprofundis_tui.simulation.passes import TickContext
+
+    ref = naive.Layers.from_world(world)
+    sim = _pass_sim(world, engine)
+    for t in range(ticks):
+        sim.hits = []
+        granular.run(TickContext(sim, world.tick, 1))
+        world.tick += 1
+        hits = naive.granular_tick(ref)
+        where = np.argwhere(world.cells != ref.array())
+        assert where.size == 0, f"tick {t}: first difference (layer, y, x) {where[0].tolist()}"
+        assert sorted(sim.hits) == sorted(hits), f"tick {t}"
+
+
+@settings(FAST, max_examples=300)
+@given(material_worlds(), st.integers(1, 12), st.sampled_from(["numba", "python"]))
+def test_gas_kernel_matches_reference_every_tick(world, ticks, engine):
+    """Steam condensing included: the reference draws the same hash bytes (hashing.hash5)."""
+    from inprofundis_tui.simulation import gases
+    from inprofundis_tui.simulation.passes import TickContext
+
+    ref = naive.Layers.from_world(world)
+    ledger = [[0, 0] for _ in range(M.NFLUID)]
+    sim = _pass_sim(world, engine)
+    for t in range(ticks):
+        gases.run(TickContext(sim, world.tick, 1))
+        world.tick += 1
+        naive.gas_tick(ref, ledger)
+        where = np.argwhere(world.cells != ref.array())
+        assert where.size == 0, f"tick {t}: first difference (layer, y, x) {where[0].tolist()}"
+        assert sim.ledger.tolist() == ledger, f"tick {t}"
