@@ -165,28 +165,111 @@ def settle_fast(world: World, max_ticks: int | None = None, max_seconds: float |
                         place_seconds=place, placed=diag["leftover"] == 0, rules=rules)
 
 
+#: Ordinary ticks the warm-up of a generated cave may take to come to rest after the
+#: placements (they are at rest by construction, so normally one tick); a tick budget, not a
+#: time budget, so the result never depends on the machine's speed.
+SETTLE_TICKS = 256
+
+
 def make_cave(seed: int, width: int, height: int, depth: int = 1, settle: bool = True,
               progress=None) -> World:
     """A generated cave, pre-settled (unless ``settle=False``): what ``generate`` writes.
 
+    Pre-settling: the fast water placement, then the contents that sit on the settled water
+    (``generation.wetcontents``: gas domes, lava pools and pits, oil layers), ordinary ticks of the default rules
+    until at rest (at most SETTLE_TICKS), moss grown to saturation, ticks until at rest again.
+    An attempt that does not come to rest within the budget, burns, or loses its dry path from
+    the start to the exit is rejected and the generator's next attempt is used: a cave that is
+    not at rest is never returned.
+
     The returned world is exactly what its level file loads as: tick 0, flags clear (at rest
     that changes nothing, see the module doc).  ``world.meta["settle"]`` holds the report.
     """
-    from inprofundis_tui.generation.caves import generate_cave
+    from inprofundis_tui.generation.caves import generate_with_settled_water
 
     t = time.perf_counter()
     throttle = Throttle(progress, t)
-    world = generate_cave(seed, width, height, depth,
-                          on_stage=lambda stage: throttle(f"generate: {stage}", force=True))
-    world.meta["generate_seconds"] = time.perf_counter() - t
-    if settle:
-        def relay(info: Progress) -> None:  # one clock for the whole run
-            if progress is not None:
-                progress(Progress(info.phase, info.ticks, info.changed,
-                                  time.perf_counter() - t, info.eta, info.fraction))
 
-        report = settle_fast(world, progress=relay if progress is not None else None)
-        world.meta["settle"] = report.as_dict()
-        world.tick = 0
-        world.flags[:] = 0
+    def relay(info: Progress) -> None:  # one clock for the whole run
+        if progress is not None:
+            progress(Progress(info.phase, info.ticks, info.changed,
+                              time.perf_counter() - t, info.eta, info.fraction))
+
+    first = 0
+    rejected = []
+    while True:
+        world, water = generate_with_settled_water(
+            seed, width, height, depth, first_attempt=first,
+            on_stage=lambda stage: throttle(f"generate: {stage}", force=True))
+        world.meta["generate_seconds"] = time.perf_counter() - t
+        if not settle:
+            return world
+        report, why = _pre_settle(world, water, seed, depth,
+                                  relay if progress is not None else None)
+        if not why:
+            break
+        rejected.append(f"attempt {world.meta['attempt']}: {why}")
+        first = world.meta["attempt"] + 1
+    world.meta["settle"] = report.as_dict()
+    if rejected:
+        world.meta["rejected"] = rejected
+    world.tick = 0
+    world.flags[:] = 0
+    world.timer[:] = 0
     return world
+
+
+def _pre_settle(world: World, water, seed: int, depth: int,
+                progress) -> tuple[SettleReport, str]:
+    """Settle one attempt in place (``water``: its fast-settled water, from the generator).
+    Returns (report, the reason it fails; "" if it passes)."""
+    from inprofundis_tui.core import materials as M
+    from inprofundis_tui.generation import wetcontents as wet
+    from inprofundis_tui.generation.caves import attempt_key
+    from inprofundis_tui.generation.drypath import has_dry_path, path_cells
+    from inprofundis_tui.generation.solids import dilate
+    from inprofundis_tui.generation.strata import strata_for_depth
+
+    t = time.perf_counter()
+    if progress is not None:
+        progress(Progress("place water", 0, -1, 0.0, None, None))
+    # The fast water placement (the generator already computed it for the markers).
+    world.water[...] = water
+    world.flags[:] = 0
+    place = time.perf_counter() - t
+    placed = SettleReport("fast", 0, place, -1, False, world.total_water(), place_seconds=place,
+                          placed=True)
+    strata = strata_for_depth(depth)
+    attempt = int(world.meta["attempt"])
+    path = path_cells(world)
+    if path is None:
+        return placed, "no dry path after the water settled"
+    forbid = dilate(path, 1)
+    cave = wet.cave_mask(world)
+    gas = wet.gas_domes(world, strata, attempt_key(seed, attempt, purpose=4), path, cave)
+    pools = wet.lava_pools(world, strata, attempt_key(seed, attempt, purpose=1), forbid, cave)
+    pits = wet.lava_pits(world, strata, attempt_key(seed, attempt, purpose=5), forbid, cave)
+    wet.cool_wood_near_lava(world)
+    oiled = wet.oil_layers(world, strata, attempt_key(seed, attempt, purpose=2), forbid, cave)
+    first = settle_until_rest(world, max_ticks=SETTLE_TICKS, progress=progress)
+    ticks = first.ticks
+    if not first.at_rest:
+        return first, f"not at rest after {SETTLE_TICKS} ticks"
+    moss = wet.saturate_moss(world, strata, attempt_key(seed, attempt, purpose=3), cave)
+    last = settle_until_rest(world, max_ticks=SETTLE_TICKS, progress=progress)
+    ticks += last.ticks
+    report = SettleReport("fast", ticks, time.perf_counter() - t, last.changed_last, last.at_rest,
+                          world.total_water(), rest_tick=ticks if last.at_rest else None,
+                          stopped=last.stopped, place_seconds=place, placed=True,
+                          rules=last.rules)
+    if progress is not None:  # the total over both runs
+        progress(Progress("settling", ticks, last.changed_last, 0.0, 0.0, None))
+    world.meta.update(gas_dome_units=gas, lava_pools=pools, lava_pits=pits, oil_lakes=oiled, moss_cells=moss)
+    if not last.at_rest:
+        return report, f"not at rest after moss ({SETTLE_TICKS} ticks)"
+    if (world.mat == M.FIRE).any():
+        return report, "something caught fire"
+    if not has_dry_path(world):
+        return report, "the dry path was lost"
+    world.validate()
+    return report, ""
