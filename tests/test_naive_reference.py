@@ -289,3 +289,28 @@ def test_gas_kernel_matches_reference_every_tick(world, ticks, engine):
         where = np.argwhere(world.cells != ref.array())
         assert where.size == 0, f"tick {t}: first difference (layer, y, x) {where[0].tolist()}"
         assert sim.ledger.tolist() == ledger, f"tick {t}"
+
+
+@settings(FAST, max_examples=150)
+@given(material_worlds(), st.integers(1, 10), st.sampled_from(["numba", "python"]))
+def test_pipeline_matches_reference_on_dry_gas_and_solids(world, ticks, engine):
+    """The whole tick (``Simulator.step``) on worlds holding cave gas, sand and boulders but no
+    liquid, steam, fire or moss: exactly the reference's gas pass then falling-solids pass (the
+    pipeline's order), every tick's state and changed count."""
+    for k in (*(l for l in naive.L_LIQUIDS), naive.L_STEAM):
+        world.cells[k] = 0
+    world.flags[:] &= naive.FALLING  # dry: no flow bits
+    world.mat[(world.mat == M.MOSS) | (world.mat == M.FIRE)] = M.AIR
+    ref = naive.Layers.from_world(world)
+    sim = Simulator(world, "level", engine)
+    ledger = [[0, 0] for _ in range(M.NFLUID)]
+    for t in range(ticks):
+        before = ref.array()
+        naive.gas_tick(ref, ledger)
+        ref.tick -= 1  # one world tick for both passes
+        naive.granular_tick(ref)
+        after = ref.array()
+        changed = int(sim.step(1)[0])
+        where = np.argwhere(world.cells != after)
+        assert where.size == 0, f"tick {t}: first difference (layer, y, x) {where[0].tolist()}"
+        assert changed == int((before != after).any(axis=0).sum()), f"tick {t}"

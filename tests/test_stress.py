@@ -13,6 +13,7 @@ from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import World
 from inprofundis_tui.simulation import invariants as I
 from inprofundis_tui.simulation import stress as S
+from inprofundis_tui.simulation import stress_materials as SM
 from inprofundis_tui.simulation.invariants import CheckedSimulator
 
 
@@ -336,11 +337,15 @@ def test_material_run_checks_fire():
     c, bad = run.tick()
     assert (bad["invariant"], bad["x"], bad["y"]) == ("player", 4, 2)
 
-    run = MaterialRun(_material_world(), "level", record=False)
-    run.world.mat[0, 5] = M.NCELL  # an unknown material id
-    run.prev[...] = run.world.cells
-    _, bad = run.tick()
-    assert (bad["invariant"], bad["x"], bad["y"], bad["got"]) == ("material", 5, 0, M.NCELL)
+    # An unknown material id (checked directly: no pass may be run on such a world, they
+    # index their material tables by it).
+    w = _material_world()
+    player0 = (w.mat == M.PLAYER).astype(np.uint8)
+    report = np.zeros(I.REPORT_LEN, np.int64)
+    assert SM.check_mats(w.mat, player0, M.NCELL, M.PLAYER, report) == 0
+    w.mat[0, 5] = M.NCELL
+    assert SM.check_mats(w.mat, player0, M.NCELL, M.PLAYER, report) == SM.MATERIAL
+    assert report[2:5].tolist() == [5, 0, M.NCELL]
 
     run = MaterialRun(_material_world(), "level", record=False)
     _, bad = run.tick(fault=(0, 3, 1))  # one oil unit from nowhere
