@@ -230,7 +230,7 @@ def material_worlds(draw):
     world.mat[:] = mat
     open_ = ~world.solid
     steam = draw(st.booleans())
-    for group, names in ((M.LIQUIDS, None), (M.GASES if steam else (M.GAS,), None)):
+    for group in (M.LIQUIDS, M.GASES if steam else (M.GAS,)):
         total = np.where(open_ & (rng.random((h, w)) < draw(st.sampled_from([0.2, 0.6, 1.0]))),
                          rng.integers(0, 9, (h, w)), 0)
         left = total
@@ -249,11 +249,6 @@ def material_worlds(draw):
     return world
 
 
-def _pass_sim(world: World, engine: str):
-    sim = Simulator(world, "level", engine)
-    return sim
-
-
 @settings(FAST, max_examples=300)
 @given(material_worlds(), st.integers(1, 12), st.sampled_from(["numba", "python"]))
 def test_granular_kernel_matches_reference_every_tick(world, ticks, engine):
@@ -261,7 +256,7 @@ def test_granular_kernel_matches_reference_every_tick(world, ticks, engine):
     from inprofundis_tui.simulation.passes import TickContext
 
     ref = naive.Layers.from_world(world)
-    sim = _pass_sim(world, engine)
+    sim = Simulator(world, "level", engine)
     for t in range(ticks):
         sim.hits = []
         granular.run(TickContext(sim, world.tick, 1))
@@ -281,7 +276,7 @@ def test_gas_kernel_matches_reference_every_tick(world, ticks, engine):
 
     ref = naive.Layers.from_world(world)
     ledger = [[0, 0] for _ in range(M.NFLUID)]
-    sim = _pass_sim(world, engine)
+    sim = Simulator(world, "level", engine)
     for t in range(ticks):
         gases.run(TickContext(sim, world.tick, 1))
         world.tick += 1

@@ -1,8 +1,9 @@
 """``inprofundis stress``: random worlds checked after every tick; one JSON line (SPEC 4).
 
 Exit status 0 when no invariant was violated, 1 when one was (the JSON names the first: its
-world, tick and cell), 2 for bad arguments.  ``--inject-fault`` adds a unit of water (oil, in
-a material world) to one world mid-run, so a run that reports nothing is known to be able to report something.
+world, tick and cell), 2 for bad arguments.  ``--inject-fault`` adds a unit of water (of oil,
+in a material world) to one world mid-run, so a run that reports nothing is known to be able
+to report something.  ``--kinds`` keeps to some world kinds (``simulation/stress.py``).
 """
 
 from __future__ import annotations

@@ -21,6 +21,11 @@ run until a tick changes nothing, within ``rest_budget`` ticks, and two ticks mo
 loop's ``rest_kept`` check then sees those change nothing too.
 
 ``cell_ticks`` counts the primary run's cells x ticks: each of those was checked after its tick.
+
+Material worlds (kinds ``mtiny``, ``msmall``, ``mbig``: every cell material and fluid, eight
+layouts) are built and run by ``simulation/stress_materials.py``: ``Simulator.step(1)`` per
+tick with the compiled checks after each, one ``step(n)`` rerun, the python engine on tiny
+ones, and rest where the layout holds no random process (``check_material_world``).
 """
 
 from __future__ import annotations
