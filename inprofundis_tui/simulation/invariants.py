@@ -171,6 +171,12 @@ def checked_ticks(cells, mat, water, flags, solid, seed, tick0, rules, mark, tou
             c = W.water_tick_classic(
                 mat, water, flags, solid, seed, tick0 + i, mark, touch, tcnt, segstate, i + 1
             )
+        elif rules == W.RULES_PRESSURE:
+            # The one-tick pressure kernel (pass + level rules, no skipping across ticks):
+            # the rerun through Simulator.step checks the skipping against it.
+            c = W.water_tick_pressure_jit(
+                mat, water, flags, solid, seed, tick0 + i, mark, touch, tcnt, segstate, i + 1
+            )
         else:
             c = W.water_tick_level(
                 mat, water, flags, solid, seed, tick0 + i, mark, touch, tcnt, segstate, i + 1
