@@ -43,18 +43,31 @@ from inprofundis_tui.simulation.stress_materials import (
     MATERIAL_LAYOUTS, REST_LAYOUTS, MaterialRun, make_material_world, material_fault_for)
 
 #: The rotation: water-only kinds first (as before the material worlds), then the material
-#: kinds (prefix "m", ``stress_materials``).  A material world costs ~5x more per cell-tick
-#: (the whole pass pipeline, one ``step(1)`` call per tick: measured 1.0e7 cell-ticks/s on
-#: big material worlds against 5.8e7 on big water worlds), so big material worlds come once
-#: per two water blocks: about a third of the run's time, and the total still passes 1e9
-#: cell-ticks in 30 s.
+#: kinds (prefix "m", ``stress_materials``).  A material world costs ~5-8x more per cell-tick
+#: (the whole pass pipeline, one ``step(1)`` call per tick: measured 6e6-1e7 cell-ticks/s on
+#: big material worlds against 4-6e7 on big water worlds), so the rotation holds two blocks
+#: of small material worlds and one big one per four water blocks: about a fifth of the
+#: run's time, and the total still passes 1e9 cell-ticks in 30 s.
 _WATER_BLOCK = ("tiny", "tiny", "tiny", "tiny", "small", "small", "small", "big")
 _MATERIAL_BLOCK = ("mtiny", "mtiny", "msmall", "mtiny", "mtiny", "msmall")
-KINDS = _WATER_BLOCK + _MATERIAL_BLOCK + ("mbig",) + _WATER_BLOCK + _MATERIAL_BLOCK
+KINDS = (_WATER_BLOCK + _MATERIAL_BLOCK + _WATER_BLOCK + ("mbig",) + _WATER_BLOCK
+         + _MATERIAL_BLOCK + _WATER_BLOCK)
 WATER_KINDS = ("tiny", "small", "big")
 MATERIAL_KINDS = ("mtiny", "msmall", "mbig")
 LAYOUTS = ("random", "full", "solid", "checker", "cave", "rain", "water_checker", "empty")
-TICKS = {"tiny": 40, "small": 160, "big": 120, "mtiny": 24, "msmall": 120, "mbig": 50}
+TICKS = {"tiny": 40, "small": 160, "big": 120, "mtiny": 24, "msmall": 80, "mbig": 30}
+#: Big water worlds under the pressure rules run fewer ticks: the per-body pressure pass costs
+#: ~10x the level rules on random rock (measured on one 984x363 world: 7.4e6 cell-ticks/s,
+#: checked run + rerun, against 8.3e7 for level on a 1278x254 one), so a third of the big
+#: worlds would take most of the run's time.  Every tick of them is still checked.
+BIG_PRESSURE_TICKS = 24
+
+
+def ticks_for(spec) -> int:
+    """Ticks of a world that is not run to rest."""
+    if spec.kind == "big" and spec.rules == "pressure":
+        return BIG_PRESSURE_TICKS
+    return TICKS[spec.kind]
 CHUNK = 64  # ticks per call while waiting for rest (each call starts all-awake)
 FAULT_TICK = 10  # --inject-fault: the tick index (within its world) that gets the extra unit
 
@@ -253,7 +266,7 @@ def check_world(spec: WorldSpec, totals: Totals, fault=None) -> None:
                                                (int(quiet[0]) + 1) / budget)
             _, bad = run(2)  # rest_kept: these must change nothing either
     else:
-        _, bad = run(TICKS[spec.kind], fault)
+        _, bad = run(ticks_for(spec), fault)
     if bad is not None:
         return
     counts = np.concatenate(counts)
