@@ -67,8 +67,16 @@ def main() -> int:
     ap.add_argument("--height", type=int, default=512)
     ap.add_argument("--ticks", type=int, default=60)
     ap.add_argument("--python-ticks", type=int, default=2)
+    ap.add_argument("--living", action="store_true",
+                    help="the bench's cave with every material (bench.scenes.with_every_material)")
     a = ap.parse_args()
-    base = scene(a.width, a.height)
+    if a.living:
+        from inprofundis_tui.bench.scenes import with_every_material
+        from inprofundis_tui.generation.caves import generate_cave
+
+        base = with_every_material(generate_cave(1, a.width, a.height), seed=1)
+    else:
+        base = scene(a.width, a.height)
     nb = time_engine(base.copy(), "numba", a.ticks)
     py = time_engine(base.copy(), "python", a.python_ticks) if a.python_ticks else {}
     k = a.python_ticks

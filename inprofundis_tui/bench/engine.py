@@ -4,7 +4,8 @@ Scenes: the generated cave of seed 1 (``generation.caves.generate_cave``) with i
 released -- the cave a player meets, unsettled -- and the same cave settled to rest; plus the
 "flood" stress scene (``bench.scenes.flowing_cave``: water over the upper half of a cave, far
 wetter than any generated cave), and the generated cave with oil and lava
-(``bench.scenes.with_oil_and_lava``: the liquids pass's scene).  "Cell-updates per second"
+(``bench.scenes.with_oil_and_lava``: the liquids pass's scene), and the same cave holding
+every material (``bench.scenes.with_every_material``: every pass on every tick).  "Cell-updates per second"
 counts every cell of the grid once per tick (W x H x ticks / seconds), whether the kernel
 visited it or proved it asleep -- the figure a player feels.  Each row also gives the ratio to
 a memory-scan floor measured in the same run: numpy ``count_nonzero`` over the same number of
@@ -21,7 +22,7 @@ import sys
 import time
 from pathlib import Path
 
-from inprofundis_tui.bench.scenes import flowing_cave, with_oil_and_lava
+from inprofundis_tui.bench.scenes import flowing_cave, with_every_material, with_oil_and_lava
 from inprofundis_tui.bench.timing import Timing, memory_floor
 from inprofundis_tui.core.materials import FLUID_NAMES
 from inprofundis_tui.simulation.engine import Simulator, compile_kernels
@@ -69,6 +70,9 @@ def _scenes(width, height):
     # The same generated cave with a third of its water cells turned into oil and a twentieth
     # into lava (the liquids pass instead of the water kernel; they sort themselves by density).
     yield "cave with oil and lava, flowing", with_oil_and_lava(cave, seed=1)
+    # "The living cave": every material and fluid at once, so every pass runs every tick
+    # (target: >= 2.5e8 cell-updates/s at 1024x512, numba >= 50x python).
+    yield "cave with every material, flowing", with_every_material(cave, seed=1)
 
 
 def _record(scene, width, height, engine, rules, ticks, timing, changed, floor, world, **extra):

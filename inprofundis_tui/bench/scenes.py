@@ -42,3 +42,39 @@ def with_oil_and_lava(world: World, seed: int = 1, oil_share: float = 1 / 3,
     out.lava[to_lava] = out.water[to_lava]
     out.water[to_oil | to_lava] = 0
     return out
+
+
+def with_every_material(world: World, seed: int = 1) -> World:
+    """A copy of ``world`` holding every material and fluid, seeded -- the "living cave".
+
+    Oil and lava as in ``with_oil_and_lava``; of the dry air cells 2% become sand, 0.5%
+    boulders, 1% wood and 0.2% torches (fire with timer 0: it burns until water reaches it, so
+    the scene keeps a fire); air cells beside rock become moss (3%); a tenth of the rock turns
+    to dirt; 4% of the open cells get 6 units of cave gas and 3% 5 units of steam; one player
+    cell.  Every pass runs on every tick."""
+    out = with_oil_and_lava(world, seed=seed)
+    rng = np.random.Generator(np.random.PCG64(seed + 1))
+    roll = rng.random(out.mat.shape)
+    rock = out.mat == M.ROCK
+    air = out.mat == M.AIR
+    dry = air & (out.liquid_total() == 0)
+    beside_rock = np.zeros_like(rock)
+    beside_rock[1:] |= rock[:-1]
+    beside_rock[:-1] |= rock[1:]
+    beside_rock[:, 1:] |= rock[:, :-1]
+    beside_rock[:, :-1] |= rock[:, 1:]
+    for mat, lo, hi in ((M.SAND, 0.0, 0.02), (M.BOULDER, 0.02, 0.025), (M.WOOD, 0.025, 0.035),
+                        (M.FIRE, 0.035, 0.037)):
+        out.mat[dry & (roll >= lo) & (roll < hi)] = mat
+    out.mat[air & ~dry & beside_rock & (roll < 0.03)] = M.MOSS  # damp walls grow moss
+    out.mat[dry & beside_rock & (roll >= 0.04) & (roll < 0.07)] = M.MOSS
+    out.mat[rock & (roll < 0.1)] = M.DIRT
+    open_ = ~out.solid
+    roll2 = rng.random(out.mat.shape)
+    out.gas[open_ & (roll2 < 0.04)] = 6
+    out.steam[open_ & (roll2 >= 0.04) & (roll2 < 0.07)] = 5
+    ys, xs = np.nonzero(dry & (out.mat == M.AIR) & (out.gas_total() == 0))
+    if len(ys):
+        out.mat[ys[len(ys) // 2], xs[len(ys) // 2]] = M.PLAYER
+    out.validate()
+    return out
