@@ -199,14 +199,18 @@ class Simulator:
         self._touch[0:2] = 0
         self._tcnt[:] = 0
         diff = _diff_sync_words if self.engine == "numba" else _diff_sync_numpy
+        # Only the water kernel reads the sleep state: without it in the pipeline (the liquids
+        # pass stands in for it whenever oil or lava is present) there is nothing to wake, and
+        # clearing the ~1 MB state after every writing pass cost ~0.1 ms a pass at 1024x512.
+        runs = [(p.run, p.name != "water" and any(q.name == "water" for q in passes))
+                for p in passes]
         for i in range(ticks):
             counted = every or i == ticks - 1
             if counted and (i == 0 or not every):
                 self._snap[...] = wd.cells  # later counted ticks: diff leaves snap == cells
             ctx = P.TickContext(self, wd.tick, i + 1)
-            for p in passes:
-                foreign = p.run(ctx)
-                if foreign and p.name != "water":
+            for run, wakes_water in runs:
+                if run(ctx) and wakes_water:
                     self._segstate[...] = 0
             out[i] = diff(wd.cells, self._snap) if counted else -1
             wd.tick += 1
