@@ -56,29 +56,48 @@ def seed32(seed: int) -> int:
 LOW8 = 0x0101010101010101
 
 
+DIFF_BLOCK = 32  # words per block of the change test
+
+
 def diff_sync(cur, snap, cur_tail, snap_tail):
     """Cells where any layer differs between the world and the snapshot; then snap = world.
 
     cur, snap: uint64 (L, n) -- each layer's cells read as whole 8-cell words (a cell is the
     same byte of the same word in every layer, so the layers' XORs can be OR-ed together);
     cur_tail, snap_tail: uint8 (L, t) the cells after the last whole word.
+
+    Most words do not change in a tick, so a block of DIFF_BLOCK words is first tested for
+    any change in any layer with a branch-free OR of XORs (a loop LLVM vectorises); a block that
+    changed is copied and its words' XORs gathered layer by layer (branch-free too), then
+    counted.  The count is the same as word by word.
     """
     L = cur.shape[0]
+    nw = cur.shape[1]
     n = 0
-    for j in range(cur.shape[1]):
-        d = np.uint64(0)
+    acc = np.zeros(DIFF_BLOCK, np.uint64)  # per word of a changed block: the cells' XORs
+    for j0 in range(0, nw, DIFF_BLOCK):
+        j1 = j0 + DIFF_BLOCK if j0 + DIFF_BLOCK < nw else nw
+        any_ = np.uint64(0)
         for k in range(L):
-            a = cur[k, j]
-            b = snap[k, j]
-            if a != b:
-                d |= a ^ b
+            for j in range(j0, j1):
+                any_ |= cur[k, j] ^ snap[k, j]
+        if any_ == 0:
+            continue
+        for j in range(j1 - j0):
+            acc[j] = 0
+        for k in range(L):
+            for j in range(j0, j1):
+                a = cur[k, j]
+                acc[j - j0] |= a ^ snap[k, j]
                 snap[k, j] = a
-        if d != 0:
-            t = d | (d >> np.uint64(4))
-            t |= t >> np.uint64(2)
-            t |= t >> np.uint64(1)
-            t &= np.uint64(LOW8)  # one bit per differing cell
-            n += int((t * np.uint64(LOW8)) >> np.uint64(56))
+        for j in range(j1 - j0):
+            d = acc[j]
+            if d != 0:
+                t = d | (d >> np.uint64(4))
+                t |= t >> np.uint64(2)
+                t |= t >> np.uint64(1)
+                t &= np.uint64(LOW8)  # one bit per differing cell
+                n += int((t * np.uint64(LOW8)) >> np.uint64(56))
     for j in range(cur_tail.shape[1]):
         d = 0
         for k in range(L):
