@@ -16,6 +16,7 @@ from inprofundis_tui.simulation.jitconfig import kernel
 
 LOW = 0x0101010101010101
 HIGH = np.uint64(0x8080808080808080)
+BLOCK = 1024  # words OR-ed between the early-exit tests
 
 
 def scan(words, tail, mats, out_layers, out_mats):
@@ -25,9 +26,15 @@ def scan(words, tail, mats, out_layers, out_mats):
     L = words.shape[0]
     n = words.shape[1]
     for k in range(1, L):
+        # OR-reduce a block of words at a time (vectorised), stopping at the first block that
+        # holds anything: a layer that is present usually says so in its first few blocks.
         acc = np.uint64(0)
-        for j in range(n):
-            acc |= words[k, j]
+        for j0 in range(0, n, BLOCK):
+            j1 = j0 + BLOCK if j0 + BLOCK < n else n
+            for j in range(j0, j1):
+                acc |= words[k, j]
+            if acc != 0:
+                break
         t = 0
         for j in range(tail.shape[1]):
             t |= tail[k, j]
