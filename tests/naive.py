@@ -248,8 +248,104 @@ def water_cell_level(g: Grid, x: int, y: int) -> None:
         plateau_transfer(g, x, y)
 
 
+def pressure_pass(g: Grid) -> None:
+    """The pressure ruleset's pass, run before each tick's scan (simulation/pressure.py).
+
+    A *body* is a 4-connected set of full cells.  Its *runs* are its maximal horizontal
+    stretches of full cells, taken in order (row top-down, then x).  Height of a cell's floor:
+    base = 8 * (H - 1 - y).  Looking at each run in order, cell by cell in x order:
+    - the cell above each run cell (the border above row 0 counts as rock): if it holds 1..7
+      units it is a *source* and a *target*, both with surface base(above) + level; if it holds
+      nothing, the run cell is a source with surface base(run cell) + 8, and the empty cell
+      above, if open, a target with that same surface (a full cell above is the body itself);
+    - the open cells just left and right of the run are targets (surface base + level).
+    The body's source is the first candidate of the highest surface S, its target the first of
+    the lowest surface T, in that order -- except that for one surface value the side targets
+    come before the above targets, the cells just left then right of each run, because the
+    runs of a target's own row are looked at before the runs of the row below it.
+    A body is *falling* if some run cell has an open cell below that is not full; it is skipped.
+    Bodies are taken in the order of their first cell (row-major); for each, if S - T >= 2,
+    m = min((S - T) // 2, source level, 8 - target level, 8) units move from source to
+    target, all read again from the current levels (an earlier body's move may have changed
+    them); a source left empty loses its flags.
+    """
+    h, w = g.height, g.width
+    full = lambda x, y: g.inside(x, y) and g.water[y][x] == FULL  # noqa: E731
+    base = lambda y: FULL * (h - 1 - y)  # noqa: E731
+    seen = set()
+    bodies = []
+    for y0 in range(h):
+        for x0 in range(w):
+            if not full(x0, y0) or (x0, y0) in seen:
+                continue
+            seen.add((x0, y0))
+            cells = []
+            queue = deque([(x0, y0)])
+            while queue:
+                x, y = queue.popleft()
+                cells.append((x, y))
+                for nx, ny in ((x - 1, y), (x + 1, y), (x, y - 1), (x, y + 1)):
+                    if full(nx, ny) and (nx, ny) not in seen:
+                        seen.add((nx, ny))
+                        queue.append((nx, ny))
+            bodies.append(cells)
+    plans = []
+    for cells in bodies:
+        cellset = set(cells)
+        runs = []  # (y, x0, x1) in row-major order of their first cell
+        for x, y in sorted(cellset, key=lambda c: (c[1], c[0])):
+            if (x - 1, y) not in cellset:
+                x1 = x
+                while (x1 + 1, y) in cellset:
+                    x1 += 1
+                runs.append((y, x, x1))
+        falling = any(
+            y + 1 < h and g.is_open(x, y + 1) and g.water[y + 1][x] < FULL
+            for (y, x0, x1) in runs for x in range(x0, x1 + 1)
+        )
+        if falling:
+            continue
+        src = None  # (S, x, y)
+        sides = {}  # T -> first side target (x, y)
+        aboves = {}  # T -> first above target (x, y)
+        for y, x0, x1 in runs:
+            for x in range(x0, x1 + 1):
+                if y == 0 or g.solid[y - 1][x] or g.water[y - 1][x] == 0:
+                    if src is None or base(y) + FULL > src[0]:
+                        src = (base(y) + FULL, x, y)
+                    if y > 0 and not g.solid[y - 1][x]:
+                        aboves.setdefault(base(y - 1), (x, y - 1))
+                elif g.water[y - 1][x] < FULL:
+                    s = base(y - 1) + g.water[y - 1][x]
+                    if src is None or s > src[0]:
+                        src = (s, x, y - 1)
+                    aboves.setdefault(s, (x, y - 1))
+            for x in (x0 - 1, x1 + 1):
+                if g.is_open(x, y):
+                    sides.setdefault(base(y) + g.water[y][x], (x, y))
+        targets = dict(aboves)
+        targets.update(sides)  # sides first for one surface value
+        if src is None or not targets:
+            continue
+        t = min(targets)
+        if src[0] - t >= 2:
+            plans.append(((src[1], src[2]), targets[t]))
+    for (sx, sy), (tx, ty) in plans:
+        ls, lt = g.water[sy][sx], g.water[ty][tx]
+        m = min((base(sy) + ls - base(ty) - lt) // 2, ls, FULL - lt, FULL)
+        if m <= 0:
+            continue
+        g.water[sy][sx] = ls - m
+        if ls == m:
+            g.flags[sy][sx] = NO_FLAG
+        g.water[ty][tx] = lt + m
+
+
 #: Ruleset name -> the rule applied to each water cell.  New rulesets add an entry here.
-CELL_RULES = {"classic": water_cell_classic, "level": water_cell_level}
+CELL_RULES = {"classic": water_cell_classic, "level": water_cell_level,
+              "pressure": water_cell_level}
+#: Rulesets with a pass over the whole world before each tick's scan.
+PRE_PASSES = {"pressure": pressure_pass}
 
 
 def tick(g: Grid, rules: str) -> int:
@@ -258,6 +354,8 @@ def tick(g: Grid, rules: str) -> int:
     of cells whose water or flags differ after the tick from before it."""
     rule = CELL_RULES[rules]
     before = ([row[:] for row in g.water], [row[:] for row in g.flags])  # only for the count
+    if rules in PRE_PASSES:
+        PRE_PASSES[rules](g)
     for y in range(g.height - 1, -1, -1):
         g.nocalc = set()  # only this row can hold cells still to visit that received water
         xs = range(g.width)

@@ -12,6 +12,7 @@ from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import World
 from inprofundis_tui.simulation import invariants as I
 from inprofundis_tui.simulation import stress as S
+from inprofundis_tui.simulation.engine import RULESETS
 from inprofundis_tui.simulation.invariants import CheckedSimulator
 
 
@@ -26,7 +27,7 @@ def test_short_stress_run_passes(cli):
     assert summary["fault"] is None
     # Every world of the rotation so far was run; both rulesets, every kind of shape.
     assert summary["worlds"] >= 8
-    assert set(summary["worlds_by_rules"]) == {"classic", "level"}
+    assert set(summary["worlds_by_rules"]) == set(RULESETS)
     assert sum(summary["cell_ticks_by_layout"].values()) == summary["cell_ticks"]
     assert summary["rerun_cell_ticks"] == summary["cell_ticks"]  # every world was rerun
     assert summary["rest"]["worlds"] >= 1 and summary["rest"]["budget_share_max"] <= 1
@@ -63,7 +64,7 @@ def test_worlds_are_a_pure_function_of_seed_and_index():
 
 
 def test_rotation_meets_the_awkward_shapes_early():
-    specs = [S.world_spec(0, i) for i in range(8 * 16)]
+    specs = [S.world_spec(0, i) for i in range(8 * 8 * len(RULESETS))]
     shapes = {(s.width, s.height) for s in specs}
     assert (1, 1) in shapes
     assert any(w == 1 and h > 1 for w, h in shapes) and any(h == 1 and w > 1 for w, h in shapes)
@@ -71,7 +72,7 @@ def test_rotation_meets_the_awkward_shapes_early():
     combos = {(s.kind, s.layout, s.rules) for s in specs}
     for kind in ("tiny", "small", "big"):
         assert {(lay, r) for k, lay, r in combos if k == kind} == {
-            (lay, r) for lay in S.LAYOUTS for r in ("classic", "level")}
+            (lay, r) for lay in S.LAYOUTS for r in RULESETS}
 
 
 # ------------------------------------------------------------------ each invariant fires
