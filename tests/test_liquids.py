@@ -378,3 +378,18 @@ def test_levels_without_oil_or_lava_never_run_the_pass(level_paths):
             assert "liquids" not in names and "water" in names, p.name
             seen += 1
     assert seen >= 8
+
+
+def test_pressure_never_pushes_water_into_a_cell_holding_oil():
+    """Regression (found by ``inprofundis stress``): under the pressure rules the liquids pass
+    runs the pressure pass on water first; a partly filled cell holding oil must be neither its
+    source nor its target, or the cell's liquids exceed 8."""
+    from inprofundis_tui.simulation import stress as S
+    from inprofundis_tui.simulation.stress_materials import make_material_world
+
+    spec = S.world_spec(3, 33)  # the world it was found on: oil resting on a full water body
+    world = make_material_world(spec)
+    sim = Simulator(world, "pressure")
+    for _ in range(60):
+        sim.step(1)
+        world.validate()

@@ -457,15 +457,22 @@ open_mask_jit = kernel(open_mask)
 def pressure_among_liquids(mat, water, oil, lava, flags, solid, segstate):
     """The pressure pass on the water of a world that also holds oil or lava (the liquids
     pass runs it first under the ``pressure`` rules).  A cell holding oil or lava is closed to
-    it -- neither part of a body nor a target -- so no cell ever exceeds its capacity; on a
-    world without oil and lava this is exactly the pressure tick's pass, so which kernel runs a
-    tick (liquids or water) never changes the result.  Returns the cells it wrote."""
+    it -- neither part of a body, nor a source, nor a target: its water is set aside for the
+    pass (and put back after), so the pass neither reads nor writes it and no cell ever
+    exceeds its capacity.  On a world without oil and lava this is exactly the pressure tick's
+    pass, so which kernel runs a tick (liquids or water) never changes the result.  Returns
+    the cells it wrote."""
     H = water.shape[0]
     W = water.shape[1]
     opn = np.empty((H, W), np.uint8)
+    aside = np.zeros((H, W), np.uint8)
     for y in range(H):
         for x in range(W):
-            opn[y, x] = 1 if (solid[mat[y, x]] == 0 and oil[y, x] == 0 and lava[y, x] == 0) else 0
+            closed = oil[y, x] != 0 or lava[y, x] != 0
+            opn[y, x] = 1 if (solid[mat[y, x]] == 0 and not closed) else 0
+            if closed:
+                aside[y, x] = water[y, x]
+                water[y, x] = 0
     cap = H * W // 32 + 64
     nlog = -1
     while nlog < 0:
@@ -477,6 +484,10 @@ def pressure_among_liquids(mat, water, oil, lava, flags, solid, segstate):
         nlog = pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, UNITS,
                              seg_seen)
         cap *= 2
+    for y in range(H):
+        for x in range(W):
+            if aside[y, x] != 0:
+                water[y, x] = aside[y, x]  # the pass never wrote a closed cell
     return nlog
 
 
