@@ -18,6 +18,7 @@ SUBCOMMANDS = {
     "sim": ("inprofundis_tui.cli.sim", "run a level headless and print a JSON summary"),
     "generate": ("inprofundis_tui.cli.generate", "write a procedurally generated cave"),
     "play": ("inprofundis_tui.cli.play", "start the terminal app on a level or a new cave"),
+    "replay": ("inprofundis_tui.cli.replay", "replay a recorded game headless and check its hash"),
     "bench": ("inprofundis_tui.cli.bench", "print the benchmark tables"),
 }
 

@@ -92,6 +92,13 @@ class Game:
         self.sim = None
         self.world: World = None  # type: ignore[assignment]
         self.start = self.exit = None
+        #: The first depth's level text when the game was started on a given world (a
+        #: recording or save carries it; generated depths are rebuilt from the seed).
+        self.level_text = None
+        if world is not None:
+            from inprofundis_tui.core.levelfile import format_level
+
+            self.level_text = format_level(world)
         self._enter(world if world is not None else depths.cave_for_depth(seed, depth, self.size))
         self.say("Welcome to the cave. Press ? for help; > on the exit goes deeper.")
 

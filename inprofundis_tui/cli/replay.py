@@ -1,0 +1,38 @@
+"""``inprofundis replay FILE``: replay a recording headless (SPEC 9).
+
+Prints one JSON line: ``turns``, ``outcome``, ``depth``, ``score``, ``hash`` (plus
+``seconds``, the replay's own time).  A replay whose state hash differs from the recording's
+prints ``desync at turn N`` on stderr and exits 1; a file that is not a readable recording is
+one ``error: FILE: what`` line and exit 2.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+
+from inprofundis_tui.cli.errors import CliError
+
+
+def add_parser(sub, help_text: str) -> None:
+    p = sub.add_parser("replay", help=help_text, description=help_text)
+    p.add_argument("file", help="a recording written by play --record FILE")
+
+
+def run(args) -> int:
+    from inprofundis_tui.game.record import RecordingError, load, replay
+
+    try:
+        doc = load(args.file)
+        t = time.perf_counter()
+        res = replay(doc)
+        seconds = time.perf_counter() - t
+    except RecordingError as e:
+        raise CliError(f"{args.file}: {e}") from None
+    out = dict(res.summary, seconds=round(seconds, 3))
+    print(json.dumps(out))
+    if res.desync_turn is not None:
+        print(f"desync at turn {res.desync_turn}", file=sys.stderr)
+        return 1
+    return 0
