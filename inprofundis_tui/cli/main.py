@@ -1,4 +1,4 @@
-"""The ``inprofundis`` command: subcommands sim, generate, play, bench.
+"""The ``inprofundis`` command: subcommands sim, generate, play, sandbox, replay, bench.
 
 Each subcommand lives in its own module exposing ``add_parser(subparsers)`` and ``run(args)``;
 modules are imported only when their subcommand runs, so ``inprofundis sim`` never loads the
@@ -17,7 +17,8 @@ from inprofundis_tui.cli.errors import CliError, UsageError
 SUBCOMMANDS = {
     "sim": ("inprofundis_tui.cli.sim", "run a level headless and print a JSON summary"),
     "generate": ("inprofundis_tui.cli.generate", "write a procedurally generated cave"),
-    "play": ("inprofundis_tui.cli.play", "start the terminal app on a level or a new cave"),
+    "play": ("inprofundis_tui.cli.play", "play the explorer game on a new cave or a level"),
+    "sandbox": ("inprofundis_tui.cli.sandbox", "the sandbox: shape a cave and watch the water"),
     "replay": ("inprofundis_tui.cli.replay", "replay a recorded game headless and check its hash"),
     "bench": ("inprofundis_tui.cli.bench", "print the benchmark tables"),
 }

@@ -1,4 +1,5 @@
-"""``inprofundis play [LEVEL] [--seed S] [--glyphs unicode|ascii]``: the terminal app.
+"""``inprofundis play [LEVEL] [--seed S] [--glyphs unicode|ascii] [--record FILE]``: the
+explorer game (SPEC 4, 9); ``cli/sandbox.py`` starts the sandbox with the same options.
 
 Everything that can be wrong with the arguments, the level file or keys.toml is checked here,
 before the terminal is taken over, so a bad input gets the one-line ``error: ...`` and exit
@@ -33,6 +34,13 @@ _size.__name__ = "--size"
 
 def add_parser(sub, help_text: str) -> None:
     p = sub.add_parser("play", help=help_text, description=help_text)
+    add_common(p)
+    p.add_argument("--record", default=None, metavar="FILE",
+                   help="write the game's recording (inputs, seed, version, hashes) to FILE")
+
+
+def add_common(p) -> None:
+    """The options ``play`` and ``sandbox`` share."""
     p.add_argument("level", nargs="?", default=None,
                    help="level file to open (default: generate a cave)")
     p.add_argument("--seed", type=nonneg_int("--seed"), default=None,
@@ -51,7 +59,7 @@ def add_parser(sub, help_text: str) -> None:
     p.add_argument("--title", action="store_true", help=argparse.SUPPRESS)
 
 
-def build_options(args, environ=None):
+def build_options(args, environ=None, mode: str = "game"):
     """The app's Options from the parsed arguments (every user error raised as CliError)."""
     from inprofundis_tui.tui.keymap import KeymapError, load_user_keymap
     from inprofundis_tui.tui.options import (
@@ -83,7 +91,15 @@ def build_options(args, environ=None):
         keymap=user_keys,
         paused=args.paused,
         start="title" if args.title and args.level is None else "play",
+        mode=mode,
+        record=getattr(args, "record", None),
     )
+    if opts.record is not None:
+        from pathlib import Path
+
+        folder = Path(opts.record).parent
+        if not (folder if str(folder) else Path(".")).is_dir():
+            raise CliError(f"--record: folder {folder} does not exist")
     if args.level is not None:
         from pathlib import Path
 
@@ -95,7 +111,7 @@ def build_options(args, environ=None):
     return opts
 
 
-def run(args) -> int:
+def run(args, mode: str = "game") -> int:
     import gc
 
     # Start-up builds hundreds of thousands of long-lived objects (Textual, numba, CSS): the
@@ -103,7 +119,7 @@ def run(args) -> int:
     # gc.freeze(), once the first screen is up (tui.app.startup_done).
     # Measured: warm start to the first frame 0.83 s instead of 0.96 s (median of 6, A/B).
     gc.disable()
-    opts = build_options(args)
+    opts = build_options(args, mode=mode)
     if not sys.stdout.isatty() or not sys.stdin.isatty():
         raise CliError("play needs a terminal (stdin and stdout must be a tty)")
     # Textual sizes the screen with shutil.get_terminal_size(), which trusts exported COLUMNS

@@ -74,7 +74,7 @@ class Game:
 
     def __init__(self, seed: int, world: World | None = None, size=DEFAULT_SIZE, depth: int = 1,
                  rules: str | None = None, engine: str = "numba", win_depth: int = WIN_DEPTH,
-                 name: str = ""):
+                 name: str = "", generated: bool = False):
         self.seed = int(seed)
         self.size = (int(size[0]), int(size[1]))
         self.rules = rules
@@ -95,7 +95,7 @@ class Game:
         #: The first depth's level text when the game was started on a given world (a
         #: recording or save carries it; generated depths are rebuilt from the seed).
         self.level_text = None
-        if world is not None:
+        if world is not None and not generated:  # generated: rebuilt from the seed
             from inprofundis_tui.core.levelfile import format_level
 
             self.level_text = format_level(world)

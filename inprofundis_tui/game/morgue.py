@@ -47,7 +47,7 @@ def map_picture(game, width: int = PICTURE[0], height: int = PICTURE[1]) -> list
 
 
 def morgue_text(game, date: str | None = None) -> str:
-    date = date or time.strftime("%Y-%m-%d %H:%M:%S")
+    date = time.strftime("%Y-%m-%d %H:%M:%S") if date is None else date
     p = game.player
     cause = cause_of(game.outcome)
     verdict = {"won": "Won the game", "quit": "Quit"}.get(cause, f"Died: {cause}")

@@ -71,7 +71,14 @@ class InProfundisApp(App, inherit_bindings=False):
             self.set_keymap(self.options.keymap)
         self.set_class(self.glyphs == "ascii", "-ascii")
         opts = self.options
-        if opts.start == "play":
+        self._mode = opts.mode
+        if opts.start == "play" and opts.mode == "game":
+            if opts.world is not None:
+                self._generated = False
+                self._load(Job(world=opts.world, title=opts.title), opts.level)
+            else:
+                self.start_game(self.title_seed)
+        elif opts.start == "play":
             if opts.world is not None:
                 self._load(Job(world=opts.world, title=opts.title), opts.level)
             else:
@@ -95,6 +102,7 @@ class InProfundisApp(App, inherit_bindings=False):
             self.push_screen(screen)
 
     def open_generated(self, seed: int) -> None:
+        self._mode = "sandbox"
         self._load(Job(seed=seed, size=self.options.cave_size, title=f"cave {seed}"))
 
     def open_level_file(self, path: str) -> None:
@@ -105,11 +113,79 @@ class InProfundisApp(App, inherit_bindings=False):
         except LevelError as e:
             self.notify(str(e), title="Cannot open level", severity="error")
             return
+        self._mode = "sandbox"
         self._load(Job(world=world, title=Path(path).stem), path)
+
+    # ------------------------------------------------------------ the game
+    def start_game(self, seed: int) -> None:
+        """A new game on a generated cave of ``seed`` (depth 1 = ``generate --seed``)."""
+        self._mode = "game"
+        self._game_seed = seed
+        self._generated = True
+        self._load(Job(seed=seed, size=self.options.cave_size, title=f"cave {seed}"))
+
+    def play_level_file(self, path: str) -> None:
+        from inprofundis_tui.core.levelfile import LevelError, read_level
+
+        try:
+            world = read_level(path)
+        except LevelError as e:
+            self.notify(str(e), title="Cannot open level", severity="error")
+            return
+        self._mode = "game"
+        self._generated = False
+        self._load(Job(world=world, title=Path(path).stem), path)
+
+    def continue_game(self) -> None:
+        from inprofundis_tui.game import userdata
+        from inprofundis_tui.game.saves import SaveError, read_save
+        from inprofundis_tui.game.worldsource import wait_warmup
+
+        try:
+            wait_warmup()
+            game = read_save(userdata.save_path(), engine=self.options.engine)
+        except SaveError as e:
+            self.notify(str(e), title="Cannot continue", severity="error", timeout=8)
+            return
+        self._show_game_screen(game)
+
+    def show_scores(self) -> None:
+        from inprofundis_tui.game import userdata
+        from inprofundis_tui.game.scores import top_scores
+        from inprofundis_tui.tui.screens.gamedialogs import ScoresScreen
+
+        try:
+            rows = top_scores(userdata.scores_path())
+        except Exception as e:  # a damaged database is shown, not raised
+            self.notify(f"cannot read the scores: {e}", severity="error")
+            return
+        self.push_screen(ScoresScreen(rows))
+
+    def show_game(self, world, title: str) -> None:
+        from inprofundis_tui.game.explorer import WIN_DEPTH, Game
+
+        opts = self.options
+        generated = getattr(self, "_generated", False)
+        seed = getattr(self, "_game_seed", self.title_seed) if generated else self.title_seed
+        game = Game(seed, world=world, size=opts.cave_size, rules=opts.rules, engine=opts.engine,
+                    win_depth=opts.win_depth or WIN_DEPTH, name=title, generated=generated)
+        self._show_game_screen(game)
+
+    def _show_game_screen(self, game) -> None:
+        from inprofundis_tui.tui.screens.game import GameScreen
+
+        screen = GameScreen(game, self.options.record)
+        if len(self.screen_stack) > 1:
+            self.switch_screen(screen)
+        else:
+            self.push_screen(screen)
 
     def show_cave(self, world, title: str) -> None:
         from inprofundis_tui.tui.screens.cave import CaveScreen
 
+        if getattr(self, "_mode", "sandbox") == "game":
+            self.show_game(world, title)
+            return
         self.switch_screen(CaveScreen(world, title, getattr(self, "_source", None)))
 
     def loading_failed(self, message: str) -> None:
@@ -130,7 +206,9 @@ class InProfundisApp(App, inherit_bindings=False):
         if isinstance(self.screen, HelpScreen):
             self.screen.dismiss(None)
             return
-        self.push_screen(HelpScreen())
+        from inprofundis_tui.tui.screens.game import GameScreen
+
+        self.push_screen(HelpScreen(game=isinstance(self.screen, GameScreen)))
 
     def action_toggle_glyphs(self) -> None:
         from inprofundis_tui.tui.mapview import MapView

@@ -38,6 +38,10 @@ def _move(name, keys, dx, dy, desc, show=False):
     return KeySpec(f"cursor.{name}", keys, f"cursor({dx},{dy})", desc, "Cursor", "cave", show)
 
 
+def _game(name, keys, action, desc):
+    return KeySpec(f"game.{name}", keys, action, desc, "Game", "game", name in ("wait", "quit"))
+
+
 KEYS: tuple[KeySpec, ...] = (
     # --- app-wide
     KeySpec("quit", "q", "quit", "Quit (restores the terminal)", "General", "app", True),
@@ -46,8 +50,12 @@ KEYS: tuple[KeySpec, ...] = (
     KeySpec("palette", "ctrl+p", "command_palette", "Command palette", "General", "app"),
     KeySpec("glyphs", "g", "toggle_glyphs", "Switch glyphs unicode/ascii", "General", "app"),
     # --- title screen
-    KeySpec("title.new", "n", "new_cave", "New cave with the seed shown", "Title", "title", True),
-    KeySpec("title.open", "o", "open_level", "Open the selected level", "Title", "title", True),
+    KeySpec("title.new", "n", "new_game", "New game with the seed shown", "Title", "title", True),
+    KeySpec("title.sandbox", "s", "new_cave", "Sandbox: a new cave with the seed shown", "Title", "title", True),
+    KeySpec("title.open", "o", "open_level", "Open the selected level in the sandbox", "Title", "title", True),
+    KeySpec("title.play", "p", "play_level", "Play the selected level as a game", "Title", "title"),
+    KeySpec("title.continue", "c", "continue_game", "Continue the saved game", "Title", "title", True),
+    KeySpec("title.scores", "S", "scores", "High scores", "Title", "title", True),
     # --- cursor
     _move("left", "left,h", -1, 0, "Cursor left"),
     _move("right", "right,l", 1, 0, "Cursor right"),
@@ -87,9 +95,32 @@ KEYS: tuple[KeySpec, ...] = (
     KeySpec("look", "semicolon", "look", "Look mode: what is under the cursor", "Look", "cave", True),
     KeySpec("look.leave", "escape", "leave", "Leave look mode / stop pouring", "Look", "cave"),
     KeySpec("title", "T", "to_title", "Back to the title screen", "General", "cave"),
+    # --- the game
+    _game("left", "left,h", "move('left')", "Walk / swim left (climbs a step, digs dirt)"),
+    _game("right", "right,l", "move('right')", "Walk / swim right (climbs a step, digs dirt)"),
+    _game("up", "up,k", "move('up')", "Swim up, or dig the ceiling"),
+    _game("down", "down,j", "move('down')", "Swim down, or dig the floor"),
+    _game("dig_left", "shift+left,H", "move('dig_left')", "Dig left (never climbs)"),
+    _game("dig_right", "shift+right,L", "move('dig_right')", "Dig right (never climbs)"),
+    _game("dig_up", "shift+up,K", "move('dig_up')", "Dig up"),
+    _game("dig_down", "shift+down,J", "move('dig_down')", "Dig down"),
+    _game("wait", "full_stop,z,5,begin", "move('wait')", "Wait one turn (numpad 5 too)"),
+    _game("rest", "Z", "move('rest')", "Rest until something happens"),
+    _game("descend", "greater_than_sign", "move('descend')", "Go down the exit (>) to the next depth"),
+    _game("look", "semicolon,x", "look", "Examine: move a cursor to see what is there"),
+    _game("look.leave", "escape", "leave", "Leave examine mode / cancel a question"),
+    _game("messages", "M", "messages", "Message archive (scrollable)"),
+    _game("quit", "q", "quit_game", "Quit (offers to save)"),
     # --- dialogs
     KeySpec("help.close", "escape,question_mark,q,f1", "close", "Close the help", "Dialogs", "help"),
     KeySpec("save.cancel", "escape", "cancel", "Cancel saving", "Dialogs", "save"),
+    KeySpec("quitgame.save", "s,y", "save_quit", "Save and quit", "Dialogs", "quitgame"),
+    KeySpec("quitgame.abandon", "a", "abandon", "Quit without saving (the game ends)", "Dialogs", "quitgame"),
+    KeySpec("quitgame.cancel", "escape,n", "cancel", "Back to the game", "Dialogs", "quitgame"),
+    KeySpec("death.title", "enter,escape", "to_title", "Death screen: back to the title", "Dialogs", "death"),
+    KeySpec("death.new", "n", "new_game", "Death screen: a new game", "Dialogs", "death"),
+    KeySpec("death.quit", "q", "quit", "Death screen: quit", "Dialogs", "death"),
+    KeySpec("list.close", "escape,q,enter", "close", "Close the scores / messages", "Dialogs", "list"),
 )
 
 BY_ID = {k.id: k for k in KEYS}
@@ -106,6 +137,8 @@ _DISPLAY = {
     "left_square_bracket": "[",
     "right_square_bracket": "]",
     "space": "space",
+    "greater_than_sign": ">",
+    "begin": "numpad5",
     "enter": "enter",
     "escape": "esc",
     "delete": "del",

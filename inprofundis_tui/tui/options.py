@@ -37,6 +37,10 @@ class Options:
     levels_dir: Path | None = None
     save_dir: Path | None = None
     keymap: dict = field(default_factory=dict)
+    #: What ``start="play"`` opens: the explorer "game" or the "sandbox".
+    mode: str = "sandbox"
+    record: str | None = None  # play --record FILE: where the game's recording goes
+    win_depth: int | None = None  # None: the game's default deepest depth
 
 
 def default_glyphs(environ=None) -> str:

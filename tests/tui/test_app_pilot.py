@@ -359,6 +359,6 @@ async def test_back_to_title_and_again():
         await pilot.press("T")
         await pilot.pause()
         assert type(app.screen).__name__ == "TitleScreen"
-        await pilot.press("n")  # a new cave from the seed shown (42)
+        await pilot.press("s")  # a sandbox cave from the seed shown (42)
         cave = await wait_cave(pilot)
         assert cave.world.seed == 42

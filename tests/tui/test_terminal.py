@@ -117,7 +117,7 @@ def check_session(t: Tmux, rock: str = "█", resize: bool = False) -> None:
 
 
 def _python_cmd(extra: str = "") -> str:
-    return f"cd {ROOT} && {sys.executable} -m inprofundis_tui play {LEVEL} {extra}"
+    return f"cd {ROOT} && {sys.executable} -m inprofundis_tui sandbox {LEVEL} {extra}"
 
 
 @pytest.mark.parametrize(

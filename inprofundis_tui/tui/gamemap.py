@@ -1,0 +1,124 @@
+"""The game's map: the sandbox map widget plus treasure, limited sight and remembered cells.
+
+Codes past the palette's layers (see ``tui.palette``): one for treasure (``$``), then a dimmed
+copy of every normal code for cells seen before but not in sight now (what was seen then, as a
+roguelike remembers it).  Cells never seen are drawn as the outside.  The examine cursor is the
+palette's look layer.
+"""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+from rich.style import Style
+
+from inprofundis_tui.core import materials as M
+from inprofundis_tui.tui import palette as P
+from inprofundis_tui.tui.mapview import MapView
+
+TREASURE_GLYPH = "$"
+TREASURE_COLOR = "#ffd700"
+REMEMBERED_COLOR = "#4a4f63"
+
+
+class GameHost:
+    """What the map widget reads: the world and a lock (the game has no clock thread)."""
+
+    def __init__(self, world) -> None:
+        self.world = world
+        self.lock = threading.RLock()
+
+
+def extend_palette(pal: P.Palette) -> tuple[P.Palette, int, int]:
+    """(palette with the game's codes, treasure code, first remembered code)."""
+    base = P.LAYERS * pal.n
+    styles = list(pal.styles)
+    tre_sid = len(styles)
+    styles.append(Style(color=TREASURE_COLOR, bgcolor=P.MAP_BG, bold=True))
+    dim_sid = len(styles)
+    styles.append(Style(color=REMEMBERED_COLOR, bgcolor=P.MAP_BG, dim=True))
+    treasure = base
+    dim0 = base + 1
+    cps = np.concatenate([pal.cps[:base], [ord(TREASURE_GLYPH)], pal.cps[: pal.n],
+                          [ord(TREASURE_GLYPH)]]).astype(np.uint32)
+    sid = np.concatenate([pal.style_id[:base], [tre_sid], np.full(pal.n + 1, dim_sid)]).astype(np.int16)
+    ext = P.Palette(pal.glyphs, pal.n, cps, sid, tuple(styles), pal.base_code, pal.water0,
+                    pal.start_code, pal.exit_code, pal.outside_code)
+    return ext, treasure, dim0
+
+
+class GameMap(MapView):
+    def __init__(self, host: GameHost, glyphs: str = "unicode", **kwargs) -> None:
+        self.in_sight = None  # bool (H, W): cells in sight (None: everything)
+        self.treasure: dict = {}
+        self._memory = None
+        super().__init__(host, glyphs, **kwargs)
+        self.mode = "play"  # "play" | "look" (examine cursor)
+
+    def set_glyphs(self, glyphs: str, refresh: bool = True) -> None:
+        super().set_glyphs(glyphs, refresh=False)
+        self.palette, self.treasure_code, self.dim0 = extend_palette(self.palette)
+        if refresh:
+            self.refresh()
+
+    def set_world(self, world) -> None:
+        """A new depth: a new world, nothing of it remembered."""
+        from textual.geometry import Size
+
+        self.runner.world = world
+        self.world = world
+        self._memory = None
+        self.virtual_size = Size(world.width, world.height)
+        self._key = None
+
+    def follow_player(self, x: int, y: int) -> None:
+        """Keep the player in the middle half of the view (re-centre when it leaves it)."""
+        self.cursor_x, self.cursor_y = x, y
+        vw, vh = self.size
+        if vw <= 0 or vh <= 0:
+            return
+        sx, sy = int(round(self.scroll_offset.x)), int(round(self.scroll_offset.y))
+        nx, ny = sx, sy
+        if not (sx + vw // 4 <= x < sx + vw - vw // 4):
+            nx = x - vw // 2
+        if not (sy + vh // 4 <= y < sy + vh - vh // 4):
+            ny = y - vh // 2
+        nx = min(max(0, nx), max(0, self.world.width - vw))
+        ny = min(max(0, ny), max(0, self.world.height - vh))
+        if (nx, ny) != (sx, sy):
+            self.scroll_to(nx, ny, animate=False, force=True)
+
+    def _overlay(self, canvas, ox, oy) -> None:
+        pass  # the examine cursor is drawn after sight (compose_codes)
+
+    def compose_codes(self) -> np.ndarray:
+        canvas = super().compose_codes()
+        pal = self.palette
+        ox, oy, vw, vh = self.view_origin()
+        wd = self.world
+        x0, x1 = max(ox, 0), min(ox + vw, wd.width)
+        y0, y1 = max(oy, 0), min(oy + vh, wd.height)
+        if x1 > x0 and y1 > y0:
+            block = canvas[y0 - oy : y1 - oy, x0 - ox : x1 - ox]
+            mat = wd.mat[y0:y1, x0:x1]
+            for (tx, ty) in self.treasure:
+                if x0 <= tx < x1 and y0 <= ty < y1 and not M.SOLID[mat[ty - y0, tx - x0]]:
+                    block[ty - y0, tx - x0] = self.treasure_code
+            if self.in_sight is not None:
+                if self._memory is None or self._memory.shape != wd.mat.shape:
+                    self._memory = np.full(wd.mat.shape, pal.outside_code, np.uint16)
+                mem = self._memory[y0:y1, x0:x1]
+                vis = self.in_sight[y0:y1, x0:x1]
+                mem[vis] = block[vis]
+                hidden = ~vis
+                m = mem[hidden]
+                dim = np.where(m == self.treasure_code, self.dim0 + pal.n, self.dim0 + m)
+                block[hidden] = np.where(m == pal.outside_code, pal.outside_code, dim)
+        if self.mode == "look":
+            cx, cy = self.cursor_x - ox, self.cursor_y - oy
+            if 0 <= cx < vw and 0 <= cy < vh:
+                c = int(canvas[cy, cx])
+                normal = c if c < pal.n else (c - self.dim0 if c >= self.dim0 else pal.exit_code)
+                canvas[cy, cx] = min(normal, pal.n - 1) + pal.n * P.LAYER_LOOK
+        return canvas

@@ -1,0 +1,128 @@
+"""The game screen driven by Pilot: walk, dig, climb, swim, drown, descend, quit and save."""
+
+import pytest
+
+from inprofundis_tui.core import materials as M
+from inprofundis_tui.game import userdata
+from inprofundis_tui.game.scores import top_scores
+
+from .gamehelpers import game_app, wait_game
+from .helpers import screen_text
+
+
+@pytest.fixture(autouse=True)
+def data_home(tmp_path, monkeypatch):
+    monkeypatch.setenv("XDG_DATA_HOME", str(tmp_path / "data"))
+    return tmp_path / "data" / "inprofundis"
+
+
+async def test_walk_climb_dig_and_see_it():
+    app = game_app("walk")
+    async with app.run_test(size=(80, 24)) as pilot:
+        gs = await wait_game(pilot)
+        g = gs.game
+        assert g.player.pos == (1, 2)
+        await pilot.press("right", "l")  # walk, then climb the rock step
+        assert g.player.pos == (3, 1) and g.turn == 2
+        await pilot.press("right", "right", "L")  # back down, then dig the dirt at (6, 2)
+        assert g.world.mat[2, 6] == M.AIR and g.player.inventory.get("dirt") == 1
+        text = screen_text(app)
+        assert "turn 5" in text and "You dig the dirt." in text
+        assert "@" in text
+
+
+async def test_swim_and_drown_to_the_death_screen(data_home):
+    app = game_app("pond")
+    async with app.run_test(size=(80, 24)) as pilot:
+        gs = await wait_game(pilot)
+        g = gs.game
+        await pilot.press("l", "j", "j")
+        assert g.submerged()
+        for _ in range(40):
+            if g.over:
+                break
+            await pilot.press("full_stop")
+        await pilot.pause()
+        assert g.outcome == "dead: drowned"
+        assert type(app.screen).__name__ == "DeathScreen"
+        assert "You died: drowned" in screen_text(app)
+        rows = top_scores(userdata.scores_path())
+        assert len(rows) == 1 and rows[0].cause == "drowned"
+        assert len(list((data_home / "morgue").glob("morgue-*.txt"))) == 1
+
+
+async def test_deadly_step_asks_and_the_same_key_confirms():
+    app = game_app("lava")
+    async with app.run_test(size=(80, 24)) as pilot:
+        gs = await wait_game(pilot)
+        await pilot.press("l", "l")
+        assert "Really step into the lava" in screen_text(app)
+        assert gs.game.alive and gs.game.player.pos == (2, 1)
+        await pilot.press("l")
+        await pilot.pause()
+        assert gs.game.outcome == "dead: burned"
+
+
+async def test_descend_to_depth_two():
+    app = game_app("walk", cave_size=(80, 24))
+    async with app.run_test(size=(80, 24)) as pilot:
+        gs = await wait_game(pilot)
+        await pilot.press(*["l"] * 7)
+        assert gs.game.player.pos == gs.game.exit
+        await pilot.press("greater_than_sign")
+        await pilot.pause()
+        assert gs.game.depth == 2 and gs.map.world is gs.game.world
+        assert "depth 2" in screen_text(app)
+
+
+async def test_quit_offers_to_save_and_continue_restores(data_home):
+    app = game_app("walk")
+    async with app.run_test(size=(80, 24)) as pilot:
+        gs = await wait_game(pilot)
+        await pilot.press("l", "l")
+        h = gs.game.state_hash()
+        await pilot.press("q")
+        await pilot.pause()
+        assert "save and quit" in screen_text(app)
+        await pilot.press("s")
+        await pilot.pause()
+        assert not app.is_running
+    assert userdata.save_path().exists()
+    from .helpers import title_app
+
+    app = title_app()
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.pause()
+        await pilot.press("c")
+        gs = await wait_game(pilot)
+        assert gs.game.state_hash() == h and gs.game.turn == 2
+
+
+async def test_keys_remapped_by_binding_id():
+    app = game_app("walk", keymap={"game.right": "d"})
+    async with app.run_test(size=(80, 24)) as pilot:
+        gs = await wait_game(pilot)
+        await pilot.press("d")
+        assert gs.game.player.pos == (2, 2)
+        await pilot.press("l")
+        assert gs.game.player.pos == (2, 2)
+
+
+async def test_record_while_playing(tmp_path):
+    import json
+
+    from inprofundis_tui.game.record import load, replay
+
+    rec = tmp_path / "game.json"
+    app = game_app("walk", record=str(rec))
+    async with app.run_test(size=(80, 24)) as pilot:
+        gs = await wait_game(pilot)
+        await pilot.press("l", "l", "l", "j", "full_stop", "Z")
+        await pilot.press("q")
+        await pilot.pause()
+        await pilot.press("a")  # quit without saving: the game ends
+        await pilot.pause()
+        h = gs.game.state_hash()
+    doc = json.loads(rec.read_text())
+    assert doc["final"]["outcome"] == "quit" and doc["final"]["hash"] == h
+    assert replay(load(rec)).desync_turn is None
