@@ -234,3 +234,35 @@ def test_first_start_with_an_empty_jit_cache_shows_progress(tmp_path):
         assert "EXIT=0" in t.wait_for("EXIT=", timeout=15)
     finally:
         t("kill-server", check=False)
+
+
+def test_tmux_game_plays_a_few_turns_saves_and_records(tmp_path):
+    """`inprofundis play LEVEL --record FILE` in tmux: a few turns, q, save; the terminal is
+    restored, the save exists and the recording replays without a desync."""
+    tmux = ensure_tool("tmux", "tmux")
+    level = ROOT / "tests" / "game" / "data" / "walk.txt"
+    rec = tmp_path / "rec.json"
+    data = tmp_path / "data"
+    cmd = (f"cd {ROOT} && env TERM=xterm-256color XDG_DATA_HOME={data} {sys.executable} -m "
+           f"inprofundis_tui play {level} --seed 3 --record {rec}")
+    t = run_in_tmux(tmux, f"sh -c '{cmd}'")
+    try:
+        t.wait_for("turn 0")
+        assert "@" in t.screen()
+        for key in ("l", "l", "."):
+            t("send-keys", "-t", "t", key)
+        t.wait_for("turn 3")
+        t("send-keys", "-t", "t", "q")
+        t.wait_for("save and quit")
+        t("send-keys", "-t", "t", "s")
+        shown = t.wait_for("EXIT=", timeout=15)
+        assert "EXIT=0" in shown, shown
+        t.wait_for("speed", timeout=15)
+        assert t.flag("alternate_on") == "0" and t.flag("cursor_flag") == "1"
+    finally:
+        t("kill-server", check=False)
+    assert (data / "inprofundis" / "save.inprofundis").exists()
+    r = subprocess.run([sys.executable, "-m", "inprofundis_tui", "replay", str(rec)],
+                       capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert '"turns": 3' in r.stdout and '"outcome": "alive"' in r.stdout
