@@ -247,11 +247,17 @@ def _read(fd, timeout):
         return None
 
 
-def pty_run(level: Path, seconds: float, cols=PTY_SIZE[0], rows=PTY_SIZE[1], extra=()):
-    """Run the real program on a pty; returns (start_s, bytes after first frame, secs, rc)."""
+def pty_run(level: Path | None, seconds: float, cols=PTY_SIZE[0], rows=PTY_SIZE[1], extra=(),
+            command: str = "sandbox", marker=(b"tick", b"water"), env_extra=None,
+            quit_keys: bytes = b"q"):
+    """Run the real program on a pty; returns (start_s, bytes after first frame, secs, rc).
+
+    The first frame is the first time every ``marker`` has been written (the sandbox's status
+    bar by default)."""
     env = {k: v for k, v in os.environ.items() if k not in ("NO_COLOR", "COLORTERM", "TMUX")}
-    env.update(TERM="xterm-256color", COLUMNS=str(cols), LINES=str(rows))
-    argv = [sys.executable, "-m", "inprofundis_tui", "play", str(level), *extra]
+    env.update(TERM="xterm-256color", COLUMNS=str(cols), LINES=str(rows), **(env_extra or {}))
+    argv = [sys.executable, "-m", "inprofundis_tui", command,
+            *([str(level)] if level is not None else []), *extra]
     t0 = time.perf_counter()
     pid, fd = _spawn(argv, cols, rows, env)
     buf = b""
@@ -265,13 +271,13 @@ def pty_run(level: Path, seconds: float, cols=PTY_SIZE[0], rows=PTY_SIZE[1], ext
                 break
             if first is None:
                 buf += chunk
-                if b"tick" in buf and b"water" in buf:  # the status bar: the cave is drawn
+                if all(m in buf for m in marker):  # the status bar: the screen is drawn
                     first = time.perf_counter()
                     deadline = first + seconds
             else:
                 counted += len(chunk)
         measured = time.perf_counter() - (first or t0)
-        os.write(fd, b"q")
+        os.write(fd, quit_keys)
         end = time.perf_counter() + 5
         while time.perf_counter() < end:
             if _read(fd, 0.05) is None:

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from inprofundis_tui.cli.errors import CliError
 
-TABLES = ("engine", "warm", "warmup", "app")
+TABLES = ("engine", "warm", "warmup", "app", "game")
 
 
 def add_parser(sub, help_text: str) -> None:
@@ -71,6 +71,7 @@ def run(args) -> int:
         ("warmup", "inprofundis_tui.bench.warmup", "warmup_table", "format_table",
          "Warm-up: run time against error"),
         ("app", "inprofundis_tui.bench.app", "app_table", "format_app", "Terminal app"),
+        ("game", "inprofundis_tui.bench.game", "game_table", "format_game", "The game"),
     )
     for name, modname, table_fn, format_fn, heading in optional:
         if name not in only:
