@@ -126,3 +126,19 @@ async def test_record_while_playing(tmp_path):
     doc = json.loads(rec.read_text())
     assert doc["final"]["outcome"] == "quit" and doc["final"]["hash"] == h
     assert replay(load(rec)).desync_turn is None
+
+
+async def test_travel_to_the_exit_then_descend():
+    app = game_app("walk", cave_size=(80, 24))
+    async with app.run_test(size=(80, 24)) as pilot:
+        gs = await wait_game(pilot)
+        await pilot.press("greater_than_sign")  # the exit is behind the step: not seen yet
+        assert gs.game.turn == 0 and "not found the exit" in gs.game.log.entries[-1].text
+        await pilot.press("l", "l", "l", "l", "l")  # onto the dirt step: the way is in sight
+        assert gs.game.player.pos == (6, 1) and gs.game.turn == 5
+        await pilot.press("greater_than_sign")  # not on the exit: travel there
+        assert gs.game.player.pos == gs.game.exit and gs.game.depth == 1
+        await pilot.press("greater_than_sign")  # on it: go deeper
+        assert gs.game.depth == 2
+        await pilot.press("x")  # auto-explore the new cave
+        assert gs.game.turn > 7

@@ -63,6 +63,8 @@ class GameScreen(Screen):
         self.morgue_path = None
         self.turn_ms: list[float] = []  # action + redraw, for the benchmark
         self._turn_before = 0  # the turn the last action started on (its messages are bold)
+        self.known = None  # bool (H, W): cells seen on this depth (travel and explore use it)
+        self._known_depth = 0
 
     # ------------------------------------------------------------ layout
     def compose(self) -> ComposeResult:
@@ -117,6 +119,10 @@ class GameScreen(Screen):
             self.host.world = g.world
             m.set_world(g.world)
         m.in_sight = g.visible()
+        if self.known is None or self.known.shape != m.in_sight.shape or self._known_depth != g.depth:
+            self.known = m.in_sight.copy()
+            self._known_depth = g.depth
+        self.known |= m.in_sight
         m.treasure = g.treasure
         if m.mode != "look":
             m.follow_player(*g.player.pos)
@@ -206,6 +212,39 @@ class GameScreen(Screen):
         self.turn_ms.append((time.perf_counter() - t0) * 1000)
         if g.over:
             self.game_over()
+
+    def _auto(self, run) -> None:
+        """Travel or explore: plain actions through the recorder, then one redraw."""
+        g = self.game
+        if g.over or self.finished or self.known is None:
+            return
+        self.pending = None
+        self.question = ""
+        self._turn_before = g.turn
+        msg = run()
+        if msg:
+            g.say(msg)
+        self.redraw()
+        if g.over:
+            self.game_over()
+
+    def action_descend(self) -> None:
+        from inprofundis_tui.game import travel
+
+        g = self.game
+        if g.exit is None or g.player.pos == g.exit or self.map.mode == "look":
+            self.action_move("descend")
+            return
+        if not self.known[g.exit[1], g.exit[0]]:
+            g.say("You have not found the exit yet (x explores).")
+            self.redraw()
+            return
+        self._auto(lambda: travel.travel_to(g, g.exit, self.known, self.recorder.act))
+
+    def action_explore(self) -> None:
+        from inprofundis_tui.game import travel
+
+        self._auto(lambda: travel.explore(self.game, self.known, self.recorder.act))
 
     def action_look(self) -> None:
         m = self.map
