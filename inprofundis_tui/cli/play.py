@@ -37,6 +37,8 @@ def add_parser(sub, help_text: str) -> None:
     add_common(p)
     p.add_argument("--record", default=None, metavar="FILE",
                    help="write the game's recording (inputs, seed, version, hashes) to FILE")
+    p.add_argument("--realtime", action="store_true",
+                   help="real-time: the world runs at --rate ticks per second without waiting")
 
 
 def add_common(p) -> None:
@@ -93,6 +95,7 @@ def build_options(args, environ=None, mode: str = "game"):
         start="title" if args.title and args.level is None else "play",
         mode=mode,
         record=getattr(args, "record", None),
+        realtime=bool(getattr(args, "realtime", False)),
     )
     if opts.record is not None:
         from pathlib import Path

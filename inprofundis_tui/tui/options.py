@@ -41,6 +41,9 @@ class Options:
     mode: str = "sandbox"
     record: str | None = None  # play --record FILE: where the game's recording goes
     win_depth: int | None = None  # None: the game's default deepest depth
+    #: Real-time game: the world does not wait; a "wait" turn runs whenever no key came for
+    #: a turn's worth of ticks at ``rate`` ticks per second (0: turn-based, the default).
+    realtime: bool = False
 
 
 def default_glyphs(environ=None) -> str:

@@ -142,3 +142,15 @@ async def test_travel_to_the_exit_then_descend():
         assert gs.game.depth == 2
         await pilot.press("x")  # auto-explore the new cave
         assert gs.game.turn > 7
+
+
+async def test_realtime_mode_runs_turns_without_keys():
+    import asyncio
+
+    app = game_app("walk", realtime=True, rate=120)  # 30 turns per second
+    async with app.run_test(size=(80, 24)) as pilot:
+        gs = await wait_game(pilot)
+        await asyncio.sleep(0.5)
+        await pilot.pause()
+        assert gs.game.turn >= 3
+        assert all(a == "wait" for a in gs.game.inputs)

@@ -90,6 +90,23 @@ class GameScreen(Screen):
         self.map.focus()
         self._layout_for(self.app.size.width, self.app.size.height)
         self.call_after_refresh(self._first_frame)
+        opts = self.app.options
+        if opts.realtime:
+            from inprofundis_tui.game.explorer import TICKS_PER_TURN
+
+            # A steady rate: one turn per TICKS_PER_TURN ticks at --rate ticks per second.
+            # The clock's turns are "wait" inputs like any other, so a recording replays.
+            self._last_input = time.monotonic()
+            self._period = TICKS_PER_TURN / max(1, opts.rate)
+            self.set_interval(self._period / 2, self._clock_turn)
+
+    def _clock_turn(self) -> None:
+        if self.app.screen is not self or self.game.over or self.finished:
+            return  # a dialog or the help is open: the game waits for it
+        now = time.monotonic()
+        if now - self._last_input >= self._period:
+            self._last_input = now
+            self.action_move("wait")
 
     def _first_frame(self) -> None:
         self.redraw()
@@ -199,6 +216,7 @@ class GameScreen(Screen):
             self.refresh_info(m.in_sight)
             return
         t0 = time.perf_counter()
+        self._last_input = time.monotonic()
         self._turn_before = g.turn
         if self.pending is not None and name == self.pending:
             name = name + "!"
