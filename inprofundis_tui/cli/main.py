@@ -20,6 +20,7 @@ SUBCOMMANDS = {
     "play": ("inprofundis_tui.cli.play", "play the explorer game on a new cave or a level"),
     "sandbox": ("inprofundis_tui.cli.sandbox", "the sandbox: shape a cave and watch the water"),
     "replay": ("inprofundis_tui.cli.replay", "replay a recorded game headless and check its hash"),
+    "serve": ("inprofundis_tui.cli.serve", "serve the app to a web browser (textual-serve)"),
     "bench": ("inprofundis_tui.cli.bench", "print the benchmark tables"),
 }
 

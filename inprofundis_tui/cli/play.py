@@ -123,13 +123,15 @@ def run(args, mode: str = "game") -> int:
     # Measured: warm start to the first frame 0.83 s instead of 0.96 s (median of 6, A/B).
     gc.disable()
     opts = build_options(args, mode=mode)
-    if not sys.stdout.isatty() or not sys.stdin.isatty():
+    web = "web_driver" in os.environ.get("TEXTUAL_DRIVER", "")  # under `inprofundis serve`
+    if not web and (not sys.stdout.isatty() or not sys.stdin.isatty()):
         raise CliError("play needs a terminal (stdin and stdout must be a tty)")
     # Textual sizes the screen with shutil.get_terminal_size(), which trusts exported COLUMNS
     # and LINES over the tty: a shell that exported them would freeze the size and resizing
     # would never reach the app.  The tty knows the truth.
-    os.environ.pop("COLUMNS", None)
-    os.environ.pop("LINES", None)
+    if not web:
+        os.environ.pop("COLUMNS", None)
+        os.environ.pop("LINES", None)
     from inprofundis_tui.game.worldsource import start_warmup
 
     start_warmup()  # JIT work overlaps the UI's imports and start-up
