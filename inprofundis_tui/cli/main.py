@@ -22,6 +22,7 @@ SUBCOMMANDS = {
     "replay": ("inprofundis_tui.cli.replay", "replay a recorded game headless and check its hash"),
     "serve": ("inprofundis_tui.cli.serve", "serve the app to a web browser (textual-serve)"),
     "bench": ("inprofundis_tui.cli.bench", "print the benchmark tables"),
+    "life": ("inprofundis_tui.cli.life", "run Conway's Life on a .cells or RLE pattern"),
 }
 
 
