@@ -148,15 +148,15 @@ class Game:
         return not bool(M.SOLID[self.cell(x, y)])
 
     def liquid(self, x: int, y: int) -> int:
-        w = self.world
-        if 0 <= x < w.width and 0 <= y < w.height:
-            return int(w.cells[_LIQ, y, x].sum())
+        c = self.world.cells
+        if 0 <= x < c.shape[2] and 0 <= y < c.shape[1]:
+            return sum(int(c[i, y, x]) for i in _LIQ)  # plain reads: many calls per turn
         return 0
 
     def gas(self, x: int, y: int) -> int:
-        w = self.world
-        if 0 <= x < w.width and 0 <= y < w.height:
-            return int(w.cells[_GAS, y, x].sum())
+        c = self.world.cells
+        if 0 <= x < c.shape[2] and 0 <= y < c.shape[1]:
+            return sum(int(c[i, y, x]) for i in _GAS)
         return 0
 
     def lava(self, x: int, y: int) -> int:
