@@ -154,3 +154,57 @@ async def test_realtime_mode_runs_turns_without_keys():
         await pilot.pause()
         assert gs.game.turn >= 3
         assert all(a == "wait" for a in gs.game.inputs)
+
+
+async def test_fall_hurts_on_screen():
+    app = game_app("fall")
+    async with app.run_test(size=(80, 24)) as pilot:
+        gs = await wait_game(pilot)
+        await pilot.press("l", "full_stop", "full_stop", "full_stop")
+        assert gs.game.player.pos == (2, 11) and gs.game.player.cause == "fell"
+        assert "You land hard after falling 10 cells" in screen_text(app)
+
+
+async def test_crushed_by_a_falling_boulder_hit():
+    """The granular pass reports (x, y, material) in Simulator.hits; a stub reports one."""
+    app = game_app("boulder")
+    async with app.run_test(size=(80, 24)) as pilot:
+        gs = await wait_game(pilot)
+        g = gs.game
+        real = g.sim.step
+        px, py = g.player.pos
+
+        def step(n=1):
+            out = real(n)
+            g.sim.hits = [(px, py - 1, M.BOULDER)]
+            return out
+
+        g.sim.step = step
+        for _ in range(4):
+            await pilot.press("full_stop")
+        await pilot.pause()
+        assert g.outcome == "dead: crushed"
+        assert "You died: crushed" in screen_text(app)
+
+
+async def test_fire_burns_on_screen():
+    app = game_app("fire")
+    async with app.run_test(size=(80, 24)) as pilot:
+        gs = await wait_game(pilot)
+        await pilot.press("l", "l", "l")  # the second l asks, the third confirms
+        assert gs.game.player.cause == "burned" or "burning" in gs.game.player.effects
+        text = screen_text(app)
+        assert "burning" in text or "fire" in text.lower()
+
+
+async def test_ascii_game_and_death_screens_have_no_block_elements():
+    from inprofundis_tui.tui import palette as P
+
+    app = game_app("pond", glyphs="ascii")
+    async with app.run_test(size=(80, 24)) as pilot:
+        gs = await wait_game(pilot)
+        await pilot.press("l", "j")
+        assert not P.contains_block_elements(screen_text(app))
+        await pilot.press("j", *["full_stop"] * 20)
+        await pilot.pause()
+        assert gs.game.over and not P.contains_block_elements(screen_text(app))

@@ -38,17 +38,32 @@ def test_game_screen_large(snap_compare):
                         run_before=_game)
 
 
-def test_game_help(snap_compare):
-    assert snap_compare(game_app("walk"), press=["question_mark"], terminal_size=(80, 24),
+MODES = {"unicode": {}, "ascii": {"glyphs": "ascii"}, "no_color": {}}
+
+
+def _mode(monkeypatch, mode):
+    if mode == "no_color":
+        monkeypatch.setenv("NO_COLOR", "1")
+    return MODES[mode]
+
+
+@pytest.mark.parametrize("mode", list(MODES))
+def test_game_help(snap_compare, monkeypatch, mode):
+    kw = _mode(monkeypatch, mode)
+    assert snap_compare(game_app("walk", **kw), press=["question_mark"], terminal_size=(80, 24),
                         run_before=_game)
 
 
-def test_death_screen(snap_compare):
+@pytest.mark.parametrize("mode", list(MODES))
+def test_death_screen(snap_compare, monkeypatch, mode):
+    kw = _mode(monkeypatch, mode)
     keys = ["l", "j", "j"] + ["full_stop"] * 20
-    assert snap_compare(game_app("pond"), press=keys, terminal_size=(80, 24), run_before=_game)
+    assert snap_compare(game_app("pond", **kw), press=keys, terminal_size=(80, 24),
+                        run_before=_game)
 
 
-def test_high_scores(snap_compare):
+@pytest.mark.parametrize("mode", list(MODES))
+def test_high_scores(snap_compare, monkeypatch, mode):
     from inprofundis_tui.game import userdata
     from inprofundis_tui.game.scores import add_score
 
@@ -68,4 +83,5 @@ def test_high_scores(snap_compare):
     add_score(userdata.scores_path(), w, date="2026-01-03 03:04:05")
     from .helpers import title_app
 
-    assert snap_compare(title_app(), press=["S"], terminal_size=(80, 24))
+    kw = _mode(monkeypatch, mode)
+    assert snap_compare(title_app(**kw), press=["S"], terminal_size=(80, 24))

@@ -236,16 +236,35 @@ def test_first_start_with_an_empty_jit_cache_shows_progress(tmp_path):
         t("kill-server", check=False)
 
 
-def test_tmux_game_plays_a_few_turns_saves_and_records(tmp_path):
-    """`inprofundis play LEVEL --record FILE` in tmux: a few turns, q, save; the terminal is
-    restored, the save exists and the recording replays without a desync."""
-    tmux = ensure_tool("tmux", "tmux")
+def _game_cmd(tmp_path):
     level = ROOT / "tests" / "game" / "data" / "walk.txt"
     rec = tmp_path / "rec.json"
     data = tmp_path / "data"
     cmd = (f"cd {ROOT} && env TERM=xterm-256color XDG_DATA_HOME={data} {sys.executable} -m "
            f"inprofundis_tui play {level} --seed 3 --record {rec}")
+    return cmd, rec, data
+
+
+def test_tmux_game_plays_a_few_turns_saves_and_records(tmp_path):
+    """`inprofundis play LEVEL --record FILE` in tmux: a few turns, q, save; the terminal is
+    restored, the save exists and the recording replays without a desync."""
+    tmux = ensure_tool("tmux", "tmux")
+    cmd, rec, data = _game_cmd(tmp_path)
     t = run_in_tmux(tmux, f"sh -c '{cmd}'")
+    _play_save_and_check(t, rec, data)
+
+
+def test_over_ssh_game_plays_a_few_turns_and_saves(sshd, tmp_path):
+    tmux = ensure_tool("tmux", "tmux")
+    cmd, rec, data = _game_cmd(tmp_path)
+    ssh = (f"ssh -tt -p {sshd['port']} -i {sshd['key']} -o BatchMode=yes "
+           "-o StrictHostKeyChecking=no -o UserKnownHostsFile=/dev/null -o LogLevel=ERROR "
+           f"{sshd['user']}@127.0.0.1 \"{cmd}\"")
+    t = run_in_tmux(tmux, ssh)
+    _play_save_and_check(t, rec, data)
+
+
+def _play_save_and_check(t, rec, data):
     try:
         t.wait_for("turn 0")
         assert "@" in t.screen()
