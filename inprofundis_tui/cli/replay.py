@@ -18,6 +18,9 @@ from inprofundis_tui.cli.errors import CliError
 def add_parser(sub, help_text: str) -> None:
     p = sub.add_parser("replay", help=help_text, description=help_text)
     p.add_argument("file", help="a recording written by play --record FILE")
+    p.add_argument("--view", action="store_true",
+                   help="watch it in the terminal (space play/pause, . step, +/- speed, q quit)")
+    p.add_argument("--glyphs", choices=("unicode", "ascii"), default=None, help="glyph set")
 
 
 def run(args) -> int:
@@ -25,6 +28,8 @@ def run(args) -> int:
 
     try:
         doc = load(args.file)
+        if args.view:
+            return _view(doc, args)
         t = time.perf_counter()
         res = replay(doc)
         seconds = time.perf_counter() - t
@@ -36,3 +41,22 @@ def run(args) -> int:
         print(f"desync at turn {res.desync_turn}", file=sys.stderr)
         return 1
     return 0
+
+
+def _view(doc: dict, args) -> int:
+    import os
+
+    if not sys.stdout.isatty() or not sys.stdin.isatty():
+        raise CliError("replay --view needs a terminal (stdin and stdout must be a tty)")
+    os.environ.pop("COLUMNS", None)
+    os.environ.pop("LINES", None)
+    from inprofundis_tui.game.worldsource import start_warmup
+
+    start_warmup()
+    from inprofundis_tui.tui.app import InProfundisApp
+    from inprofundis_tui.tui.options import Options, default_glyphs
+
+    app = InProfundisApp(Options(replay=doc, glyphs=args.glyphs or default_glyphs(),
+                                 start="play", mode="game"))
+    app.run()
+    return int(app.return_code or 0)

@@ -72,7 +72,9 @@ class InProfundisApp(App, inherit_bindings=False):
         self.set_class(self.glyphs == "ascii", "-ascii")
         opts = self.options
         self._mode = opts.mode
-        if opts.start == "play" and opts.mode == "game":
+        if opts.replay is not None:
+            self.view_replay(opts.replay)
+        elif opts.start == "play" and opts.mode == "game":
             if opts.world is not None:
                 self._generated = False
                 self._load(Job(world=opts.world, title=opts.title), opts.level)
@@ -148,6 +150,14 @@ class InProfundisApp(App, inherit_bindings=False):
             self.notify(str(e), title="Cannot continue", severity="error", timeout=8)
             return
         self._show_game_screen(game)
+
+    def view_replay(self, doc: dict) -> None:
+        from inprofundis_tui.game.record import game_of
+        from inprofundis_tui.game.worldsource import wait_warmup
+        from inprofundis_tui.tui.screens.replay import ReplayScreen
+
+        wait_warmup()
+        self.push_screen(ReplayScreen(doc, game_of(doc, self.options.engine)))
 
     def show_scores(self) -> None:
         from inprofundis_tui.game import userdata

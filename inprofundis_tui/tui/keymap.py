@@ -112,6 +112,12 @@ KEYS: tuple[KeySpec, ...] = (
     _game("look.leave", "escape", "leave", "Leave examine mode / cancel a question"),
     _game("messages", "M", "messages", "Message archive (scrollable)"),
     _game("quit", "q", "quit_game", "Quit (offers to save)"),
+    # --- the replay viewer
+    KeySpec("replay.pause", "space", "pause", "Replay: play / pause", "Replay", "replay", True),
+    KeySpec("replay.step", "full_stop", "step", "Replay: one input (pauses)", "Replay", "replay", True),
+    KeySpec("replay.faster", "plus,equals_sign", "faster", "Replay: faster", "Replay", "replay"),
+    KeySpec("replay.slower", "minus", "slower", "Replay: slower", "Replay", "replay"),
+    KeySpec("replay.quit", "q,escape", "close", "Replay: quit", "Replay", "replay"),
     # --- dialogs
     KeySpec("help.close", "escape,question_mark,q,f1", "close", "Close the help", "Dialogs", "help"),
     KeySpec("save.cancel", "escape", "cancel", "Cancel saving", "Dialogs", "save"),

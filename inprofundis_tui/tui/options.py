@@ -44,6 +44,7 @@ class Options:
     #: Real-time game: the world does not wait; a "wait" turn runs whenever no key came for
     #: a turn's worth of ticks at ``rate`` ticks per second (0: turn-based, the default).
     realtime: bool = False
+    replay: dict | None = None  # a loaded recording to view (``replay FILE --view``)
 
 
 def default_glyphs(environ=None) -> str:

@@ -208,3 +208,36 @@ async def test_ascii_game_and_death_screens_have_no_block_elements():
         await pilot.press("j", *["full_stop"] * 20)
         await pilot.pause()
         assert gs.game.over and not P.contains_block_elements(screen_text(app))
+
+
+async def test_replay_viewer_steps_and_ends_matching(tmp_path):
+    from inprofundis_tui.game.record import Recorder, load
+    from inprofundis_tui.tui.app import InProfundisApp
+    from inprofundis_tui.tui.options import Options
+    from inprofundis_tui.core.levelfile import read_level
+    from inprofundis_tui.game.explorer import Game
+
+    from .gamehelpers import GAME_LEVELS
+
+    rec = Recorder(Game(1, world=read_level(GAME_LEVELS / "walk.txt"), name="walk"))
+    for a in ["right", "right", "wait", "right"]:
+        rec.act(a)
+    path = tmp_path / "r.json"
+    rec.write(path)
+    doc = load(path)
+    app = InProfundisApp(Options(replay=doc, start="play", mode="game", deterministic=True))
+    async with app.run_test(size=(80, 24)) as pilot:
+        gs = await wait_game(pilot)
+        assert type(gs).__name__ == "ReplayScreen" and gs.game.turn == 0
+        await pilot.press("full_stop", "full_stop")
+        assert gs.index == 2 and gs.game.turn == 2
+        await pilot.press("full_stop", "full_stop", "full_stop")
+        assert gs.index == 4 and "end, hash matches" in screen_text(app)
+        await pilot.press("plus")
+        assert gs.speed == 20
+        doc["hashes"][0] = "0" * 16  # a forced desync shows on screen
+    app = InProfundisApp(Options(replay=doc, start="play", mode="game", deterministic=True))
+    async with app.run_test(size=(80, 24)) as pilot:
+        gs = await wait_game(pilot)
+        await pilot.press("full_stop")
+        assert "desync at turn 1" in screen_text(app)
