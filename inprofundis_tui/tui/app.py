@@ -149,7 +149,10 @@ class InProfundisApp(App, inherit_bindings=False):
         except SaveError as e:
             self.notify(str(e), title="Cannot continue", severity="error", timeout=8)
             return
-        self._show_game_screen(game)
+        if self.options.record:  # a recording replays from the first turn: not from a save
+            self.notify("a continued game is not recorded (--record starts with a new game)",
+                        severity="warning")
+        self._show_game_screen(game, record=False)
 
     def view_replay(self, doc: dict) -> None:
         from inprofundis_tui.game.record import game_of
@@ -181,10 +184,10 @@ class InProfundisApp(App, inherit_bindings=False):
                     win_depth=opts.win_depth or WIN_DEPTH, name=title, generated=generated)
         self._show_game_screen(game)
 
-    def _show_game_screen(self, game) -> None:
+    def _show_game_screen(self, game, record: bool = True) -> None:
         from inprofundis_tui.tui.screens.game import GameScreen
 
-        screen = GameScreen(game, self.options.record)
+        screen = GameScreen(game, self.options.record if record else None)
         if len(self.screen_stack) > 1:
             self.switch_screen(screen)
         else:

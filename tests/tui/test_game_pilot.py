@@ -241,3 +241,18 @@ async def test_replay_viewer_steps_and_ends_matching(tmp_path):
         gs = await wait_game(pilot)
         await pilot.press("full_stop")
         assert "desync at turn 1" in screen_text(app)
+
+
+async def test_title_new_game_starts_a_generated_cave():
+    from .helpers import title_app
+
+    app = title_app(cave_size=(80, 24))
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.pause()
+        await pilot.press("n")
+        gs = await wait_game(pilot)
+        g = gs.game
+        assert g.seed == 42 and g.level_text is None and (g.world.width, g.world.height) == (80, 24)
+        from inprofundis_tui.game.explorer import Game
+
+        assert Game(42, size=(80, 24)).state_hash() == g.state_hash()  # = generate --seed 42
