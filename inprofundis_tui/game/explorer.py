@@ -320,6 +320,7 @@ class Game:
                 self.inputs.pop()  # asking is not an action: the confirmed one is recorded
                 return f"Really step into the {why}? (same key again, or ! to confirm)"
             if dy < 0 and not self.swimming():
+                self.inputs.pop()  # refused: no turn, not an action
                 self.say("There is nothing to hold on to up there.")
                 return ""
             m = self.cell(tx, ty)
@@ -363,6 +364,7 @@ class Game:
         tx, ty = p.x + dx, p.y + dy
         m = self.cell(tx, ty)
         if not M.DIGGABLE[m] or not (0 <= tx < self.world.width and 0 <= ty < self.world.height):
+            self.inputs.pop()  # refused: no turn, not an action
             self.say(f"You cannot dig the {MAT_NAMES[m]}.")
             return
         turns = DIG_TURNS.get(m, 1)
