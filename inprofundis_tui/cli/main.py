@@ -1,4 +1,4 @@
-"""The ``inprofundis`` command: subcommands sim, generate, play, sandbox, replay, bench.
+"""The ``inprofundis`` command: sim, generate, play, sandbox, replay, serve, bench, life.
 
 Each subcommand lives in its own module exposing ``add_parser(subparsers)`` and ``run(args)``;
 modules are imported only when their subcommand runs, so ``inprofundis sim`` never loads the

@@ -9,6 +9,7 @@ a small dialog, the end of a game opens the death screen.
 
 from __future__ import annotations
 
+import sqlite3
 import time
 
 from rich.text import Text
@@ -337,7 +338,7 @@ class GameScreen(Screen):
             self.morgue_path, _row = finish(g)
             # Deterministic mode (tests, snapshots): no temporary path or time stamp on screen.
             where = "DATA/morgue/" if self.app.options.deterministic else str(self.morgue_path)
-        except (OSError, Exception) as e:  # sqlite3.Error too: never lose the screen over it
+        except (OSError, sqlite3.Error) as e:  # never lose the end screen over a file
             where = f"(not written: {e})"
         try:
             userdata.save_path().unlink()
