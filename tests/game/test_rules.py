@@ -187,3 +187,17 @@ def test_swap_keeps_every_fluid_unit():
         g.act(a)
         assert g.world.units() == before
         assert not np.any(g.world.water[g.world.mat == M.PLAYER])
+
+
+def test_sight_is_limited_and_glowing_lava_shows_from_afar():
+    from inprofundis_tui.core.levelfile import parse_level
+    from inprofundis_tui.game.sight import visible_cells
+
+    row = "#@" + " " * 8 + "L" + " " * 8 + "#"
+    w = parse_level("#" * 20 + "\n" + row + "\n" + "#" * 20 + "\n")
+    seen = visible_cells(w, 1, 1, 5)
+    assert seen[1, 2] and seen[1, 6] and not seen[1, 7]  # the dark beyond a light of 5
+    assert seen[1, 10] and seen[1, 9] and seen[1, 11]  # lava glows, and lights its neighbours
+    assert not seen[1, 12] and not seen[1, 8]
+    w.cells[1 + 2, 1, 10] = 0  # no lava: nothing glows, nothing seen there
+    assert not visible_cells(w, 1, 1, 5)[1, 10]
