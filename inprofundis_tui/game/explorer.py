@@ -195,7 +195,10 @@ class Game:
     def underfoot(self) -> str:
         """One line about the player's cell and what is under it."""
         x, y = self.player.pos
-        below = "nothing (falling)" if self.is_open(x, y + 1) else MAT_NAMES[self.cell(x, y + 1)]
+        if self.is_open(x, y + 1):
+            below = "nothing (swimming)" if self.swimming() else "nothing (falling)"
+        else:
+            below = MAT_NAMES[self.cell(x, y + 1)]
         bits = [f"on {below}"]
         wet = max(self.liquid(x - 1, y), self.liquid(x + 1, y), self.liquid(x, y - 1))
         if wet:
@@ -467,13 +470,24 @@ class Game:
         p.fall = 0
 
     def _crush(self, hits) -> None:
-        """Falling solids that struck the player (hit at the player's cell or just above)."""
+        """Falling solids that struck the player.
+
+        ``Simulator.hits`` holds (x, y, material) of the cell a falling solid landed on
+        (``simulation/granular.py``): a hit on the player's cell is the player struck by what
+        now lies just above it."""
         p = self.player
         for hx, hy, hm in hits or ():
-            if (hx, hy) == p.pos or (hx, hy + 1) == p.pos:
-                dmg = CRUSH_DAMAGE.get(int(hm), 2)
-                p.hurt(dmg, "crushed")
-                self.say(f"A falling {MAT_NAMES[int(hm)]} strikes you (-{dmg}).", danger=True)
+            if (hx, hy) == p.pos:
+                what = self.cell(hx, hy - 1)
+                if not M.FALLS[what]:
+                    what = int(hm) if M.FALLS[int(hm)] else M.BOULDER
+            elif (hx, hy + 1) == p.pos and M.FALLS[int(hm)]:
+                what = int(hm)  # a report naming the falling solid itself, one cell above
+            else:
+                continue
+            dmg = CRUSH_DAMAGE.get(what, 2)
+            p.hurt(dmg, "crushed")
+            self.say(f"A falling {MAT_NAMES[what]} strikes you (-{dmg}).", danger=True)
 
     def _ignite(self) -> None:
         p = self.player

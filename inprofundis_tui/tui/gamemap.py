@@ -8,6 +8,7 @@ palette's look layer.
 
 from __future__ import annotations
 
+import dataclasses
 import threading
 
 import numpy as np
@@ -43,8 +44,7 @@ def extend_palette(pal: P.Palette) -> tuple[P.Palette, int, int]:
     cps = np.concatenate([pal.cps[:base], [ord(TREASURE_GLYPH)], pal.cps[: pal.n],
                           [ord(TREASURE_GLYPH)]]).astype(np.uint32)
     sid = np.concatenate([pal.style_id[:base], [tre_sid], np.full(pal.n + 1, dim_sid)]).astype(np.int16)
-    ext = P.Palette(pal.glyphs, pal.n, cps, sid, tuple(styles), pal.base_code, pal.water0,
-                    pal.start_code, pal.exit_code, pal.outside_code)
+    ext = dataclasses.replace(pal, cps=cps, style_id=sid, styles=tuple(styles))
     return ext, treasure, dim0
 
 

@@ -103,15 +103,25 @@ def test_gas_chokes():
     assert g.outcome == "dead: choked"
 
 
-def test_a_falling_boulder_hit_crushes(monkeypatch):
-    """Simulator.hits reports (x, y, material) of what struck a solid: the player here."""
+def test_a_real_falling_boulder_strikes_the_player():
+    """The granular pass reports the cell a falling boulder lands on: here, the player."""
+    g = level_game("boulder_drop")
+    g.act("wait")
+    assert g.player.hp == MAX_HP - E.CRUSH_DAMAGE[M.BOULDER]
+    assert g.log.entries[-1].text == f"A falling boulder strikes you (-{E.CRUSH_DAMAGE[M.BOULDER]})."
+    x, y = g.player.pos
+    assert g.world.mat[y - 1, x] == M.BOULDER  # it rests on the player
+
+
+def test_repeated_hits_crush(monkeypatch):
+    """Hits at the player's cell (as the granular pass reports them) until dead."""
     g = level_game("boulder")
     px, py = g.player.pos
     real = g.sim.step
 
     def step(n=1):
         out = real(n)
-        g.sim.hits = [(px, py - 1, M.BOULDER)]
+        g.sim.hits = [(px, py, M.PLAYER)]
         return out
 
     monkeypatch.setattr(g.sim, "step", step)

@@ -176,7 +176,7 @@ async def test_crushed_by_a_falling_boulder_hit():
 
         def step(n=1):
             out = real(n)
-            g.sim.hits = [(px, py - 1, M.BOULDER)]
+            g.sim.hits = [(px, py, M.PLAYER)]  # granular's form: the cell that was hit
             return out
 
         g.sim.step = step
