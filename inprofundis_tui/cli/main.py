@@ -1,4 +1,4 @@
-"""The ``inprofundis`` command: sim, generate, play, sandbox, replay, serve, bench, life.
+"""The ``inprofundis`` command: sim, generate, play, sandbox, replay, serve, bench, life, stress.
 
 Each subcommand lives in its own module exposing ``add_parser(subparsers)`` and ``run(args)``;
 modules are imported only when their subcommand runs, so ``inprofundis sim`` never loads the
@@ -22,6 +22,7 @@ SUBCOMMANDS = {
     "replay": ("inprofundis_tui.cli.replay", "replay a recorded game headless and check its hash"),
     "serve": ("inprofundis_tui.cli.serve", "serve the app to a web browser (textual-serve)"),
     "bench": ("inprofundis_tui.cli.bench", "print the benchmark tables"),
+    "stress": ("inprofundis_tui.cli.stress", "check random worlds' invariants after every tick"),
     "life": ("inprofundis_tui.cli.life", "run Conway's Life on a .cells or RLE pattern"),
 }
 
