@@ -20,6 +20,12 @@ Choices (written here, kept stable):
 - Walking into a solid cell climbs it when it is a one-cell step (the cells above the player
   and above the step are open), else digs it if it is diggable, else pushes a boulder into an
   empty cell beyond it (Boulder Dash), else is refused and takes no turn.
+- Climbing walls: up into an open cell beside a solid cell (left or right of the player or of
+  the cell above) climbs; down into an open cell with a wall beside it climbs down.  The player
+  then clings (no gravity) while a wall is beside it, until it steps sideways or down where
+  there is nothing to hold (letting go).  Stepping sideways off a ledge higher than a safe
+  fall, the player holds on to its edge instead of falling.  Caves have shafts and drops,
+  and a game needs a way up and down them.
 - Swimming: next to or under deep liquid (>= SWIM_LEVEL units in a cell beside, above or
   below the player) the player floats (no gravity) and moves up, down and sideways.
 - Stepping into lava or fire needs a confirmation (the action with a trailing ``!``).
@@ -41,7 +47,7 @@ from inprofundis_tui.game.player import MAX_BREATH, MAX_HP, Player
 from inprofundis_tui.game.sight import light_radius, visible_cells
 
 #: Version of the rules: a recording or save made by other rules is refused.
-RULES_VERSION = 1
+RULES_VERSION = 2  # 2: climbing walls (up beside a solid cell, clinging until let go)
 TICKS_PER_TURN = 4
 SWIM_LEVEL = 4  # liquid units in a neighbouring cell that hold the player up
 HEAD_WET = 5  # liquid units in the cell over the head that stop breathing
@@ -169,6 +175,22 @@ class Game:
         x, y = self.player.pos
         return max(self.liquid(x - 1, y), self.liquid(x + 1, y), self.liquid(x, y - 1),
                    self.liquid(x, y + 1)) >= SWIM_LEVEL
+
+    def wall_beside(self, x: int, y: int) -> bool:
+        """A wall to climb: a solid cell beside (x, y)."""
+        return not self.is_open(x - 1, y) or not self.is_open(x + 1, y)
+
+    def can_hold(self, x: int, y: int) -> bool:
+        """Something to hang on to: a wall beside (x, y), or a ledge's corner just below it."""
+        return (self.wall_beside(x, y) or not self.is_open(x - 1, y + 1)
+                or not self.is_open(x + 1, y + 1))
+
+    def drop(self, x: int, y: int) -> int:
+        """Open cells straight below (x, y): how far a fall from there would go."""
+        n = 0
+        while self.is_open(x, y + n + 1) and n <= self.world.height:
+            n += 1
+        return n
 
     def supported(self) -> bool:
         x, y = self.player.pos
@@ -323,9 +345,15 @@ class Game:
                 self.inputs.pop()  # asking is not an action: the confirmed one is recorded
                 return f"Really step into the {why}? (same key again, or ! to confirm)"
             if dy < 0 and not self.swimming():
-                self.inputs.pop()  # refused: no turn, not an action
-                self.say("There is nothing to hold on to up there.")
-                return ""
+                if not (self.wall_beside(p.x, p.y) or self.wall_beside(tx, ty)):
+                    self.inputs.pop()  # refused: no turn, not an action
+                    self.say("There is nothing to hold on to up there.")
+                    return ""
+                p.clinging = True
+            elif dy > 0 and not self.swimming() and (self.wall_beside(tx, ty)):
+                p.clinging = True  # climbing down the wall
+            else:
+                p.clinging = False  # sideways, or down with nothing to hold: letting go
             m = self.cell(tx, ty)
             if why == "lava":
                 p.hurt(2 * MAX_HP, "burned")
@@ -338,11 +366,15 @@ class Game:
                 self.world.timer[ty, tx] = 0
                 self._ignite()
             self._swap_to(tx, ty)
+            if dx and not self.swimming() and self.drop(tx, ty) > SAFE_FALL \
+                    and self.can_hold(tx, ty):
+                p.clinging = True  # over a deep edge, holding on (down climbs, sideways drops)
             self._turns(1)
             return ""
         m = self.cell(tx, ty)
         if dy == 0 and self.is_open(p.x, p.y - 1) and self.is_open(tx, ty - 1) \
-                and 0 <= ty - 1 and (self.supported() or self.swimming()):
+                and 0 <= ty - 1 and (self.supported() or self.swimming() or p.clinging):
+            p.clinging = False
             self._swap_to(p.x, p.y - 1)
             self._swap_to(tx, ty - 1)
             self.say(f"You climb onto the {MAT_NAMES[m]}.")
@@ -457,6 +489,10 @@ class Game:
         if self.swimming():
             p.fall = 0
             return
+        if p.clinging and self.can_hold(p.x, p.y):
+            p.fall = 0
+            return
+        p.clinging = False
         if self.is_open(p.x, p.y + 1):
             self._swap_to(p.x, p.y + 1)
             p.fall += 1

@@ -22,6 +22,7 @@ class Player:
     inventory: dict[str, int] = field(default_factory=dict)  # dug material / treasure -> count
     effects: dict[str, int] = field(default_factory=dict)  # status -> turns left
     cause: str = ""  # what last hurt the player (the cause of death when hp reaches 0)
+    clinging: bool = False  # holding on to a wall after climbing up it (no gravity)
 
     @property
     def pos(self) -> tuple[int, int]:
@@ -43,10 +44,12 @@ class Player:
     def to_json(self) -> dict:
         return {"x": self.x, "y": self.y, "hp": self.hp, "breath": self.breath, "fall": self.fall,
                 "inventory": dict(sorted(self.inventory.items())),
-                "effects": dict(sorted(self.effects.items())), "cause": self.cause}
+                "effects": dict(sorted(self.effects.items())), "cause": self.cause,
+                "clinging": self.clinging}
 
     @classmethod
     def from_json(cls, d: dict) -> "Player":
         return cls(int(d["x"]), int(d["y"]), int(d["hp"]), int(d["breath"]), int(d["fall"]),
                    {str(k): int(v) for k, v in d["inventory"].items()},
-                   {str(k): int(v) for k, v in d["effects"].items()}, str(d["cause"]))
+                   {str(k): int(v) for k, v in d["effects"].items()}, str(d["cause"]),
+                   bool(d.get("clinging", False)))

@@ -77,11 +77,42 @@ class Planner:
                 return None
         return (x, y) if self.safe(x, y) else None
 
+    def drop(self, x: int, y: int) -> int:
+        n = 0
+        while self.is_open(x, y + n + 1) and n <= self.H:
+            n += 1
+        return n
+
+    def wall_beside(self, x: int, y: int) -> bool:
+        """A wall to climb: a solid cell beside (x, y)."""
+        return not self.is_open(x - 1, y) or not self.is_open(x + 1, y)
+
+    def can_hold(self, x: int, y: int) -> bool:
+        """Something to hang on to: a wall beside (x, y), or a ledge's corner just below it."""
+        return (self.wall_beside(x, y) or not self.is_open(x - 1, y + 1)
+                or not self.is_open(x + 1, y + 1))
+
     def moves(self, x: int, y: int):
+        # Up a wall: the cell above open and safe, a wall beside this cell or that one; the
+        # player then clings there (a position of its own, where 'down' lets go).
+        if self.is_open(x, y - 1) and self.safe(x, y - 1) \
+                and (self.wall_beside(x, y) or self.wall_beside(x, y - 1)):
+            yield "up", (x, y - 1)
+        if self.is_open(x, y + 1):
+            if self.wall_beside(x, y + 1):
+                if self.safe(x, y + 1):
+                    yield "down", (x, y + 1)  # climbing down the wall
+            else:
+                to = self.land(x, y + 1)
+                if to is not None:
+                    yield "down", to
         for name, dx in (("left", -1), ("right", 1)):
             tx = x + dx
             if self.is_open(tx, y):
-                to = self.land(tx, y)
+                if self.drop(tx, y) > SAFE_FALL and self.can_hold(tx, y) and self.safe(tx, y):
+                    to = (tx, y)  # over the edge, holding on
+                else:
+                    to = self.land(tx, y)
             elif self.inside(tx, y) and self.is_open(x, y - 1) and self.is_open(tx, y - 1) \
                     and self.safe(x, y - 1):
                 to = self.land(tx, y - 1)  # a one-cell step, climbed

@@ -46,9 +46,11 @@ def test_rock_is_never_dug_and_a_bump_takes_no_turn():
 
 
 def test_a_long_fall_hurts():
-    g = level_game("fall")
-    play(g, ["right"] + ["wait"] * 4)
-    assert g.player.pos == (2, 11)
+    g = level_game("drop")
+    play(g, ["right", "right"])  # holding on to the ledge's edge (a deep drop below)
+    assert g.player.pos == (3, 1) and g.player.clinging
+    play(g, ["right"] + ["wait"] * 4)  # out of reach of the edge: a fall of 10 cells
+    assert g.player.pos == (4, 11)
     dmg = 2 * (10 - E.SAFE_FALL)
     assert any(m.text == f"You land hard after falling 10 cells (-{dmg})." for m in g.log.entries)
     assert g.player.hp <= MAX_HP - dmg + 1 and g.player.cause == "fell"  # +1: healing on turn 5
@@ -211,3 +213,27 @@ def test_sight_is_limited_and_glowing_lava_shows_from_afar():
     assert not seen[1, 12] and not seen[1, 8]
     w.cells[1 + 2, 1, 10] = 0  # no lava: nothing glows, nothing seen there
     assert not visible_cells(w, 1, 1, 5)[1, 10]
+
+
+def test_climb_up_and_down_a_shaft_wall():
+    """The fall shaft, climbed: down the wall without a fall, then back up."""
+    g = level_game("fall")
+    play(g, ["right"])  # over the deep edge of the shaft: holding on, no fall
+    assert g.player.pos == (2, 1) and g.player.clinging
+    play(g, ["wait", "wait"])
+    assert g.player.pos == (2, 1)  # holding on
+    play(g, ["down"] * 9)
+    assert g.player.pos == (2, 10) and g.player.hp == MAX_HP and g.player.cause == ""
+    play(g, ["up"] * 3)
+    assert g.player.pos == (2, 7)
+    play(g, ["down"] * 4 + ["right"])  # off the wall at the bottom
+    assert g.player.pos == (3, 11) and not g.player.clinging
+
+
+def test_no_climbing_in_open_air():
+    g = level_game("drop")
+    play(g, ["right", "right", "right", "wait", "wait", "wait", "wait"])
+    assert g.player.pos == (4, 11)
+    play(g, ["right"])  # (5, 11): open all around, nothing to hold
+    g.act("up")
+    assert g.player.pos == (5, 11) and "nothing to hold on to" in g.log.entries[-1].text

@@ -157,11 +157,11 @@ async def test_realtime_mode_runs_turns_without_keys():
 
 
 async def test_fall_hurts_on_screen():
-    app = game_app("fall")
+    app = game_app("drop")
     async with app.run_test(size=(80, 24)) as pilot:
         gs = await wait_game(pilot)
-        await pilot.press("l", "full_stop", "full_stop", "full_stop")
-        assert gs.game.player.pos == (2, 11) and gs.game.player.cause == "fell"
+        await pilot.press("l", "l", "l", "full_stop", "full_stop", "full_stop")
+        assert gs.game.player.pos == (4, 11) and gs.game.player.cause == "fell"
         assert "You land hard after falling 10 cells" in screen_text(app)
 
 
