@@ -19,11 +19,15 @@ into already-processed rows or sideways), so one row of marks is enough.
 
 Rulesets (``rules`` argument):
 - ``RULES_CLASSIC`` (0): the article's rules as written, with its two flaws.
-- ``RULES_LEVEL`` (1, the default "level"): the same falling rules; sideways moves only go
+- ``RULES_LEVEL`` (1, "level"): the same falling rules; sideways moves only go
   down a gradient of at least 2 units, plus a plateau transfer that levels 1-unit steps (and
   lets a lone unit step into a draining gap).
+- ``RULES_PRESSURE`` (2, "pressure", the default): the level rules plus, before each tick's
+  scan, one pressure pass (``simulation/pressure.py``) that levels every connected body of
+  water, U-tubes and communicating vessels included.  Its termination argument extends the
+  one below and is written in that module.
 
-Why the default ruleset always comes to rest (written down so it stays true).  Every move but
+Why the level ruleset always comes to rest (written down so it stays true).  Every move but
 one kind strictly decreases the pair (potential energy, sum of squared levels) in lexicographic
 order: falling and pouring lower water by a row; a sideways unit from level v to a neighbour at
 n <= v-2 changes the sum of squares by 2(n - v + 1) < 0; the plateau transfer moves one unit
@@ -43,16 +47,27 @@ cell's row can no longer change.
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 
 from inprofundis_tui.simulation.hashjit import hash5, leading_zeros, trailing_zeros
 from inprofundis_tui.simulation.jitconfig import kernel, rebind
+from inprofundis_tui.simulation.pressure import BEST_ROWS, RUN_ROWS
+from inprofundis_tui.simulation.pressure import EVERY as P_EVERY
+from inprofundis_tui.simulation.pressure import UNITS as P_UNITS
+from inprofundis_tui.simulation.pressure import changed_correction_jit as changed_correction
+from inprofundis_tui.simulation.pressure import pressure_pass_jit as pressure_pass
+from inprofundis_tui.simulation.pressure import open_mask_jit as open_mask
+from inprofundis_tui.simulation.pressure import same_bytes_jit as same_bytes
+from inprofundis_tui.simulation.pressure import total_writes_jit as total_writes
 
 RULES_CLASSIC = 0
 RULES_LEVEL = 1
+RULES_PRESSURE = 2
 
-RULESET_NAMES = {"classic": RULES_CLASSIC, "level": RULES_LEVEL}
-DEFAULT_RULES = "level"
+RULESET_NAMES = {"classic": RULES_CLASSIC, "level": RULES_LEVEL, "pressure": RULES_PRESSURE}
+DEFAULT_RULES = "pressure"
 RULES = RULES_LEVEL  # replaced per specialisation by rebind (see the end of this module)
 
 CAP = 8
@@ -458,17 +473,66 @@ water_tick_classic = kernel(rebind(water_tick, "water_tick_classic", RULES=RULES
 water_tick_level = kernel(rebind(water_tick, "water_tick_level", RULES=RULES_LEVEL))
 
 
-def water_ticks(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt, segstate,
-                out_changed):
-    """Run ``len(out_changed)`` ticks from tick ``tick0``; out_changed[i] gets tick i's count.
+def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt, segstate,
+                     out_changed, p_units, p_every, psave, pvalid):
+    """``water_ticks`` with the pressure pass's parameters: ``p_units`` units per move at most,
+    a pass on every tick whose number is a multiple of ``p_every`` (``simulation/pressure.py``).
 
-    The sleep bookkeeping starts from all-awake on every call (``segstate`` is cleared), so
-    edits made to the world between calls (painting, quick settling) need no notification.
+    psave: uint8 (4, H, W), pvalid: int64 (2,): kept between calls (see ``pressure_state``):
+    psave[1] a copy of ``mat`` and psave[2] its open mask (valid when pvalid[1] is 1 and ``mat``
+    still equals the copy); psave[0] water on which a pass moved nothing, with that rock (valid
+    when pvalid[0] is 1).  If the world still equals it the first pass is skipped too, so a
+    world at rest pays two compares per call, not a pass.  psave[3] is the pass's all-zero
+    mark plane (kept, so no call clears H x W bytes).
     """
     segstate[:] = 0
     touch[0:2] = 0  # stamps
     tcnt[:] = 0
+    H = water.shape[0]
+    W = water.shape[1]
+    use_pressure = rules == RULES_PRESSURE
+    # The pass's scratch is allocated on its first run (a certified world at rest never runs it).
+    cap = 1
+    runs = np.empty((RUN_ROWS, cap), np.int64)
+    best = np.empty((BEST_ROWS, cap), np.int64)
+    plog = np.empty((5, 2 * cap), np.int64)
+    pmark = psave[3]  # all zero between passes (changed_correction clears what a pass set)
+    seg_seen = np.full((H, segstate.shape[2]), -1, np.int64)  # no previous pass: all written
+    allocated = False
+    quiet_at = -1  # the write total at the last pass that moved nothing (-1: none yet)
+    certified = False
+    if use_pressure:
+        if pvalid[1] == 0 or not same_bytes(psave[1], mat):
+            psave[1, :, :] = mat  # new or edited rock: a new open mask, no certificate
+            open_mask(mat, solid, psave[2])
+            pvalid[1] = 1
+            pvalid[0] = 0
+        if pvalid[0] == 1 and same_bytes(psave[0], water):
+            quiet_at = 0  # nothing written yet this call: the saved quiet pass still holds
+            certified = True
+            seg_seen[:, :] = 0  # ...and it read these very cells (counters are 0 at the start)
     for i in range(out_changed.shape[0]):
+        nlog = 0
+        if use_pressure and (tick0 + i) % p_every == 0:
+            tw = total_writes(segstate)
+            if tw != quiet_at and not allocated:
+                allocated = True
+                cap = H * W // 32 + 64
+                runs = np.empty((RUN_ROWS, cap), np.int64)
+                best = np.empty((BEST_ROWS, cap), np.int64)
+                plog = np.empty((5, 2 * cap), np.int64)
+            if tw != quiet_at:  # skipped exactly: nothing it reads was written since
+                nlog = pressure_pass(psave[2], water, flags, segstate, runs, best, plog, pmark,
+                                     p_units, seg_seen)
+                while nlog < 0:  # more runs than room: grow (nothing was written) and redo
+                    cap *= 2
+                    runs = np.empty((RUN_ROWS, cap), np.int64)
+                    best = np.empty((BEST_ROWS, cap), np.int64)
+                    plog = np.empty((5, 2 * cap), np.int64)
+                    nlog = pressure_pass(psave[2], water, flags, segstate, runs, best, plog,
+                                         pmark, p_units, seg_seen)
+                if nlog == 0:
+                    quiet_at = tw
         if rules == RULES_CLASSIC:
             c = water_tick_classic(
                 mat, water, flags, solid, seed, tick0 + i, mark, touch, tcnt, segstate, i + 1
@@ -477,18 +541,71 @@ def water_ticks(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt,
             c = water_tick_level(
                 mat, water, flags, solid, seed, tick0 + i, mark, touch, tcnt, segstate, i + 1
             )
+        if nlog > 0:
+            c += changed_correction(water, flags, plog, pmark, nlog)
         out_changed[i] = c
+    if use_pressure:
+        tw = total_writes(segstate)
+        if quiet_at == tw:  # the final world is one a pass moved nothing on
+            if not (certified and tw == 0):
+                psave[0, :, :] = water
+            pvalid[0] = 1
+        else:
+            pvalid[0] = 0
     return out_changed.shape[0]
 
 
-water_ticks_jit = kernel(water_ticks)
+water_ticks_with_jit = kernel(water_ticks_with)
 
 
-def python_ticks():
+_PRESSURE_STATE = {}
+_NO_SAVE = np.zeros((4, 1, 1), np.uint8)
+
+
+def pressure_state(segstate, water):
+    """The arrays a pressure ruleset keeps between calls, one set per ``segstate`` buffer (one
+    per Simulator): the rock, its open mask, the last quiet pass's water, and their validity.  Kept
+    here (not in the engine) so the engine's call stays as it is; dropped with the buffer."""
+    key = id(segstate)
+    ent = _PRESSURE_STATE.get(key)
+    if ent is None or ent[0]() is not segstate or ent[1].shape[1:] != water.shape:
+        ref = weakref.ref(segstate, lambda _r, key=key: _PRESSURE_STATE.pop(key, None))
+        ent = (ref, np.zeros((4,) + water.shape, np.uint8), np.zeros(2, np.int64))
+        _PRESSURE_STATE[key] = ent
+    return ent[1], ent[2]
+
+
+def make_water_ticks(ticks_with):
+    """``water_ticks(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt, segstate,
+    out_changed)``: run ``len(out_changed)`` ticks from tick ``tick0``; out_changed[i] gets tick
+    i's count.  The sleep bookkeeping starts from all-awake on every call (``segstate`` is
+    cleared), so edits made between calls (painting, quick settling) need no notification.  The
+    ``pressure`` rules run the pressure pass before each tick's ordinary rules with the default
+    parameters; its quiet certificate is checked against the world, never trusted."""
+
+    def water_ticks(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt, segstate,
+                    out_changed):
+        if rules == RULES_PRESSURE:
+            psave, pvalid = pressure_state(segstate, water)
+        else:
+            psave, pvalid = _NO_SAVE, np.zeros(2, np.int64)
+        return ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt,
+                          segstate, out_changed, P_UNITS, P_EVERY, psave, pvalid)
+
+    return water_ticks
+
+
+water_ticks_jit = make_water_ticks(water_ticks_with_jit)
+water_ticks = water_ticks_jit
+
+
+def python_ticks(with_params=False):
     """The ``python`` engine: ``water_ticks``' own source, calling the same tick source run by
     the interpreter (hash and bit helpers bound to their plain-Python twins) -- no JIT anywhere,
-    and the call-level bookkeeping (resets, tick numbers) is the very same code."""
+    and the call-level bookkeeping (resets, tick numbers) is the very same code.
+    ``with_params``: return ``water_ticks_with`` (explicit pressure parameters) instead."""
     from inprofundis_tui.core import hashing
+    from inprofundis_tui.simulation import pressure as P
 
     def tick(rules):
         return rebind(
@@ -500,27 +617,133 @@ def python_ticks():
             trailing_zeros=hashing.trailing_zeros64,
         )
 
-    return rebind(
-        water_ticks,
-        "water_ticks_py",
+    with_py = rebind(
+        water_ticks_with,
+        "water_ticks_with_py",
         water_tick_classic=tick(RULES_CLASSIC),
         water_tick_level=tick(RULES_LEVEL),
+        pressure_pass=rebind(P.pressure_pass, "pressure_pass_py",
+                             trailing_zeros=hashing.trailing_zeros64),
+        changed_correction=P.changed_correction,
+        total_writes=P.total_writes,
+        same_bytes=P.same_bytes,
+        open_mask=P.open_mask,
     )
+    if with_params:
+        return with_py
+    return make_water_ticks(with_py)
+
+
+def water_tick_pressure(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate, tc):
+    """One tick of the pressure rules on its own (the tick pipeline's water pass, used when
+    other materials are present): the pressure pass, then the level rules.  Other passes may
+    change the rock between ticks, so nothing is kept: a fresh open mask, every body counted
+    as written.  Returns the tick's exact changed count like ``water_tick``."""
+    H = water.shape[0]
+    W = water.shape[1]
+    opn = np.empty((H, W), np.uint8)
+    open_mask(mat, solid, opn)
+    cap = H * W // 32 + 64
+    nlog = -1
+    while nlog < 0:
+        runs = np.empty((RUN_ROWS, cap), np.int64)
+        best = np.empty((BEST_ROWS, cap), np.int64)
+        plog = np.empty((5, 2 * cap), np.int64)
+        pmark = np.zeros((H, W), np.uint8)
+        seg_seen = np.full((H, segstate.shape[2]), -1, np.int64)
+        nlog = pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, P_UNITS,
+                             seg_seen)
+        cap *= 2
+    c = water_tick_level(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate, tc)
+    if nlog > 0:
+        c += changed_correction(water, flags, plog, pmark, nlog)
+    return c
+
+
+water_tick_pressure_jit = kernel(water_tick_pressure)
+
+
+def water_tick_pressure_kept(mat, water, flags, solid, seed, tick, mark, touch, tcnt,
+                             segstate, tc, psave, pvalid):
+    """``water_tick_pressure`` with the quiet certificate of ``pressure_state`` kept across
+    ticks and calls (the tick pipeline's water pass): the pass is skipped when the water and
+    the rock still equal those of the last pass that moved nothing -- it would move nothing
+    again.  Other passes may write anything between ticks (and clear ``segstate``), so only
+    this word-by-word compare is trusted, never the write counters."""
+    H = water.shape[0]
+    W = water.shape[1]
+    if pvalid[1] == 0 or not same_bytes(psave[1], mat):
+        psave[1, :, :] = mat
+        open_mask(mat, solid, psave[2])
+        pvalid[1] = 1
+        pvalid[0] = 0
+    nlog = 0
+    pmark = psave[3]
+    cap = 1
+    plog = np.empty((5, 2 * cap), np.int64)
+    if not (pvalid[0] == 1 and same_bytes(psave[0], water)):
+        cap = H * W // 32 + 64
+        nlog = -1
+        while nlog < 0:
+            runs = np.empty((RUN_ROWS, cap), np.int64)
+            best = np.empty((BEST_ROWS, cap), np.int64)
+            plog = np.empty((5, 2 * cap), np.int64)
+            seg_seen = np.full((H, segstate.shape[2]), -1, np.int64)
+            nlog = pressure_pass(psave[2], water, flags, segstate, runs, best, plog, pmark,
+                                 P_UNITS, seg_seen)
+            cap *= 2
+        if nlog == 0:
+            psave[0, :, :] = water  # a quiet pass saw exactly this water
+            pvalid[0] = 1
+        else:
+            pvalid[0] = 0
+    c = water_tick_level(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate, tc)
+    if nlog > 0:
+        c += changed_correction(water, flags, plog, pmark, nlog)
+    return c
+
+
+water_tick_pressure_kept_jit = kernel(water_tick_pressure_kept)
+
+
+def _kept_pressure_tick(kept):
+    """A one-tick function with the pipeline's signature that brings its own kept state."""
+
+    def tick(mat, water, flags, solid, seed, tick_, mark, touch, tcnt, segstate, tc):
+        psave, pvalid = pressure_state(segstate, water)
+        return kept(mat, water, flags, solid, seed, tick_, mark, touch, tcnt, segstate, tc,
+                    psave, pvalid)
+
+    return tick
 
 
 _PY_TICK = {}
+_KEPT_NUMBA = _kept_pressure_tick(water_tick_pressure_kept_jit)
 
 
 def tick_function(rules, engine):
     """The one-tick kernel of ruleset id ``rules`` for ``engine`` (the tick pipeline's water
     pass; ``water_ticks`` is the multi-tick loop of water-only worlds)."""
     if engine == "numba":
+        if rules == RULES_PRESSURE:
+            return _KEPT_NUMBA
         return water_tick_classic if rules == RULES_CLASSIC else water_tick_level
     if rules not in _PY_TICK:
         from inprofundis_tui.core import hashing
+        from inprofundis_tui.simulation import pressure as P
 
-        _PY_TICK[rules] = rebind(
-            water_tick, f"water_tick_py{rules}", RULES=rules, hash5=hashing.hash5,
+        plain = RULES_LEVEL if rules == RULES_PRESSURE else rules
+        one = rebind(
+            water_tick, f"water_tick_py{plain}", RULES=plain, hash5=hashing.hash5,
             leading_zeros=hashing.leading_zeros64, trailing_zeros=hashing.trailing_zeros64,
         )
+        if rules == RULES_PRESSURE:
+            one = _kept_pressure_tick(rebind(
+                water_tick_pressure_kept, "water_tick_pressure_kept_py", water_tick_level=one,
+                pressure_pass=rebind(P.pressure_pass, "pressure_pass_py",
+                                     trailing_zeros=hashing.trailing_zeros64),
+                changed_correction=P.changed_correction, open_mask=P.open_mask,
+                same_bytes=P.same_bytes,
+            ))
+        _PY_TICK[rules] = one
     return _PY_TICK[rules]
