@@ -35,6 +35,9 @@ WANDER = ("left", "right", "left", "right", "down", "up", "dig_left", "dig_right
           "wait", "wait")
 CAVE = (160, 60)
 SCREEN = (120, 40)
+#: A seed whose wandering player lives 1000 turns (seed 1 drowns at turn 775 since the living
+#: cave and climbing): the replay target is about a 1000-turn game.
+REPLAY_SEED = 7
 
 
 def wander_actions(game: Game, rng: random.Random):
@@ -154,7 +157,7 @@ def _warm_start(runs: int) -> dict:
 def _replay(runs: int) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, "g.json")
-        rec = wander(1, 1000)
+        rec = wander(REPLAY_SEED, 1000)
         rec.write(path)
         walls, own = [], []
         for _ in range(runs):
