@@ -638,8 +638,9 @@ def _pressure_fn(engine):
     if not _PRESSURE_PY:
         from inprofundis_tui.core import hashing
 
+        pass_py = rebind(PR.pressure_pass, "pressure_pass_py",
+                         trailing_zeros=hashing.trailing_zeros64)
         _PRESSURE_PY.append(rebind(
             PR.pressure_among_liquids, "pressure_among_liquids_py",
-            pressure_pass=rebind(PR.pressure_pass, "pressure_pass_py",
-                                 trailing_zeros=hashing.trailing_zeros64)))
+            pass_fresh=rebind(PR.pass_fresh, "pass_fresh_py", pressure_pass=pass_py)))
     return _PRESSURE_PY[0]

@@ -454,6 +454,28 @@ def open_mask(mat, solid, opn):
 open_mask_jit = kernel(open_mask)
 
 
+def pass_fresh(opn, water, flags, segstate, plog, pmark):
+    """One pressure pass with fresh scratch (every body counted as written, runs grown until
+    they fit): what a tick that keeps nothing between ticks runs.  ``plog`` (5, >= 2) and
+    ``pmark`` (H, W, all zero) receive the log; returns (written cells, the log array used)."""
+    H = water.shape[0]
+    cap = H * water.shape[1] // 32 + 64
+    nlog = -1
+    while nlog < 0:
+        runs = np.empty((RUN_ROWS, cap), np.int64)
+        best = np.empty((BEST_ROWS, cap), np.int64)
+        if plog.shape[1] < 2 * cap:
+            plog = np.empty((5, 2 * cap), np.int64)
+        seg_seen = np.full((H, segstate.shape[2]), -1, np.int64)
+        nlog = pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, UNITS,
+                             seg_seen)
+        cap *= 2
+    return nlog, plog
+
+
+pass_fresh_jit = kernel(rebind(pass_fresh, "pass_fresh_jit", pressure_pass=pressure_pass_jit))
+
+
 def pressure_among_liquids(mat, water, oil, lava, flags, solid, segstate):
     """The pressure pass on the water of a world that also holds oil or lava (the liquids
     pass runs it first under the ``pressure`` rules).  A cell holding oil or lava is closed to
@@ -473,17 +495,8 @@ def pressure_among_liquids(mat, water, oil, lava, flags, solid, segstate):
             if closed:
                 aside[y, x] = water[y, x]
                 water[y, x] = 0
-    cap = H * W // 32 + 64
-    nlog = -1
-    while nlog < 0:
-        runs = np.empty((RUN_ROWS, cap), np.int64)
-        best = np.empty((BEST_ROWS, cap), np.int64)
-        plog = np.empty((5, 2 * cap), np.int64)
-        pmark = np.zeros((H, W), np.uint8)
-        seg_seen = np.full((H, segstate.shape[2]), -1, np.int64)
-        nlog = pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, UNITS,
-                             seg_seen)
-        cap *= 2
+    nlog, plog = pass_fresh(opn, water, flags, segstate, np.empty((5, 2), np.int64),
+                            np.zeros((H, W), np.uint8))
     for y in range(H):
         for x in range(W):
             if aside[y, x] != 0:
@@ -492,4 +505,4 @@ def pressure_among_liquids(mat, water, oil, lava, flags, solid, segstate):
 
 
 pressure_among_liquids_jit = kernel(rebind(pressure_among_liquids, "pressure_among_liquids_jit",
-                                           pressure_pass=pressure_pass_jit))
+                                           pass_fresh=pass_fresh_jit))

@@ -59,6 +59,7 @@ from inprofundis_tui.simulation.pressure import UNITS as P_UNITS
 from inprofundis_tui.simulation.pressure import changed_correction_jit as changed_correction
 from inprofundis_tui.simulation.pressure import pressure_pass_jit as pressure_pass
 from inprofundis_tui.simulation.pressure import open_mask_jit as open_mask
+from inprofundis_tui.simulation.pressure import pass_fresh_jit as pass_fresh
 from inprofundis_tui.simulation.pressure import same_bytes_jit as same_bytes
 from inprofundis_tui.simulation.pressure import total_writes_jit as total_writes
 
@@ -648,17 +649,8 @@ def water_tick_pressure(mat, water, flags, solid, seed, tick, mark, touch, tcnt,
     W = water.shape[1]
     opn = np.empty((H, W), np.uint8)
     open_mask(mat, solid, opn)
-    cap = H * W // 32 + 64
-    nlog = -1
-    while nlog < 0:
-        runs = np.empty((RUN_ROWS, cap), np.int64)
-        best = np.empty((BEST_ROWS, cap), np.int64)
-        plog = np.empty((5, 2 * cap), np.int64)
-        pmark = np.zeros((H, W), np.uint8)
-        seg_seen = np.full((H, segstate.shape[2]), -1, np.int64)
-        nlog = pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, P_UNITS,
-                             seg_seen)
-        cap *= 2
+    pmark = np.zeros((H, W), np.uint8)
+    nlog, plog = pass_fresh(opn, water, flags, segstate, np.empty((5, 2), np.int64), pmark)
     c = water_tick_level(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate, tc)
     if nlog > 0:
         c += changed_correction(water, flags, plog, pmark, nlog)
