@@ -25,7 +25,12 @@ import sys
 import time
 from pathlib import Path
 
-from inprofundis_tui.bench.scenes import flowing_cave, with_every_material, with_oil_and_lava
+from inprofundis_tui.bench.scenes import (
+    flowing_cave,
+    water_only,
+    with_every_material,
+    with_oil_and_lava,
+)
 from inprofundis_tui.bench.timing import Timing, memory_floor
 from inprofundis_tui.core.materials import FLUID_NAMES
 from inprofundis_tui.simulation.engine import Simulator, compile_kernels
@@ -82,6 +87,14 @@ def _scenes(width, height):
     from inprofundis_tui.generation.settle import settle_fast
 
     cave = generate_cave(1, width, height)
+    # Generated caves hold sand, boulders, wood and moss since generator 2 (the tick pipeline
+    # runs); the water-only copies keep the water kernel's own path measured on the same cave.
+    dry = water_only(cave)
+    yield "water-only cave, flowing", dry
+    rest = dry.copy()
+    settle_fast(rest)
+    rest.tick = 0
+    yield "water-only cave, at rest", rest
     yield "cave, flowing", cave
     rest = cave.copy()
     settle_fast(rest)

@@ -78,3 +78,22 @@ def with_every_material(world: World, seed: int = 1) -> World:
         out.mat[ys[len(ys) // 2], xs[len(ys) // 2]] = M.PLAYER
     out.validate()
     return out
+
+
+def water_only(world: World) -> World:
+    """The same cave with rock, dirt and water only -- what generated caves held before the
+    other materials (generator 1): wood back to rock (it was carved from rock), sand,
+    boulders, moss and fire to air, the other fluids removed.  Keeps the water kernel's own
+    fast path measurable on a generated cave."""
+    from inprofundis_tui.core import materials as M
+    from inprofundis_tui.core.world import FLUID_LAYERS
+
+    w = world.copy()
+    w.mat[w.mat == M.WOOD] = M.ROCK
+    for m in (M.SAND, M.BOULDER, M.MOSS, M.FIRE, M.PLAYER):
+        w.mat[w.mat == m] = M.AIR
+    for f in range(M.NFLUID):
+        if f != M.WATER:
+            w.cells[FLUID_LAYERS[f]] = 0
+    w.timer[...] = 0
+    return w
