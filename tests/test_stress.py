@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import re
 
@@ -284,7 +285,10 @@ def test_a_crash_is_a_violation_not_the_end_of_the_run(monkeypatch):
 # ------------------------------------------------------------------ material worlds
 def test_short_material_run_passes(cli):
     if numba.config.DISABLE_JIT:  # coverage run: plain-Python kernels
-        summary = S.stress(1, seed=3, kinds=("mtiny",))
+        # A counting clock (each read 5 ms on), so the run's length does not depend on how
+        # fast plain Python is on a loaded machine: the same 36 tiny worlds every time.
+        reads = itertools.count()
+        summary = S.stress(1, seed=3, kinds=("mtiny",), clock=lambda: next(reads) * 0.005)
     else:
         rc, out, err = cli("stress", "--seconds", "3", "--seed", "3", "--kinds", "mtiny,msmall")
         assert rc == 0, (out, err)
