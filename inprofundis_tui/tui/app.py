@@ -67,6 +67,28 @@ class InProfundisApp(App, inherit_bindings=False):
         if self.options.deterministic:
             self.animation_level = "none"
 
+    def get_driver_class(self):
+        """The platform's driver, its output rewritten with minimal SGR codes (``tui/sgr.py``:
+        about half the bytes over SSH).  ``INPROFUNDIS_RAW_SGR=1`` turns the rewrite off."""
+        import os
+
+        base = super().get_driver_class()
+        if os.environ.get("INPROFUNDIS_RAW_SGR"):
+            return base
+        from inprofundis_tui.tui.sgr import filtered_driver
+
+        return filtered_driver(base)
+
+    def _display(self, screen, renderable) -> None:
+        """Partial updates write their dirty spans exactly (``tui/spans.py``)."""
+        from textual._compositor import ChopsUpdate
+
+        if type(renderable) is ChopsUpdate:
+            from inprofundis_tui.tui.spans import SpanUpdate
+
+            renderable = SpanUpdate.of(renderable)
+        super()._display(screen, renderable)
+
     # ------------------------------------------------------------ start-up
     def on_mount(self) -> None:
         if self.options.keymap:

@@ -11,6 +11,17 @@ Per frame (``sync``):
 4. a row's Strip is run-length Segments: one Segment per run of equal *style* (not glyph), the
    text of the whole view decoded from code points in one call.
 
+Bytes over slow links (see also ``tui/sgr.py``, which rewrites the styles as transitions):
+
+- a changed row is sent as its changed *spans* (runs of changed cells, merged across gaps of
+  at most ``SPAN_GAP`` unchanged cells, which cost less than a cursor move); the app crops
+  each span out of the row exactly (``tui/spans.py``: Textual itself resends a row from the
+  widget's left edge to the span's end);
+- ``sync(defer_far=True)`` (the frame timer's frames, never an action's): rows more than
+  ``NEAR_ROWS`` from the cursor are redrawn on every ``far_every``-th frame only, round-robin by
+  row, so a far-off change shows at most ``far_every - 1`` frames late (1 frame, 33-50 ms at
+  20-30 frames/s) and the picture is whole again ``far_every - 1`` frames after the world stops.
+
 Scrolling is Textual's (virtual size = world size); ``render_line`` notices when the view moved
 or resized since the last sync and rebuilds on the spot, so a frame never shows stale rows.
 """
@@ -31,6 +42,40 @@ from inprofundis_tui.tui import palette as P
 from inprofundis_tui.game.clock import SimRunner
 
 
+#: Unchanged cells between two changed spans of a row above which they are sent separately
+#: (a cursor move, a line feed and a restated style cost about as much as 8 cells).
+SPAN_GAP = 8
+#: Rows within this distance of the cursor row are always redrawn at once (defer_far).
+NEAR_ROWS = 8
+#: Far rows are redrawn on every FAR_EVERY-th frame (defer_far): staleness <= FAR_EVERY - 1.
+FAR_EVERY = 2
+
+
+def row_spans(changed: np.ndarray, gap: int = SPAN_GAP) -> list[tuple[int, int]]:
+    """The spans [a, b) to send for one row's bool ``changed`` cells: runs of changed cells,
+    merged across at most ``gap`` unchanged ones."""
+    idx = np.flatnonzero(changed)
+    if len(idx) == 0:
+        return []
+    breaks = np.flatnonzero(np.diff(idx) > gap + 1).tolist()
+    idx = idx.tolist()
+    spans, a = [], idx[0]
+    for k in breaks:
+        spans.append((a, idx[k] + 1))
+        a = idx[k + 1]
+    spans.append((a, idx[-1] + 1))
+    return spans
+
+
+def far_rows_due(rows: np.ndarray, cursor_row: int, frame: int, every: int = FAR_EVERY,
+                 near: int = NEAR_ROWS) -> np.ndarray:
+    """Bool per view row in ``rows``: may it be redrawn this frame?  Near the cursor: always;
+    farther: when ``(row + frame) % every == 0`` (each far row once every ``every`` frames)."""
+    rows = np.asarray(rows)
+    near_ok = np.abs(rows - cursor_row) <= near
+    return near_ok | ((rows + frame) % max(1, every) == 0)
+
+
 class MapView(ScrollView, can_focus=True, inherit_bindings=False):
     """Draws the world and its cursor; posts ``MapView.Pointer`` for mouse edits."""
 
@@ -41,8 +86,11 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
             super().__init__()
             self.x, self.y, self.button, self.kind = x, y, button, kind
 
-    def __init__(self, runner: SimRunner, glyphs: str = "unicode", **kwargs) -> None:
+    def __init__(self, runner: SimRunner, glyphs: str = "unicode", far_every: int = FAR_EVERY,
+                 **kwargs) -> None:
         super().__init__(**kwargs)
+        self.far_every = far_every  # defer_far frames: far rows once every far_every frames
+        self.rows_deferred = 0  # changed far rows left for a later frame in the last sync
         self.runner = runner
         self.world = runner.world
         self.set_glyphs(glyphs, refresh=False)
@@ -191,8 +239,11 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
             segs.append(Segment(line[a:], styles[srow[a]]))
             strips[r] = Strip(segs, vw)
 
-    def sync(self, full: bool = False, refresh: bool = True) -> int:
-        """Bring the strips up to date with the world; returns the number of rows redrawn."""
+    def sync(self, full: bool = False, refresh: bool = True, defer_far: bool = False) -> int:
+        """Bring the strips up to date with the world; returns the number of rows redrawn.
+
+        ``defer_far``: far rows only on their turn (module doc); an action's frame never defers.
+        """
         ox, oy, vw, vh = self.view_origin()
         if vw <= 0 or vh <= 0:
             return 0
@@ -205,21 +256,26 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
             self._build_rows(canvas, list(range(vh)))
             self._codes, self._key = canvas, key
             self.rows_redrawn = vh
+            self.rows_deferred = 0
             if refresh:
                 self.refresh()
             return vh
         diff = canvas != self._codes
         rows = np.flatnonzero(diff.any(axis=1))
+        self.rows_deferred = 0
+        if defer_far and len(rows) and self.far_every > 1:
+            due = far_rows_due(rows, self.cursor_y - oy, self.frames, self.far_every)
+            self.rows_deferred = int(len(rows) - due.sum())
+            rows = rows[due]
         self.rows_redrawn = len(rows)
         if len(rows) == 0:
             return 0
-        self._build_rows(canvas, rows.tolist())
-        self._codes = canvas
+        rlist = rows.tolist()
+        # what is drawn now; deferred rows keep their old codes, so they stay "changed"
+        self._codes[rows] = canvas[rows]
+        self._build_rows(canvas, rlist)
         if refresh:
-            d = diff[rows]
-            first = d.argmax(axis=1).tolist()
-            last = (vw - 1 - d[:, ::-1].argmax(axis=1)).tolist()
-            self.refresh(*[Region(a, r, b - a + 1, 1) for r, a, b in zip(rows.tolist(), first, last)])
+            self.refresh(*[Region(a, r, b - a, 1) for r in rlist for a, b in row_spans(diff[r])])
         return len(rows)
 
     def render_lines(self, crop: Region) -> list[Strip]:

@@ -135,12 +135,14 @@ class CaveScreen(Screen):
 
     # ------------------------------------------------------------ frame loop
     def frame(self, force_panel: bool = False) -> None:
+        """One frame.  The frame timer's frames (``force_panel`` False) may leave far-off map
+        rows for the next frame (``MapView.sync(defer_far=True)``); an action's never does."""
         if self.runner.error is not None:
             err, self.runner.error = self.runner.error, None
             self.runner.set_paused(True)
             self.say(f"simulation stopped: {type(err).__name__}: {err}")
         m = self.map
-        m.sync()
+        m.sync(defer_far=not force_panel)
         now = time.monotonic()
         self._fps_samples.append(now)
         if len(self._fps_samples) > 90:
