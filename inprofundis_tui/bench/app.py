@@ -69,6 +69,75 @@ def bench_world(width: int = 200, height: int = 60, seed: int = 7) -> World:
     return w
 
 
+def wet_cave_world(width: int = 200, height: int = 60, seed: int = 3,
+                   wet_share: float = 0.2) -> World:
+    """A 4-5-rule random cave with ``wet_share`` of its open cells holding 1..8 water units:
+    water rains down everywhere in the view for many ticks (the app's worst case for bytes)."""
+    from inprofundis_tui.generation.cellular import RULE_45, smooth
+
+    rng = np.random.Generator(np.random.PCG64(seed))
+    open_ = smooth((rng.random((height, width)) >= 0.45).astype(np.uint8), RULE_45, 5) != 0
+    w = World.empty(width, height, seed)
+    w.mat[~open_] = M.ROCK
+    fill = open_ & (rng.random((height, width)) < wet_share)
+    w.water[fill] = rng.integers(1, M.CAPACITY + 1, size=int(fill.sum()), dtype=np.uint8)
+    w.validate()
+    return w
+
+
+async def scripted_output(world: World, frames: int, size=PTY_SIZE, far_every: int | None = None,
+                          on_frame=None) -> tuple[str, list[str]]:
+    """What the app writes for a scripted scene, deterministically: one tick then one frame
+    (the frame timer's kind), ``frames`` times, on a headless app.  Returns the first full
+    screen and each frame's output as written (``SpanUpdate`` + ``SgrFilter``, 256 colours).
+    ``on_frame(screen)`` runs once before the first tick and after each frame (tests check the
+    map's state there)."""
+    from rich.console import Console
+    from textual._compositor import ChopsUpdate
+
+    from inprofundis_tui.tui.app import InProfundisApp
+    from inprofundis_tui.tui.options import Options
+    from inprofundis_tui.tui.sgr import SgrFilter
+    from inprofundis_tui.tui.spans import SpanUpdate
+
+    app = InProfundisApp(Options(world=world, start="play", title="bench", deterministic=True))
+    console = Console(color_system="256", force_terminal=True, file=open(os.devnull, "w"),
+                      width=size[0], height=size[1])
+    filt = SgrFilter()
+    out: list[str] = []
+
+    def display(screen, renderable) -> None:
+        if renderable is None:
+            return
+        if type(renderable) is ChopsUpdate:
+            renderable = SpanUpdate.of(renderable)
+        out.append(filt.feed(renderable.render_segments(console)))
+
+    async with app.run_test(size=size) as pilot:
+        await _first_frame(app, pilot)
+        screen = app.screen
+        if far_every is not None:
+            screen.map.far_every = far_every
+        first = filt.feed(screen._compositor.render_update(full=True).render_segments(console))
+        app._display = display
+        if on_frame is not None:
+            on_frame(screen)  # the screen as first drawn
+        for _ in range(frames):
+            n = len(out)
+            screen.runner.step_now(1)
+            screen.frame()  # the frame timer's frame: may defer far rows
+            await pilot.pause()
+            if len(out) == n:  # nothing was written this frame
+                out.append("")
+            elif len(out) > n + 1:  # one frame, one write: join what Textual split
+                out[n:] = ["".join(out[n:])]
+            if on_frame is not None:
+                on_frame(screen)
+        app._display = lambda *a: None
+        await pilot.press("q")
+    return first, out
+
+
 def _summary(name: str, unit: str, values, target: str, ok: bool | None, **extra) -> dict:
     v = sorted(values)
     rec = {

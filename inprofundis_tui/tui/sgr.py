@@ -138,6 +138,7 @@ class SgrFilter:
         self.want = RESET  # what the stream asked for
         self._trans: dict = {}
         self._parse: dict = {}
+        self._carry = ""  # the start of an escape sequence split across two writes
         self.bytes_in = 0
         self.bytes_out = 0
 
@@ -159,6 +160,13 @@ class SgrFilter:
         return not (want[0] & _SPACE_INK)
 
     def feed(self, data: str) -> str:
+        if self._carry:
+            data, self._carry = self._carry + data, ""
+        i = data.rfind("\x1b", max(0, len(data) - 64))
+        if i >= 0:
+            tail = data[i:]
+            if (len(tail) == 1 or tail[1] == "[") and not _CSI.match(tail):
+                data, self._carry = data[:i], tail  # a sequence cut by the write: keep it whole
         out: list[str] = []
         parse = self._parse
         for k, part in enumerate(_CSI.split(data)):
