@@ -8,8 +8,13 @@
   collector pauses during the run are measured separately (``app.gc_pause_ms``).
 - ``app.fps``: frames actually composed per second with ``--fps 60 --rate 60`` on the real event
   loop (headless).
-- ``app.pty_kib_s``: bytes per second the real program writes to a real pty (``pty.fork``) at
-  120x40, ``TERM=xterm-256color``, while water flows across the view.
+- ``app.bytes_per_frame``: bytes per frame of a scripted wet cave (``wet_cave_world``, a fifth
+  of the open cells wet) at 120x40 in 256 colours, one tick per frame: deterministic.
+- ``app.pty_kib_s`` / ``app.pty_kib_s_wet``: bytes per second the real program writes to a real
+  pty (``pty.fork``) at 120x40, ``TERM=xterm-256color``, while water flows across the view (the
+  tank cascade below; the wet cave).
+- ``app.idle_cpu_pct``: CPU share of the real program (every thread, ``/proc/PID/stat``) over
+  5 s on a settled generated 4096x2048 cave, default frame and tick rates.
 - ``app.warm_start_s``: from spawning ``inprofundis play LEVEL`` (JIT cache warm) to the first
   frame of the map on the pty.
 
@@ -357,6 +362,88 @@ def pty_run(level: Path, seconds: float, cols=PTY_SIZE[0], rows=PTY_SIZE[1], ext
     return start, counted, measured, rc
 
 
+def _proc_cpu_s(pid: int) -> float:
+    """User + system CPU seconds of process ``pid`` so far, every thread (/proc/PID/stat)."""
+    with open(f"/proc/{pid}/stat") as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def pty_idle_cpu(level: Path, seconds: float = 5.0, settle_s: float = 2.0,
+                 cols=PTY_SIZE[0], rows=PTY_SIZE[1]) -> tuple[float | None, int]:
+    """CPU share (% of one core) of the real program showing ``level`` on a pty at its default
+    frame and tick rates, over ``seconds`` after ``settle_s`` from its first frame; and its exit
+    status.  None when no frame came within 120 s."""
+    env = {k: v for k, v in os.environ.items() if k not in ("NO_COLOR", "COLORTERM", "TMUX",
+                                                           "SSH_CONNECTION")}
+    env.update(TERM="xterm-256color", COLUMNS=str(cols), LINES=str(rows))
+    argv = [sys.executable, "-m", "inprofundis_tui", "play", str(level)]
+    pid, fd = _spawn(argv, cols, rows, env)
+    buf, pct = b"", None
+    try:
+        deadline = time.perf_counter() + 120
+        while time.perf_counter() < deadline:
+            chunk = _read(fd, 0.05)
+            if chunk is None:
+                break
+            buf = (buf + chunk)[-4096:]
+            if b"tick" in buf and b"water" in buf:
+                break
+        else:
+            chunk = None
+        if chunk is not None:
+            def drain(until):
+                while time.perf_counter() < until:
+                    _read(fd, 0.05)
+
+            drain(time.perf_counter() + settle_s)
+            c0, t0 = _proc_cpu_s(pid), time.perf_counter()
+            drain(t0 + seconds)
+            pct = 100 * (_proc_cpu_s(pid) - c0) / (time.perf_counter() - t0)
+        os.write(fd, b"q")
+        end = time.perf_counter() + 10
+        while time.perf_counter() < end:
+            if _read(fd, 0.05) is None:
+                break
+        _, status = os.waitpid(pid, 0)
+        rc = os.waitstatus_to_exitcode(status)
+    except BaseException:
+        os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+        raise
+    finally:
+        os.close(fd)
+    return pct, rc
+
+
+IDLE_SIZE = (4096, 2048)
+
+
+def _idle_record(tmp: Path) -> dict:
+    """``app.idle_cpu_pct``: the app at rest on a settled generated 4096x2048 cave."""
+    from inprofundis_tui.core.levelfile import write_level
+    from inprofundis_tui.generation.settle import make_cave
+
+    level = tmp / "idle.txt"
+    write_level(make_cave(1, *IDLE_SIZE, depth=1, settle=True), level)
+    pct, rc = pty_idle_cpu(level)
+    return _summary("idle_cpu_pct", "% of a core", [pct if pct is not None else float("inf")],
+                    "<= 5 at rest, 4096x2048", pct is not None and pct <= 5 and rc == 0,
+                    world=f"{IDLE_SIZE[0]}x{IDLE_SIZE[1]}", seconds=5.0, exit_status=rc,
+                    note="default fps and rate, after 2 s on screen; every thread of the process")
+
+
+def _bytes_record(frames: int) -> dict:
+    """``app.bytes_per_frame``: the scripted wet scene (deterministic), bytes per frame."""
+    _, out = asyncio.run(scripted_output(wet_cave_world(), frames))
+    sizes = [len(o.encode()) for o in out]
+    per_s = statistics.mean(sizes) * 30 / 1024
+    return _summary("bytes_per_frame", "B", sizes, "mean <= 5120 (150 KiB/s at 30/s)",
+                    statistics.mean(sizes) <= 5120, mean=round(statistics.mean(sizes)),
+                    kib_s_at_30fps=round(per_s, 1), scene="wet_cave_world 200x60, view 94x39",
+                    note="one tick per frame, deterministic")
+
+
 def _pty_records(quick: bool) -> list[dict]:
     from inprofundis_tui.core.levelfile import write_level
     from inprofundis_tui.simulation.engine import compile_kernels
@@ -369,9 +456,19 @@ def _pty_records(quick: bool) -> list[dict]:
         seconds = 3.0 if quick else 8.0
         start, nbytes, secs, rc = pty_run(level, seconds, extra=("--fps", "30", "--rate", "30"))
         kib_s = nbytes / 1024 / max(secs, 1e-9)
-        recs.append(_summary("pty_kib_s", "KiB/s", [kib_s], "<= 300 at 120x40, 256 colours",
-                             kib_s <= 300 and rc == 0, seconds=round(secs, 2), bytes=nbytes,
-                             fps=30, rate=30, exit_status=rc))
+        recs.append(_summary("pty_kib_s", "KiB/s", [kib_s], "<= 150 at 120x40, 256 colours",
+                             kib_s <= 150 and rc == 0, seconds=round(secs, 2), bytes=nbytes,
+                             fps=30, rate=30, exit_status=rc, scene="tank cascade"))
+        wet = Path(tmp) / "wet.txt"
+        write_level(wet_cave_world(), wet)
+        # 3 s: the wet cave's first 90 ticks, while it rains (from ~2700 cells changing a tick
+        # down to ~300; by 240 ticks it is ~40, a puddle's ripple)
+        _, nbytes, secs, rc = pty_run(wet, 3.0, extra=("--fps", "30", "--rate", "30"))
+        kib_s = nbytes / 1024 / max(secs, 1e-9)
+        recs.append(_summary("pty_kib_s_wet", "KiB/s", [kib_s], "<= 150 at 120x40, 256 colours",
+                             kib_s <= 150 and rc == 0, seconds=round(secs, 2), bytes=nbytes,
+                             fps=30, rate=30, exit_status=rc,
+                             scene="wet_cave_world: a fifth of the open cells wet"))
         starts = [start] if start is not None else []
         for _ in range(1 if quick else 4):
             s, _, _, rc2 = pty_run(level, 0.2)
@@ -379,6 +476,7 @@ def _pty_records(quick: bool) -> list[dict]:
                 starts.append(s)
         recs.append(_summary("warm_start_s", "s", starts or [float("inf")], "<= 1",
                              bool(starts) and statistics.median(starts) <= 1.0))
+        recs.append(_idle_record(Path(tmp)))
     return recs
 
 
@@ -386,6 +484,7 @@ def app_table(quick: bool = False) -> list[dict]:
     """Every app benchmark record (see module doc).  ``quick``: fewer frames, shorter runs."""
     recs = asyncio.run(_frame_cost(300 if quick else 1500))
     recs.append(asyncio.run(_frame_rate(3.0 if quick else 6.0)))
+    recs.append(_bytes_record(60 if quick else 150))
     recs += _pty_records(quick)
     return recs
 

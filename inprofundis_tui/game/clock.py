@@ -17,6 +17,13 @@ batch of ticks sized to take about ``LOCK_BUDGET`` seconds, so a frame never wai
 If the machine cannot keep up (more than ``MAX_LAG`` seconds behind), the backlog is dropped and
 counted in ``dropped`` instead of freezing the UI in a catch-up spiral.
 
+At rest (``REST_TICKS`` ticks in a row with no cell changed, no pour), the thread waits until
+``REST_PERIOD`` seconds of ticks are due and runs them in ONE ``step()`` call: the engine's
+sleep lasts only within a call (issue 9), so one-tick calls on a settled big world cost a
+full scan each.  Same ticks, same order, same results (``step(n)`` equals n single steps);
+only the moment a tick is run moves, by at most ``REST_PERIOD``.  Any tick that changes a
+cell, a pour, ``poke()`` (an edit) or a rate/pause change leaves the rest mode at once.
+
 ``threaded=False`` (tests, snapshots): nothing runs by itself; ``step_now`` advances exactly.
 
 Region mode (``region="auto"``, the default): on a world too big to run whole at the tick rate,
@@ -57,6 +64,10 @@ REGION_MARGIN = 32  # cells around the view (bench --only region: 0.2-0.6% of th
 #                     misplaced after 200 ticks on a flowing 1024x512 cave, 5-15x faster)
 REGION_CATCH_TICKS = 32  # catch-ups run under the lock: at most this many ticks, else settle
 REGION_MODES = ("auto", "on", "off")
+#: Rest mode (module doc): after this many ticks in a row that changed nothing ...
+REST_TICKS = 8
+#: ... ticks are run in batches of this many seconds' worth, one step() call each.
+REST_PERIOD = 0.25
 
 
 class SimRunner:
@@ -80,6 +91,8 @@ class SimRunner:
         self.threaded = threaded
         self.paused = True
         self.last_changed = 0  # changed cells in the most recent tick
+        self.quiet_ticks = 0  # ticks in a row (as far as counted) that changed nothing
+        self.rest_batches = 0  # batches run in rest mode (for tests and the bench)
         self.dropped = 0  # ticks given up because the machine could not keep up
         self.pour_at: tuple[int, int, int] | None = None  # (x, y, size) while pouring
         self.pour_fluid = "water"  # what the hose pours (a fluid name)
@@ -114,6 +127,16 @@ class SimRunner:
         if self._thread is not None:
             self._thread.join(timeout=2.0)
             self._thread = None
+
+    def poke(self) -> None:
+        """Something outside the simulation changed the world (an edit): leave rest mode."""
+        self.quiet_ticks = 0
+        self._wake.set()
+
+    @property
+    def resting(self) -> bool:
+        """Rest mode: the world changed nothing for REST_TICKS ticks and nothing pours."""
+        return self.quiet_ticks >= REST_TICKS and self.pour_at is None
 
     def set_paused(self, paused: bool) -> None:
         self.paused = bool(paused)
@@ -200,6 +223,9 @@ class SimRunner:
                 self.last_changed = int(stepper.step(1)[-1])
         else:
             self.last_changed = int(stepper.step(n, count="last")[-1])
+        # counted from the last tick only ("last" is what keeps a batch cheap): a batch whose
+        # last tick is quiet counts as quiet, which can only delay leaving rest mode by a batch
+        self.quiet_ticks = self.quiet_ticks + n if self.last_changed == 0 else 0
         self._samples.append((self._clock(), self.world.tick))
         return self.last_changed
 
@@ -234,6 +260,23 @@ class SimRunner:
                     self._samples.clear()
                 rate = self.rate
                 due = base_tick + int((now - base_t) * rate) - self.world.tick
+                if self.resting:
+                    batch = max(1, int(rate * REST_PERIOD))
+                    if due < batch:  # wait for a whole batch (an edit's poke() wakes us)
+                        next_t = base_t + (self.world.tick + batch - base_tick) / rate
+                        self._wake.wait(min(REST_PERIOD, max(0.0, next_t - now)))
+                        self._wake.clear()
+                        continue
+                    if due > rate * MAX_LAG + 2 * batch:  # far behind: give the backlog up
+                        self.dropped += due - batch
+                        base_t, base_tick = now - batch / rate, self.world.tick
+                        due = batch
+                    with self.lock:
+                        if self.paused or self._rebase or not self.resting:
+                            continue
+                        self._advance(min(due, 2 * batch))
+                        self.rest_batches += 1
+                    continue
                 if due <= 0:
                     next_t = base_t + (self.world.tick + 1 - base_tick) / rate
                     self._wake.wait(min(0.25, max(0.0, next_t - now)))

@@ -6,7 +6,9 @@ import pytest
 
 from inprofundis_tui.core.levelfile import parse_level
 from inprofundis_tui.core.materials import fluid_id
-from inprofundis_tui.game.clock import RATES, SimRunner
+import numpy as np
+
+from inprofundis_tui.game.clock import RATES, REST_PERIOD, REST_TICKS, SimRunner
 
 LEVEL = "#######\n#~~~  #\n#     #\n#######\n"
 
@@ -72,8 +74,10 @@ def test_clock_thread_runs_the_ticks_due_not_the_frames():
     finally:
         r.stop()
     expected = 200 * elapsed
-    # loose: a loaded 2-core CI machine; what matters is that it is the tick rate that drives
-    assert 0.5 * expected <= ticks + r.dropped <= 1.1 * expected + 2, (ticks, expected)
+    # loose: a loaded 2-core CI machine; what matters is that it is the tick rate that drives.
+    # This little pond settles at once, so rest mode may hold up to REST_PERIOD of ticks back.
+    lag = 200 * REST_PERIOD
+    assert 0.5 * (expected - lag) <= ticks + r.dropped <= 1.1 * expected + 2, (ticks, expected)
     paused_at = r.world.tick
     time.sleep(0.1)
     assert r.world.tick == paused_at
@@ -89,3 +93,27 @@ def test_fluid_books_stay_exact_whichever_simulator_runs(region):
     r.step_now(20)
     assert r.reactions().any()  # lava met water
     assert r.sandbox.check()
+
+
+def test_rest_mode_batches_ticks_and_gives_the_same_world():
+    """A settled world: the thread runs its ticks in batches (one step() call each), and the
+    world after them is the world of the same number of single steps."""
+    level = "#########\n#  ~~   #\n#  ##   #\n#       #\n#########\n"
+    r = SimRunner(parse_level(level), threaded=True, rate=200)
+    r.start()
+    try:
+        r.set_paused(False)
+        deadline = time.monotonic() + 10
+        while r.rest_batches < 3 and time.monotonic() < deadline:
+            time.sleep(0.02)
+        r.set_paused(True)
+        time.sleep(0.05)
+    finally:
+        r.stop()
+    assert r.rest_batches >= 3 and r.resting
+    ref = SimRunner(parse_level(level), threaded=False)
+    for _ in range(r.world.tick):
+        ref.step_now(1)
+    assert np.array_equal(ref.world.cells, r.world.cells)
+    r.poke()  # an edit: rest mode ends until REST_TICKS quiet ticks again
+    assert not r.resting and r.quiet_ticks == 0 < REST_TICKS

@@ -41,6 +41,9 @@ from inprofundis_tui.tui.widgets import (
 )
 
 PANEL_PERIOD = 0.25  # seconds between status/panel refreshes while running
+#: Seconds between whole-world sums (fluid ledger, total water) unless an action asks: on a
+#: 4096x2048 world they cost ~15 ms, at four a second 6% of a core with nothing moving.
+LEDGER_PERIOD = 1.0
 MESSAGE_SECONDS = 4.0
 MINIMAP_SIZE = (22, 7)
 
@@ -60,6 +63,8 @@ class CaveScreen(Screen):
         self._message = ""
         self._message_at = 0.0
         self._last_panel = 0.0
+        self._last_ledger = -1e9
+        self._ledger_cache = ("", 0)  # (ledger text, total water)
         self._fps_samples: list[float] = []
         self._timer = None
 
@@ -149,7 +154,7 @@ class CaveScreen(Screen):
             del self._fps_samples[:30]
         if force_panel or now - self._last_panel >= PANEL_PERIOD:
             self._last_panel = now
-            self.refresh_info()
+            self.refresh_info(force_ledger=force_panel)
 
     def fps(self) -> float:
         s = [t for t in self._fps_samples if self._fps_samples[-1] - t <= 1.0]
@@ -162,17 +167,23 @@ class CaveScreen(Screen):
         self._message_at = time.monotonic()
         self._last_panel = 0.0
 
-    def refresh_info(self) -> None:
-        """Status bar and side panel (only widgets whose text changed get redrawn)."""
+    def refresh_info(self, force_ledger: bool = True) -> None:
+        """Status bar and side panel (only widgets whose text changed get redrawn).  The
+        whole-world sums are redone every LEDGER_PERIOD, or at once when ``force_ledger``."""
         opts = self.app.options
         r = self.runner
         m = self.map
         wd = self.world
+        now = time.monotonic()
         with r.lock:
             tick = wd.tick
-            total = wd.total_water()
-            # under the lock: the clock thread's pour books into the same arrays
-            ledger = ledger_text(r.sandbox.units(), r.sandbox.ledger, r.reactions())
+            if force_ledger or opts.deterministic or now - self._last_ledger >= LEDGER_PERIOD:
+                self._last_ledger = now
+                # under the lock: the clock thread's pour books into the same arrays
+                units = r.sandbox.units()
+                self._ledger_cache = (ledger_text(units, r.sandbox.ledger, r.reactions()),
+                                      int(units[M.WATER]))
+            ledger, total = self._ledger_cache
             look = look_text(wd, m.cursor_x, m.cursor_y) if m.mode == "look" else ""
         narrow = self.has_class("-narrow")
         state = "PAUSED" if r.paused else "RUN"
@@ -260,6 +271,7 @@ class CaveScreen(Screen):
     def _edit(self, fn) -> None:
         with self.runner.lock:
             res = fn(self.runner.sandbox)
+        self.runner.poke()  # the clock thread leaves rest mode: the edit starts flowing now
         if res.message:
             self.say(res.message)
         self.after_change()
