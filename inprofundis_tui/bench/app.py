@@ -4,7 +4,8 @@
 
 - ``app.frame_ms``: one frame of a 200x60 view of a flowing cave, headless: a tick, the map's
   strips (``CaveScreen.frame``), and the compositor's update rendered to terminal bytes in 256
-  colours (``Screen._on_timer_update`` with the display hooked).  Median, p99, min-max; garbage
+  colours (``Screen._on_timer_update`` with the display hooked, through the app's
+  ``SpanUpdate`` and ``SgrFilter``).  Median, p99, min-max; garbage
   collector pauses during the run are measured separately (``app.gc_pause_ms``).
 - ``app.fps``: frames actually composed per second with ``--fps 60 --rate 60`` on the real event
   loop (headless).
@@ -183,10 +184,18 @@ async def _frame_cost(frames: int) -> dict:
     console = Console(color_system="256", force_terminal=True, file=open(os.devnull, "w"),
                       width=VIEW[0] + PANEL, height=VIEW[1] + 1)
     written = []
+    from textual._compositor import ChopsUpdate
 
-    def display(screen, renderable) -> None:  # what the real driver would write
+    from inprofundis_tui.tui.sgr import SgrFilter
+    from inprofundis_tui.tui.spans import SpanUpdate
+
+    sgr = SgrFilter()
+
+    def display(screen, renderable) -> None:  # what the app's driver would write
         if renderable is not None:
-            written.append(len(renderable.render_segments(console).encode("utf-8")))
+            if type(renderable) is ChopsUpdate:
+                renderable = SpanUpdate.of(renderable)
+            written.append(len(sgr.feed(renderable.render_segments(console)).encode("utf-8")))
 
     size = (VIEW[0] + PANEL, VIEW[1] + 1)
     async with app.run_test(size=size) as pilot:
@@ -440,7 +449,7 @@ def _bytes_record(frames: int) -> dict:
     per_s = statistics.mean(sizes) * 30 / 1024
     return _summary("bytes_per_frame", "B", sizes, "mean <= 5120 (150 KiB/s at 30/s)",
                     statistics.mean(sizes) <= 5120, mean=round(statistics.mean(sizes)),
-                    kib_s_at_30fps=round(per_s, 1), scene="wet_cave_world 200x60, view 94x39",
+                    kib_s_at_30fps=round(per_s, 1), world="wet_cave_world 200x60, view 94x39",
                     note="one tick per frame, deterministic")
 
 
@@ -458,7 +467,7 @@ def _pty_records(quick: bool) -> list[dict]:
         kib_s = nbytes / 1024 / max(secs, 1e-9)
         recs.append(_summary("pty_kib_s", "KiB/s", [kib_s], "<= 150 at 120x40, 256 colours",
                              kib_s <= 150 and rc == 0, seconds=round(secs, 2), bytes=nbytes,
-                             fps=30, rate=30, exit_status=rc, scene="tank cascade"))
+                             fps=30, rate=30, exit_status=rc, world="tank cascade"))
         wet = Path(tmp) / "wet.txt"
         write_level(wet_cave_world(), wet)
         # 3 s: the wet cave's first 90 ticks, while it rains (from ~2700 cells changing a tick
@@ -468,7 +477,7 @@ def _pty_records(quick: bool) -> list[dict]:
         recs.append(_summary("pty_kib_s_wet", "KiB/s", [kib_s], "<= 150 at 120x40, 256 colours",
                              kib_s <= 150 and rc == 0, seconds=round(secs, 2), bytes=nbytes,
                              fps=30, rate=30, exit_status=rc,
-                             scene="wet_cave_world: a fifth of the open cells wet"))
+                             world="wet_cave_world: a fifth of the open cells wet"))
         starts = [start] if start is not None else []
         for _ in range(1 if quick else 4):
             s, _, _, rc2 = pty_run(level, 0.2)
