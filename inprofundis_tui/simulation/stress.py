@@ -3,7 +3,7 @@
 Worlds come from a seeded generator (``world_spec(seed, index)`` is a pure function), in a
 fixed rotation of sizes -- tiny (1x1, one row, one column, up to 12x12), small (up to 120x60)
 and big (500..1300 x 100..500; widths rarely a multiple of 8 or 32) -- and layouts (empty,
-full, solid, checkerboards, random caves, rain, random rock and water), on both rulesets.
+full, solid, checkerboards, random caves, rain, random rock and water), on every ruleset.
 
 Each world is checked three ways:
 1. *primary*: ``CheckedSimulator.run`` (numba, sleeping on, multi-tick calls) checks every
@@ -16,7 +16,7 @@ Each world is checked three ways:
    scan would halve the rate) -- their sleeping is compared with full scans on small worlds
    of every layout, and the rerun still checks them every tick's count and the end state.
 
-Where the rules promise rest (the level ruleset: every world is closed), tiny and small worlds
+Where the rules promise rest (level and pressure: every world is closed), tiny and small worlds
 run until a tick changes nothing, within ``rest_budget`` ticks, and two ticks more; the primary
 loop's ``rest_kept`` check then sees those change nothing too.
 
@@ -182,7 +182,7 @@ def check_world(spec: WorldSpec, totals: Totals, fault=None) -> None:
     """Run one world's three checks, adding to ``totals`` (violations included)."""
     world0 = make_world(spec)
     cells = spec.width * spec.height
-    expect_rest = spec.rules == "level" and spec.kind != "big"
+    expect_rest = spec.rules in ("level", "pressure") and spec.kind != "big"  # both promise rest
     record = spec.kind != "big"
 
     # 1. primary: invariants after every tick, in multi-tick calls.
@@ -218,7 +218,7 @@ def check_world(spec: WorldSpec, totals: Totals, fault=None) -> None:
             if len(quiet) == 0:
                 totals.violations.append(Violation(
                     spec, "rest_reached", world0.tick + done,
-                    detail=f"level rules: no tick without change within {budget} ticks"))
+                    detail=f"{spec.rules} rules: no tick without change within {budget} ticks"))
                 return
             totals.rest_worlds += 1
             totals.rest_ticks_max = max(totals.rest_ticks_max, int(quiet[0]) + 1)
