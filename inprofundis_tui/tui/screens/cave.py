@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from textual.timer import Timer
 
+import os
 import time
 from pathlib import Path
 
@@ -26,6 +27,7 @@ from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.levelfile import write_level
 from inprofundis_tui.core.world import FLUID_LAYERS
 from inprofundis_tui.tui import keymap
+from inprofundis_tui.tui.governor import FrameGovernor, writer_backlog
 from inprofundis_tui.tui.mapview import MapView
 from inprofundis_tui.tui.options import MIN_SIZE, PANEL_MIN_WIDTH
 from inprofundis_tui.game.clock import SimRunner
@@ -67,6 +69,7 @@ class CaveScreen(Screen):
         self._ledger_cache = ("", 0)  # (ledger text, total water)
         self._fps_samples: list[float] = []
         self._timer = None
+        self._governor: FrameGovernor | None = None  # over SSH: frames follow the link
 
     # ------------------------------------------------------------ layout
     def compose(self) -> ComposeResult:
@@ -103,13 +106,18 @@ class CaveScreen(Screen):
             # A Timer that does not skip: set_interval drops a deadline that passed while the
             # previous frame ran, which measured 59.93 frames/s when 60 were asked; without
             # skipping a late frame is drawn late instead, so the asked rate is kept on average.
-            self._timer = Timer(
-                self, 1 / max(1, self.app.options.fps), name="frame", callback=self.frame,
-                skip=False,
-            )
-            self._timer._start()
-            self._timers.add(self._timer)
+            self._start_frame_timer(self.app.options.fps)
+            if os.environ.get("SSH_CONNECTION"):
+                self._governor = FrameGovernor(self.app.options.fps)
         self.call_after_refresh(self._first_frame)
+
+    def _start_frame_timer(self, fps: int) -> None:
+        if self._timer is not None:
+            self._timer.stop()
+            self._timers.discard(self._timer)
+        self._timer = Timer(self, 1 / max(1, fps), name="frame", callback=self.frame, skip=False)
+        self._timer._start()
+        self._timers.add(self._timer)
 
     def _first_frame(self) -> None:
         self.map.follow_cursor()
@@ -154,6 +162,10 @@ class CaveScreen(Screen):
             del self._fps_samples[:30]
         if force_panel or now - self._last_panel >= PANEL_PERIOD:
             self._last_panel = now
+            if self._governor is not None:
+                fps = self._governor.observe(writer_backlog(self.app), now)
+                if fps is not None:
+                    self._start_frame_timer(fps)
             self.refresh_info(force_ledger=force_panel)
 
     def fps(self) -> float:
