@@ -43,7 +43,7 @@ from inprofundis_tui.game.clock import SimRunner
 
 
 #: Unchanged cells between two changed spans of a row above which they are sent separately
-#: (a cursor move, a line feed and a restated style cost about as much as 8 cells).
+#: (a cursor move and a restated style cost about as much as 8 cells).
 SPAN_GAP = 8
 #: Rows within this distance of the cursor row are always redrawn at once (defer_far).
 NEAR_ROWS = 8

@@ -15,7 +15,6 @@ import statistics
 import numpy as np
 import pytest
 from rich.console import Console
-from rich.segment import Segment
 from rich.style import Style
 
 from inprofundis_tui.bench.app import PTY_SIZE, scripted_output, wet_cave_world
