@@ -56,29 +56,48 @@ def seed32(seed: int) -> int:
 LOW8 = 0x0101010101010101
 
 
+DIFF_BLOCK = 32  # words per block of the change test
+
+
 def diff_sync(cur, snap, cur_tail, snap_tail):
     """Cells where any layer differs between the world and the snapshot; then snap = world.
 
     cur, snap: uint64 (L, n) -- each layer's cells read as whole 8-cell words (a cell is the
     same byte of the same word in every layer, so the layers' XORs can be OR-ed together);
     cur_tail, snap_tail: uint8 (L, t) the cells after the last whole word.
+
+    Most words do not change in a tick, so a block of DIFF_BLOCK words is first tested for
+    any change in any layer with a branch-free OR of XORs (a loop LLVM vectorises); a block that
+    changed is copied and its words' XORs gathered layer by layer (branch-free too), then
+    counted.  The count is the same as word by word.
     """
     L = cur.shape[0]
+    nw = cur.shape[1]
     n = 0
-    for j in range(cur.shape[1]):
-        d = np.uint64(0)
+    acc = np.zeros(DIFF_BLOCK, np.uint64)  # per word of a changed block: the cells' XORs
+    for j0 in range(0, nw, DIFF_BLOCK):
+        j1 = j0 + DIFF_BLOCK if j0 + DIFF_BLOCK < nw else nw
+        any_ = np.uint64(0)
         for k in range(L):
-            a = cur[k, j]
-            b = snap[k, j]
-            if a != b:
-                d |= a ^ b
+            for j in range(j0, j1):
+                any_ |= cur[k, j] ^ snap[k, j]
+        if any_ == 0:
+            continue
+        for j in range(j1 - j0):
+            acc[j] = 0
+        for k in range(L):
+            for j in range(j0, j1):
+                a = cur[k, j]
+                acc[j - j0] |= a ^ snap[k, j]
                 snap[k, j] = a
-        if d != 0:
-            t = d | (d >> np.uint64(4))
-            t |= t >> np.uint64(2)
-            t |= t >> np.uint64(1)
-            t &= np.uint64(LOW8)  # one bit per differing cell
-            n += int((t * np.uint64(LOW8)) >> np.uint64(56))
+        for j in range(j1 - j0):
+            d = acc[j]
+            if d != 0:
+                t = d | (d >> np.uint64(4))
+                t |= t >> np.uint64(2)
+                t |= t >> np.uint64(1)
+                t &= np.uint64(LOW8)  # one bit per differing cell
+                n += int((t * np.uint64(LOW8)) >> np.uint64(56))
     for j in range(cur_tail.shape[1]):
         d = 0
         for k in range(L):
@@ -136,6 +155,9 @@ class Simulator:
         #: Debug / oracle switch: never take the water-only fast path (every tick through the
         #: pipeline).  Results are identical either way; tests compare the two.
         self.force_pipeline = False
+        #: Debug / oracle switch: every tick starts with every segment awake (no sleep kept
+        #: between ticks or calls).  Results are identical either way; tests compare the two.
+        self.always_awake = False
         self._resize()
 
     def _resize(self) -> None:
@@ -146,6 +168,39 @@ class Simulator:
         self._segstate = np.zeros((7, self.world.height + 1, (w + W.SEG - 1) // W.SEG), np.int64)
         self._snap = None
         self.scratch: dict[str, np.ndarray] = {}  # per-pass buffers, keyed by the pass
+        self._awake = True  # the next fast-path call starts all-awake
+
+    # ------------------------------------------------------------------ invalidation
+    def invalidate(self, x0: int = 0, y0: int = 0, x1: int | None = None,
+                   y1: int | None = None) -> None:
+        """Report that cells [x0, x1) x [y0, y1) were written outside the kernels (painting,
+        pouring, the player, undo, a quick settle...).  Sleep lasts across ``step`` calls, so
+        every such writer must report here; with no arguments, the whole world.
+
+        The rectangle's row segments get a write, exactly as if a kernel had written them: a
+        sleeping segment whose reach covers one wakes (its own row and the row above read it).
+        """
+        wd = self.world
+        h, w = wd.height, wd.width
+        x1 = w if x1 is None else min(int(x1), w)
+        y1 = h if y1 is None else min(int(y1), h)
+        x0, y0 = max(0, int(x0)), max(0, int(y0))
+        if x0 >= x1 or y0 >= y1:
+            return
+        if (x1 - x0) * (y1 - y0) * 4 >= w * h or self._segstate.shape[1] != h + 1:
+            self._awake = True  # most of the world: cheaper to wake everything
+            return
+        wcount = self._segstate[1]
+        rcnt = self._segstate[5]
+        g0, g1 = x0 // W.SEG, (x1 - 1) // W.SEG + 1
+        wcount[y0:y1, g0:g1] += 1
+        rcnt[y0:y1, 0] += 1
+
+    def invalidate_cells(self, ys, xs) -> None:
+        """``invalidate`` of the bounding box of the cells (ys[i], xs[i])."""
+        if len(ys):
+            self.invalidate(int(np.min(xs)), int(np.min(ys)), int(np.max(xs)) + 1,
+                            int(np.max(ys)) + 1)
 
     @property
     def seed32(self) -> int:
@@ -174,9 +229,15 @@ class Simulator:
             return out
         passes = self.active_passes()
         if not self.force_pipeline and [p.name for p in passes] == ["water"]:
-            self._water_only(ticks, out)
+            if self.always_awake:
+                for i in range(ticks):  # the oracle: each tick from all-awake
+                    self._awake = True
+                    self._water_only(1, out[i:i + 1])
+            else:
+                self._water_only(ticks, out)
         else:
             self._pipeline(passes, ticks, out, count == "every")
+            self._awake = True  # the pipeline keeps no sleep state for the fast path
         return out
 
     # ------------------------------------------------------------------ the two paths
@@ -185,8 +246,9 @@ class Simulator:
         ticks_fn = W.water_ticks_jit if self.engine == "numba" else _water_ticks_py
         ticks_fn(
             wd.mat, wd.water, wd.flags, self._solid, self.seed32, wd.tick, self._rules_id,
-            self._mark, self._touch, self._tcnt, self._segstate, out,
+            self._mark, self._touch, self._tcnt, self._segstate, out, 1 if self._awake else 0,
         )
+        self._awake = False  # sleep lasts into the next call (writers report: invalidate)
         wd.tick += ticks
 
     def _pipeline(self, passes, ticks: int, out: np.ndarray, every: bool) -> None:
@@ -199,14 +261,20 @@ class Simulator:
         self._touch[0:2] = 0
         self._tcnt[:] = 0
         diff = _diff_sync_words if self.engine == "numba" else _diff_sync_numpy
+        # Only the water kernel reads the sleep state: without it in the pipeline (the liquids
+        # pass stands in for it whenever oil or lava is present) there is nothing to wake, and
+        # clearing the ~1 MB state after every writing pass cost ~0.1 ms a pass at 1024x512.
+        runs = [(p.run, p.name != "water" and any(q.name == "water" for q in passes))
+                for p in passes]
         for i in range(ticks):
             counted = every or i == ticks - 1
             if counted and (i == 0 or not every):
                 self._snap[...] = wd.cells  # later counted ticks: diff leaves snap == cells
+            if self.always_awake:
+                self._segstate[...] = 0
             ctx = P.TickContext(self, wd.tick, i + 1)
-            for p in passes:
-                foreign = p.run(ctx)
-                if foreign and p.name != "water":
+            for run, wakes_water in runs:
+                if run(ctx) and wakes_water:
                     self._segstate[...] = 0
             out[i] = diff(wd.cells, self._snap) if counted else -1
             wd.tick += 1
