@@ -18,7 +18,7 @@ from pathlib import Path
 
 from inprofundis_tui.cli.errors import CliError
 
-TABLES = ("engine", "warm", "warmup", "pressure", "app", "life", "region")
+TABLES = ("engine", "warm", "warmup", "pressure", "app", "life", "region", "game")
 
 
 def add_parser(sub, help_text: str) -> None:
@@ -92,6 +92,7 @@ def run(args) -> int:
          "Life: random soup, in place (placeholders) vs double-buffered, one thread"),
         ("region", "inprofundis_tui.bench.region", "region_table", "format_table",
          "Region mode: the view plus a margin simulated, the rest frozen (run time against error)"),
+        ("game", "inprofundis_tui.bench.game", "game_table", "format_game", "The game"),
     )
     for name, modname, table_fn, format_fn, heading in optional:
         if name not in only:

@@ -1,4 +1,4 @@
-"""The ``inprofundis`` command: subcommands sim, generate, play, bench, stress.
+"""The ``inprofundis`` command: sim, generate, play, sandbox, replay, serve, bench, life, stress.
 
 Each subcommand lives in its own module exposing ``add_parser(subparsers)`` and ``run(args)``;
 modules are imported only when their subcommand runs, so ``inprofundis sim`` never loads the
@@ -17,7 +17,10 @@ from inprofundis_tui.cli.errors import CliError, UsageError
 SUBCOMMANDS = {
     "sim": ("inprofundis_tui.cli.sim", "run a level headless and print a JSON summary"),
     "generate": ("inprofundis_tui.cli.generate", "write a procedurally generated cave"),
-    "play": ("inprofundis_tui.cli.play", "start the terminal app on a level or a new cave"),
+    "play": ("inprofundis_tui.cli.play", "play the explorer game on a new cave or a level"),
+    "sandbox": ("inprofundis_tui.cli.sandbox", "the sandbox: shape a cave and watch the water"),
+    "replay": ("inprofundis_tui.cli.replay", "replay a recorded game headless and check its hash"),
+    "serve": ("inprofundis_tui.cli.serve", "serve the app to a web browser (textual-serve)"),
     "bench": ("inprofundis_tui.cli.bench", "print the benchmark tables"),
     "stress": ("inprofundis_tui.cli.stress", "check random worlds' invariants after every tick"),
     "life": ("inprofundis_tui.cli.life", "run Conway's Life on a .cells or RLE pattern"),

@@ -37,6 +37,14 @@ class Options:
     levels_dir: Path | None = None
     save_dir: Path | None = None
     keymap: dict = field(default_factory=dict)
+    #: What ``start="play"`` opens: the explorer "game" or the "sandbox".
+    mode: str = "sandbox"
+    record: str | None = None  # play --record FILE: where the game's recording goes
+    win_depth: int | None = None  # None: the game's default deepest depth
+    #: Real-time game: the world does not wait; a "wait" turn runs whenever no key came for
+    #: a turn's worth of ticks at ``rate`` ticks per second (0: turn-based, the default).
+    realtime: bool = False
+    replay: dict | None = None  # a loaded recording to view (``replay FILE --view``)
 
 
 def default_glyphs(environ=None) -> str:
