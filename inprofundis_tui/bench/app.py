@@ -392,7 +392,7 @@ def pty_idle_cpu(level: Path, seconds: float = 5.0, settle_s: float = 2.0,
     env = {k: v for k, v in os.environ.items() if k not in ("NO_COLOR", "COLORTERM", "TMUX",
                                                            "SSH_CONNECTION")}
     env.update(TERM="xterm-256color", COLUMNS=str(cols), LINES=str(rows))
-    argv = [sys.executable, "-m", "inprofundis_tui", "play", str(level)]
+    argv = [sys.executable, "-m", "inprofundis_tui", "sandbox", str(level)]
     pid, fd = _spawn(argv, cols, rows, env)
     buf, pct = b"", None
     try:
@@ -420,7 +420,10 @@ def pty_idle_cpu(level: Path, seconds: float = 5.0, settle_s: float = 2.0,
         while time.perf_counter() < end:
             if _read(fd, 0.05) is None:
                 break
-        _, status = os.waitpid(pid, 0)
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if not done:  # did not quit on q: never hang the bench
+            os.kill(pid, signal.SIGKILL)
+            _, status = os.waitpid(pid, 0)
         rc = os.waitstatus_to_exitcode(status)
     except BaseException:
         os.kill(pid, signal.SIGKILL)
