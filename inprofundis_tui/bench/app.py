@@ -4,12 +4,18 @@
 
 - ``app.frame_ms``: one frame of a 200x60 view of a flowing cave, headless: a tick, the map's
   strips (``CaveScreen.frame``), and the compositor's update rendered to terminal bytes in 256
-  colours (``Screen._on_timer_update`` with the display hooked).  Median, p99, min-max; garbage
+  colours (``Screen._on_timer_update`` with the display hooked, through the app's
+  ``SpanUpdate`` and ``SgrFilter``).  Median, p99, min-max; garbage
   collector pauses during the run are measured separately (``app.gc_pause_ms``).
 - ``app.fps``: frames actually composed per second with ``--fps 60 --rate 60`` on the real event
   loop (headless).
-- ``app.pty_kib_s``: bytes per second the real program writes to a real pty (``pty.fork``) at
-  120x40, ``TERM=xterm-256color``, while water flows across the view.
+- ``app.bytes_per_frame``: bytes per frame of a scripted wet cave (``wet_cave_world``, a fifth
+  of the open cells wet) at 120x40 in 256 colours, one tick per frame: deterministic.
+- ``app.pty_kib_s`` / ``app.pty_kib_s_wet``: bytes per second the real program writes to a real
+  pty (``pty.fork``) at 120x40, ``TERM=xterm-256color``, while water flows across the view (the
+  tank cascade below; the wet cave).
+- ``app.idle_cpu_pct``: CPU share of the real program (every thread, ``/proc/PID/stat``) over
+  5 s on a settled generated 4096x2048 cave, default frame and tick rates.
 - ``app.warm_start_s``: from spawning ``inprofundis play LEVEL`` (JIT cache warm) to the first
   frame of the map on the pty.
 
@@ -69,6 +75,75 @@ def bench_world(width: int = 200, height: int = 60, seed: int = 7) -> World:
     return w
 
 
+def wet_cave_world(width: int = 200, height: int = 60, seed: int = 3,
+                   wet_share: float = 0.2) -> World:
+    """A 4-5-rule random cave with ``wet_share`` of its open cells holding 1..8 water units:
+    water rains down everywhere in the view for many ticks (the app's worst case for bytes)."""
+    from inprofundis_tui.generation.cellular import RULE_45, smooth
+
+    rng = np.random.Generator(np.random.PCG64(seed))
+    open_ = smooth((rng.random((height, width)) >= 0.45).astype(np.uint8), RULE_45, 5) != 0
+    w = World.empty(width, height, seed)
+    w.mat[~open_] = M.ROCK
+    fill = open_ & (rng.random((height, width)) < wet_share)
+    w.water[fill] = rng.integers(1, M.CAPACITY + 1, size=int(fill.sum()), dtype=np.uint8)
+    w.validate()
+    return w
+
+
+async def scripted_output(world: World, frames: int, size=PTY_SIZE, far_every: int | None = None,
+                          on_frame=None) -> tuple[str, list[str]]:
+    """What the app writes for a scripted scene, deterministically: one tick then one frame
+    (the frame timer's kind), ``frames`` times, on a headless app.  Returns the first full
+    screen and each frame's output as written (``SpanUpdate`` + ``SgrFilter``, 256 colours).
+    ``on_frame(screen)`` runs once before the first tick and after each frame (tests check the
+    map's state there)."""
+    from rich.console import Console
+    from textual._compositor import ChopsUpdate
+
+    from inprofundis_tui.tui.app import InProfundisApp
+    from inprofundis_tui.tui.options import Options
+    from inprofundis_tui.tui.sgr import SgrFilter
+    from inprofundis_tui.tui.spans import SpanUpdate
+
+    app = InProfundisApp(Options(world=world, start="play", title="bench", deterministic=True))
+    console = Console(color_system="256", force_terminal=True, file=open(os.devnull, "w"),
+                      width=size[0], height=size[1])
+    filt = SgrFilter()
+    out: list[str] = []
+
+    def display(screen, renderable) -> None:
+        if renderable is None:
+            return
+        if type(renderable) is ChopsUpdate:
+            renderable = SpanUpdate.of(renderable)
+        out.append(filt.feed(renderable.render_segments(console)))
+
+    async with app.run_test(size=size) as pilot:
+        await _first_frame(app, pilot)
+        screen = app.screen
+        if far_every is not None:
+            screen.map.far_every = far_every
+        first = filt.feed(screen._compositor.render_update(full=True).render_segments(console))
+        app._display = display
+        if on_frame is not None:
+            on_frame(screen)  # the screen as first drawn
+        for _ in range(frames):
+            n = len(out)
+            screen.runner.step_now(1)
+            screen.frame()  # the frame timer's frame: may defer far rows
+            await pilot.pause()
+            if len(out) == n:  # nothing was written this frame
+                out.append("")
+            elif len(out) > n + 1:  # one frame, one write: join what Textual split
+                out[n:] = ["".join(out[n:])]
+            if on_frame is not None:
+                on_frame(screen)
+        app._display = lambda *a: None
+        await pilot.press("q")
+    return first, out
+
+
 def _summary(name: str, unit: str, values, target: str, ok: bool | None, **extra) -> dict:
     v = sorted(values)
     rec = {
@@ -109,10 +184,18 @@ async def _frame_cost(frames: int) -> dict:
     console = Console(color_system="256", force_terminal=True, file=open(os.devnull, "w"),
                       width=VIEW[0] + PANEL, height=VIEW[1] + 1)
     written = []
+    from textual._compositor import ChopsUpdate
 
-    def display(screen, renderable) -> None:  # what the real driver would write
+    from inprofundis_tui.tui.sgr import SgrFilter
+    from inprofundis_tui.tui.spans import SpanUpdate
+
+    sgr = SgrFilter()
+
+    def display(screen, renderable) -> None:  # what the app's driver would write
         if renderable is not None:
-            written.append(len(renderable.render_segments(console).encode("utf-8")))
+            if type(renderable) is ChopsUpdate:
+                renderable = SpanUpdate.of(renderable)
+            written.append(len(sgr.feed(renderable.render_segments(console)).encode("utf-8")))
 
     size = (VIEW[0] + PANEL, VIEW[1] + 1)
     async with app.run_test(size=size) as pilot:
@@ -294,6 +377,91 @@ def pty_run(level: Path | None, seconds: float, cols=PTY_SIZE[0], rows=PTY_SIZE[
     return start, counted, measured, rc
 
 
+def _proc_cpu_s(pid: int) -> float:
+    """User + system CPU seconds of process ``pid`` so far, every thread (/proc/PID/stat)."""
+    with open(f"/proc/{pid}/stat") as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def pty_idle_cpu(level: Path, seconds: float = 5.0, settle_s: float = 2.0,
+                 cols=PTY_SIZE[0], rows=PTY_SIZE[1]) -> tuple[float | None, int]:
+    """CPU share (% of one core) of the real program showing ``level`` on a pty at its default
+    frame and tick rates, over ``seconds`` after ``settle_s`` from its first frame; and its exit
+    status.  None when no frame came within 120 s."""
+    env = {k: v for k, v in os.environ.items() if k not in ("NO_COLOR", "COLORTERM", "TMUX",
+                                                           "SSH_CONNECTION")}
+    env.update(TERM="xterm-256color", COLUMNS=str(cols), LINES=str(rows))
+    argv = [sys.executable, "-m", "inprofundis_tui", "sandbox", str(level)]
+    pid, fd = _spawn(argv, cols, rows, env)
+    buf, pct = b"", None
+    try:
+        deadline = time.perf_counter() + 120
+        while time.perf_counter() < deadline:
+            chunk = _read(fd, 0.05)
+            if chunk is None:
+                break
+            buf = (buf + chunk)[-4096:]
+            if b"tick" in buf and b"water" in buf:
+                break
+        else:
+            chunk = None
+        if chunk is not None:
+            def drain(until):
+                while time.perf_counter() < until:
+                    _read(fd, 0.05)
+
+            drain(time.perf_counter() + settle_s)
+            c0, t0 = _proc_cpu_s(pid), time.perf_counter()
+            drain(t0 + seconds)
+            pct = 100 * (_proc_cpu_s(pid) - c0) / (time.perf_counter() - t0)
+        os.write(fd, b"q")
+        end = time.perf_counter() + 10
+        while time.perf_counter() < end:
+            if _read(fd, 0.05) is None:
+                break
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if not done:  # did not quit on q: never hang the bench
+            os.kill(pid, signal.SIGKILL)
+            _, status = os.waitpid(pid, 0)
+        rc = os.waitstatus_to_exitcode(status)
+    except BaseException:
+        os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+        raise
+    finally:
+        os.close(fd)
+    return pct, rc
+
+
+IDLE_SIZE = (4096, 2048)
+
+
+def _idle_record(tmp: Path) -> dict:
+    """``app.idle_cpu_pct``: the app at rest on a settled generated 4096x2048 cave."""
+    from inprofundis_tui.core.levelfile import write_level
+    from inprofundis_tui.generation.settle import make_cave
+
+    level = tmp / "idle.txt"
+    write_level(make_cave(1, *IDLE_SIZE, depth=1, settle=True), level)
+    pct, rc = pty_idle_cpu(level)
+    return _summary("idle_cpu_pct", "% of a core", [pct if pct is not None else float("inf")],
+                    "<= 5 at rest, 4096x2048", pct is not None and pct <= 5 and rc == 0,
+                    world=f"{IDLE_SIZE[0]}x{IDLE_SIZE[1]}", seconds=5.0, exit_status=rc,
+                    note="default fps and rate, after 2 s on screen; every thread of the process")
+
+
+def _bytes_record(frames: int) -> dict:
+    """``app.bytes_per_frame``: the scripted wet scene (deterministic), bytes per frame."""
+    _, out = asyncio.run(scripted_output(wet_cave_world(), frames))
+    sizes = [len(o.encode()) for o in out]
+    per_s = statistics.mean(sizes) * 30 / 1024
+    return _summary("bytes_per_frame", "B", sizes, "mean <= 5120 (150 KiB/s at 30/s)",
+                    statistics.mean(sizes) <= 5120, mean=round(statistics.mean(sizes)),
+                    kib_s_at_30fps=round(per_s, 1), world="wet_cave_world 200x60, view 94x39",
+                    note="one tick per frame, deterministic")
+
+
 def _pty_records(quick: bool) -> list[dict]:
     from inprofundis_tui.core.levelfile import write_level
     from inprofundis_tui.simulation.engine import compile_kernels
@@ -306,9 +474,19 @@ def _pty_records(quick: bool) -> list[dict]:
         seconds = 3.0 if quick else 8.0
         start, nbytes, secs, rc = pty_run(level, seconds, extra=("--fps", "30", "--rate", "30"))
         kib_s = nbytes / 1024 / max(secs, 1e-9)
-        recs.append(_summary("pty_kib_s", "KiB/s", [kib_s], "<= 300 at 120x40, 256 colours",
-                             kib_s <= 300 and rc == 0, seconds=round(secs, 2), bytes=nbytes,
-                             fps=30, rate=30, exit_status=rc))
+        recs.append(_summary("pty_kib_s", "KiB/s", [kib_s], "<= 150 at 120x40, 256 colours",
+                             kib_s <= 150 and rc == 0, seconds=round(secs, 2), bytes=nbytes,
+                             fps=30, rate=30, exit_status=rc, world="tank cascade"))
+        wet = Path(tmp) / "wet.txt"
+        write_level(wet_cave_world(), wet)
+        # 3 s: the wet cave's first 90 ticks, while it rains (from ~2700 cells changing a tick
+        # down to ~300; by 240 ticks it is ~40, a puddle's ripple)
+        _, nbytes, secs, rc = pty_run(wet, 3.0, extra=("--fps", "30", "--rate", "30"))
+        kib_s = nbytes / 1024 / max(secs, 1e-9)
+        recs.append(_summary("pty_kib_s_wet", "KiB/s", [kib_s], "<= 150 at 120x40, 256 colours",
+                             kib_s <= 150 and rc == 0, seconds=round(secs, 2), bytes=nbytes,
+                             fps=30, rate=30, exit_status=rc,
+                             world="wet_cave_world: a fifth of the open cells wet"))
         starts = [start] if start is not None else []
         for _ in range(1 if quick else 4):
             s, _, _, rc2 = pty_run(level, 0.2)
@@ -316,6 +494,7 @@ def _pty_records(quick: bool) -> list[dict]:
                 starts.append(s)
         recs.append(_summary("warm_start_s", "s", starts or [float("inf")], "<= 1",
                              bool(starts) and statistics.median(starts) <= 1.0))
+        recs.append(_idle_record(Path(tmp)))
     return recs
 
 
@@ -323,6 +502,7 @@ def app_table(quick: bool = False) -> list[dict]:
     """Every app benchmark record (see module doc).  ``quick``: fewer frames, shorter runs."""
     recs = asyncio.run(_frame_cost(300 if quick else 1500))
     recs.append(asyncio.run(_frame_rate(3.0 if quick else 6.0)))
+    recs.append(_bytes_record(60 if quick else 150))
     recs += _pty_records(quick)
     return recs
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from textual.timer import Timer
 
+import os
 import time
 from pathlib import Path
 
@@ -26,6 +27,7 @@ from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.levelfile import write_level
 from inprofundis_tui.core.world import FLUID_LAYERS
 from inprofundis_tui.tui import keymap
+from inprofundis_tui.tui.governor import FrameGovernor, writer_backlog
 from inprofundis_tui.tui.mapview import MapView
 from inprofundis_tui.tui.options import MIN_SIZE, PANEL_MIN_WIDTH
 from inprofundis_tui.game.clock import SimRunner
@@ -41,6 +43,9 @@ from inprofundis_tui.tui.widgets import (
 )
 
 PANEL_PERIOD = 0.25  # seconds between status/panel refreshes while running
+#: Seconds between whole-world sums (fluid ledger, total water) unless an action asks: on a
+#: 4096x2048 world they cost ~15 ms, at four a second 6% of a core with nothing moving.
+LEDGER_PERIOD = 1.0
 MESSAGE_SECONDS = 4.0
 MINIMAP_SIZE = (22, 7)
 
@@ -60,8 +65,11 @@ class CaveScreen(Screen):
         self._message = ""
         self._message_at = 0.0
         self._last_panel = 0.0
+        self._last_ledger = -1e9
+        self._ledger_cache = ("", 0)  # (ledger text, total water)
         self._fps_samples: list[float] = []
         self._timer = None
+        self._governor: FrameGovernor | None = None  # over SSH: frames follow the link
 
     # ------------------------------------------------------------ layout
     def compose(self) -> ComposeResult:
@@ -98,13 +106,18 @@ class CaveScreen(Screen):
             # A Timer that does not skip: set_interval drops a deadline that passed while the
             # previous frame ran, which measured 59.93 frames/s when 60 were asked; without
             # skipping a late frame is drawn late instead, so the asked rate is kept on average.
-            self._timer = Timer(
-                self, 1 / max(1, self.app.options.fps), name="frame", callback=self.frame,
-                skip=False,
-            )
-            self._timer._start()
-            self._timers.add(self._timer)
+            self._start_frame_timer(self.app.options.fps)
+            if os.environ.get("SSH_CONNECTION"):
+                self._governor = FrameGovernor(self.app.options.fps)
         self.call_after_refresh(self._first_frame)
+
+    def _start_frame_timer(self, fps: int) -> None:
+        if self._timer is not None:
+            self._timer.stop()
+            self._timers.discard(self._timer)
+        self._timer = Timer(self, 1 / max(1, fps), name="frame", callback=self.frame, skip=False)
+        self._timer._start()
+        self._timers.add(self._timer)
 
     def _first_frame(self) -> None:
         self.map.follow_cursor()
@@ -135,19 +148,25 @@ class CaveScreen(Screen):
 
     # ------------------------------------------------------------ frame loop
     def frame(self, force_panel: bool = False) -> None:
+        """One frame.  The frame timer's frames (``force_panel`` False) may leave far-off map
+        rows for the next frame (``MapView.sync(defer_far=True)``); an action's never does."""
         if self.runner.error is not None:
             err, self.runner.error = self.runner.error, None
             self.runner.set_paused(True)
             self.say(f"simulation stopped: {type(err).__name__}: {err}")
         m = self.map
-        m.sync()
+        m.sync(defer_far=not force_panel)
         now = time.monotonic()
         self._fps_samples.append(now)
         if len(self._fps_samples) > 90:
             del self._fps_samples[:30]
         if force_panel or now - self._last_panel >= PANEL_PERIOD:
             self._last_panel = now
-            self.refresh_info()
+            if self._governor is not None:
+                fps = self._governor.observe(writer_backlog(self.app), now)
+                if fps is not None:
+                    self._start_frame_timer(fps)
+            self.refresh_info(force_ledger=force_panel)
 
     def fps(self) -> float:
         s = [t for t in self._fps_samples if self._fps_samples[-1] - t <= 1.0]
@@ -160,17 +179,23 @@ class CaveScreen(Screen):
         self._message_at = time.monotonic()
         self._last_panel = 0.0
 
-    def refresh_info(self) -> None:
-        """Status bar and side panel (only widgets whose text changed get redrawn)."""
+    def refresh_info(self, force_ledger: bool = True) -> None:
+        """Status bar and side panel (only widgets whose text changed get redrawn).  The
+        whole-world sums are redone every LEDGER_PERIOD, or at once when ``force_ledger``."""
         opts = self.app.options
         r = self.runner
         m = self.map
         wd = self.world
+        now = time.monotonic()
         with r.lock:
             tick = wd.tick
-            total = wd.total_water()
-            # under the lock: the clock thread's pour books into the same arrays
-            ledger = ledger_text(r.sandbox.units(), r.sandbox.ledger, r.reactions())
+            if force_ledger or opts.deterministic or now - self._last_ledger >= LEDGER_PERIOD:
+                self._last_ledger = now
+                # under the lock: the clock thread's pour books into the same arrays
+                units = r.sandbox.units()
+                self._ledger_cache = (ledger_text(units, r.sandbox.ledger, r.reactions()),
+                                      int(units[M.WATER]))
+            ledger, total = self._ledger_cache
             look = look_text(wd, m.cursor_x, m.cursor_y) if m.mode == "look" else ""
         narrow = self.has_class("-narrow")
         state = "PAUSED" if r.paused else "RUN"
@@ -258,6 +283,7 @@ class CaveScreen(Screen):
     def _edit(self, fn) -> None:
         with self.runner.lock:
             res = fn(self.runner.sandbox)
+        self.runner.poke()  # the clock thread leaves rest mode: the edit starts flowing now
         if res.message:
             self.say(res.message)
         self.after_change()
