@@ -53,30 +53,34 @@ def _timed_ticks(world, rules, engine, ticks, repeats):
         t0 = time.perf_counter()
         changed = sim.step(ticks, count="last")
         samples.append((time.perf_counter() - t0) / ticks)
-        after = w.units()
-        for f, name in enumerate(FLUID_NAMES):  # every fluid, net of what reactions made/used
-            expect = before[name] + int(sim.ledger[f, 0]) - int(sim.ledger[f, 1])
-            if after[name] != expect:
-                raise MassError(f"{name} changed: {before[name]} -> {after[name]} "
-                                f"(ledger says {expect})")
+        _check_ledger(before, w, sim)
     return Timing.of(samples), int(changed[-1])
+
+
+def _check_ledger(before: dict, w, sim) -> None:
+    """Every fluid's units, net of what reactions made and used, must be what they were."""
+    after = w.units()
+    for f, name in enumerate(FLUID_NAMES):
+        expect = before[name] + int(sim.ledger[f, 0]) - int(sim.ledger[f, 1])
+        if after[name] != expect:
+            raise MassError(f"{name} changed: {before[name]} -> {after[name]} "
+                            f"(ledger says {expect})")
 
 
 def _timed_pair(world, rules_pair, ticks, repeats):
     """``_timed_ticks`` for two rulesets, alternating run by run (numba)."""
     samples = ([], [])
     last = [0, 0]
-    mass = world.total_water()
+    before = world.units()
     for _ in range(repeats):
         for j, rules in enumerate(rules_pair):
             w = world.copy()
             sim = Simulator(w, rules=rules, engine="numba")
             t0 = time.perf_counter()
-            changed = sim.step(ticks)
+            changed = sim.step(ticks, count="last")
             samples[j].append((time.perf_counter() - t0) / ticks)
             last[j] = int(changed[-1])
-            if w.total_water() != mass:
-                raise MassError(f"mass changed: {mass} -> {w.total_water()}")
+            _check_ledger(before, w, sim)
     return (Timing.of(samples[0]), last[0]), (Timing.of(samples[1]), last[1])
 
 
