@@ -196,3 +196,18 @@ def test_real_process_runs_and_prints_one_json_line(tmp_path):
     s = json.loads(r.stdout)
     assert r.stdout.count("\n") == 1 and REQUIRED_KEYS <= set(s)
     assert read_level(out).total_water() == s["water"]
+
+
+def test_threads_is_accepted_and_the_json_says_how_many_ran(cli, level_paths):
+    """SPEC 10's --threads: accepted and validated; the engine is single-threaded so far and
+    the summary says so (threads_used) rather than pretending."""
+    level = next(p for p in level_paths if p.name == "u_tube.txt")
+    runs = {}
+    for n in ("1", "2"):
+        rc, out, err = cli("sim", level, "--ticks", "40", "--threads", n)
+        assert rc == 0, err
+        runs[n] = json.loads(out)
+        assert runs[n]["threads"] == int(n) and runs[n]["threads_used"] == 1
+    assert runs["1"]["hash"] == runs["2"]["hash"]
+    rc, out, err = cli("sim", level, "--threads", "0")
+    assert rc == 2 and err.startswith("error: ") and "--threads" in err and out == ""

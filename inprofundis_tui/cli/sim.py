@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import time
 from pathlib import Path
 
@@ -26,6 +27,9 @@ def add_parser(sub, help_text: str) -> None:
                    help="seed of the tick hash (default: the level's own, else 0)")
     p.add_argument("--engine", type=choice("engine", ENGINES), default=DEFAULT_ENGINE)
     p.add_argument("--out", default=None, help="write the final world: FILE.txt or FILE.npz")
+    p.add_argument("--threads", type=nonneg_int("--threads"), default=None,
+                   help="threads asked for (SPEC 10; default: every core).  The engine runs "
+                        "one thread today: the JSON's threads_used says so")
 
 
 def check_out_path(out: str) -> Path:
@@ -56,6 +60,8 @@ def ledger(start: dict, end: dict, made) -> dict:
 
 
 def run(args) -> int:
+    if args.threads is not None and args.threads < 1:
+        raise CliError(f"--threads must be at least 1, got {args.threads}")
     if args.ticks > MAX_TICKS:
         raise CliError(f"--ticks must be at most {MAX_TICKS}, got {args.ticks}")
     out = check_out_path(args.out) if args.out else None
@@ -94,6 +100,10 @@ def run(args) -> int:
         "seed": world.seed,
         "at_rest": changed == 0 if args.ticks else None,  # unknown when no tick ran
         "hash": world.state_hash(),
+        # Threads: asked for, and actually used (the kernels are single-threaded so far; the
+        # result is the same for every N because N is not used -- stated, not hidden).
+        "threads": args.threads if args.threads is not None else (os.cpu_count() or 1),
+        "threads_used": 1,
         "units": world.units(),
         "ledger": ledger(units_start, world.units(), sim.ledger),
     }
