@@ -203,33 +203,40 @@ def _parse_meta(line: str, lineno: int, path: str, meta: dict) -> None:
     # any other ';' line is a comment
 
 
-def read_level(path: str | os.PathLike) -> World:
-    """Load a level file; every failure is a LevelError carrying the one-line message."""
+def read_utf8(path: str | os.PathLike, kind: str = "level", max_bytes: int | None = None) -> str:
+    """A text file's contents; every failure (missing, a directory, unreadable, larger than
+    ``max_bytes`` -- default ``MAX_BYTES`` -- not UTF-8) is a LevelError naming ``kind``."""
+    max_bytes = MAX_BYTES if max_bytes is None else max_bytes
     p = Path(path)
     shown = str(path)
     if not p.exists():
         raise LevelError(shown, "no such file")
     if p.is_dir():
-        raise LevelError(shown, "is a directory, not a level file")
+        raise LevelError(shown, f"is a directory, not a {kind} file")
     try:
         size = p.stat().st_size
-        if size > MAX_BYTES:
-            raise LevelError(shown, f"file is {size} bytes, larger than any level within the size limit")
+        if size > max_bytes:
+            raise LevelError(shown, f"file is {size} bytes, larger than any {kind} within the size limit")
         data = p.read_bytes()
     except LevelError:
         raise
     except OSError as e:
         raise LevelError(shown, f"cannot read: {e.strerror or e}") from None
     try:
-        text = data.decode("utf-8")
+        return data.decode("utf-8")
     except UnicodeDecodeError as e:
         line = data.count(b"\n", 0, e.start) + 1
         col_start = data.rfind(b"\n", 0, e.start) + 1
         col = len(data[col_start : e.start].decode("utf-8", "replace")) + 1
         raise LevelError(shown, "bytes are not valid UTF-8", line, col) from None
+
+
+def read_level(path: str | os.PathLike) -> World:
+    """Load a level file; every failure is a LevelError carrying the one-line message."""
+    text = read_utf8(path)
     if text.startswith("\ufeff"):
         text = text[1:]  # tolerate a byte-order mark
-    return parse_level(text, shown)
+    return parse_level(text, str(path))
 
 
 def format_level(world: World) -> str:

@@ -26,11 +26,10 @@ from __future__ import annotations
 
 import os
 import re
-from pathlib import Path
 
 import numpy as np
 
-from inprofundis_tui.core.levelfile import LevelError, atomic_write_text
+from inprofundis_tui.core.levelfile import LevelError, atomic_write_text, read_utf8
 
 #: Largest pattern (and board) side, in cells: 8192 x 8192 is 64 MiB of cells.
 MAX_SIDE = 8192
@@ -185,29 +184,8 @@ def parse_pattern(text: str, path: str = "<string>") -> np.ndarray:
 
 def read_text(path: str | os.PathLike) -> str:
     """A pattern file's text: every failure (missing, a directory, unreadable, too big, not
-    UTF-8) is a LevelError.  Mirrors ``levelfile.read_level``'s checks."""
-    p = Path(path)
-    shown = str(path)
-    if not p.exists():
-        raise LevelError(shown, "no such file")
-    if p.is_dir():
-        raise LevelError(shown, "is a directory, not a pattern file")
-    try:
-        size = p.stat().st_size
-        if size > MAX_BYTES:
-            raise LevelError(shown, f"file is {size} bytes, larger than any pattern within the size limit")
-        data = p.read_bytes()
-    except LevelError:
-        raise
-    except OSError as e:
-        raise LevelError(shown, f"cannot read: {e.strerror or e}") from None
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as e:
-        line = data.count(b"\n", 0, e.start) + 1
-        col_start = data.rfind(b"\n", 0, e.start) + 1
-        col = len(data[col_start : e.start].decode("utf-8", "replace")) + 1
-        raise LevelError(shown, "bytes are not valid UTF-8", line, col) from None
+    UTF-8) is a LevelError, with the level reader's checks (``levelfile.read_utf8``)."""
+    return read_utf8(path, "pattern", MAX_BYTES)
 
 
 def read_pattern(path: str | os.PathLike) -> np.ndarray:
