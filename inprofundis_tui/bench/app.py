@@ -91,6 +91,21 @@ def wet_cave_world(width: int = 200, height: int = 60, seed: int = 3,
     return w
 
 
+
+def compose_now(screen) -> None:
+    """What the widgets' idle handlers and the screen's update timer do after a change, done
+    synchronously (Textual posts messages for this, handled on the next turn): the compose
+    part of a frame, timed by the app and game benches."""
+    for node in screen.walk_children(with_self=False):
+        if node._layout_required:
+            node._check_refresh()
+            screen._layout_required = True
+        elif node._repaint_required:
+            node._repaint_required = False
+            screen._dirty_widgets.add(node)
+    if screen._layout_required or screen._dirty_widgets:
+        screen._on_timer_update()
+
 async def scripted_output(world: World, frames: int, size=PTY_SIZE, far_every: int | None = None,
                           on_frame=None) -> tuple[str, list[str]]:
     """What the app writes for a scripted scene, deterministically: one tick then one frame
@@ -228,17 +243,7 @@ async def _frame_cost(frames: int) -> dict:
                 t1 = time.perf_counter()
                 screen.frame()
                 t2 = time.perf_counter()
-                # What the widgets' idle handlers and the screen's update timer do.
-                # (Synchronously: Textual posts messages for this, handled on the next turn.)
-                for node in screen.walk_children(with_self=False):
-                    if node._layout_required:
-                        node._check_refresh()
-                        screen._layout_required = True
-                    elif node._repaint_required:
-                        node._repaint_required = False
-                        screen._dirty_widgets.add(node)
-                if screen._layout_required or screen._dirty_widgets:
-                    screen._on_timer_update()
+                compose_now(screen)
                 t3 = time.perf_counter()
                 tick_ms.append((t1 - t0) * 1000)
                 strip_ms.append((t2 - t1) * 1000)

@@ -72,6 +72,7 @@ def _summary(name, unit, values, target, ok, **extra) -> dict:
 async def _turn_cost(turns: int) -> dict:
     from rich.console import Console
 
+    from inprofundis_tui.bench.app import compose_now
     from inprofundis_tui.tui.app import InProfundisApp
     from inprofundis_tui.tui.options import Options
 
@@ -108,15 +109,7 @@ async def _turn_cost(turns: int) -> dict:
             t1 = time.perf_counter()
             screen.redraw()
             t2 = time.perf_counter()
-            for node in screen.walk_children(with_self=False):
-                if node._layout_required:
-                    node._check_refresh()
-                    screen._layout_required = True
-                elif node._repaint_required:
-                    node._repaint_required = False
-                    screen._dirty_widgets.add(node)
-            if screen._layout_required or screen._dirty_widgets:
-                screen._on_timer_update()
+            compose_now(screen)
             t3 = time.perf_counter()
             act_ms.append((t1 - t0) * 1000)
             draw_ms.append((t2 - t1) * 1000)
