@@ -6,7 +6,8 @@ pass), interleaved run by run; the pressure row gives its time as a multiple of 
 Scenes: the generated cave of seed 1 (``generation.caves.generate_cave``) with its water just
 released -- the cave a player meets, unsettled -- and the same cave settled to rest; plus the
 "flood" stress scene (``bench.scenes.flowing_cave``: water over the upper half of a cave, far
-wetter than any generated cave), and the generated cave with oil and lava
+wetter than any generated cave), the "wet 4-5 cave" (``bench.scenes.wet_cave``: a fifth of a
+4-5 cave's open cells holding 1..8 units, issues 8 and 9's speed target), and the generated cave with oil and lava
 (``bench.scenes.with_oil_and_lava``: the liquids pass's scene), and the same cave holding
 every material (``bench.scenes.with_every_material``: every pass on every tick).  "Cell-updates per second"
 counts every cell of the grid once per tick (W x H x ticks / seconds), whether the kernel
@@ -28,6 +29,7 @@ from pathlib import Path
 from inprofundis_tui.bench.scenes import (
     flowing_cave,
     water_only,
+    wet_cave,
     with_every_material,
     with_oil_and_lava,
 )
@@ -105,6 +107,8 @@ def _scenes(width, height):
     rest.tick = 0
     yield "cave, at rest", rest
     yield "flood, flowing", flowing_cave(width, height, seed=1)
+    # Issues 8/9's wet scene: a 4-5 cave, a fifth of its open cells holding 1..8 units.
+    yield "wet 4-5 cave, flowing", wet_cave(width, height, seed=1)
     # The same generated cave with a third of its water cells turned into oil and a twentieth
     # into lava (the liquids pass instead of the water kernel; they sort themselves by density).
     yield "cave with oil and lava, flowing", with_oil_and_lava(cave, seed=1)

@@ -2,7 +2,9 @@
 version (so the stress scene stays the same while generation evolves).
 
 ``flowing_cave`` ("flood" in the tables) is a cave whose upper part is poured full of water just
-released: a stress scene far wetter than any generated cave.
+released: a stress scene far wetter than any generated cave.  ``wet_cave`` ("wet 4-5 cave" in the tables) is the wet
+scene of issues 8 and 9: the same kind of 4-5 cave with about a fifth of its open cells, spread
+over the whole cave, holding 1..8 units each, unsettled.
 """
 
 from __future__ import annotations
@@ -24,6 +26,20 @@ def flowing_cave(width: int, height: int, seed: int = 1, water_fraction: float =
     rows = np.arange(height)[:, None]
     upper = rows < int(height * water_fraction * 1.4)
     fill = open_ & upper & (rng.random((height, width)) < 0.8)
+    world.water[fill] = rng.integers(1, M.CAPACITY + 1, size=int(fill.sum()), dtype=np.uint8)
+    return world
+
+
+def wet_cave(width: int, height: int, seed: int = 1, wet_share: float = 0.2) -> World:
+    """A 4-5-rule random cave (random fill, then five steps of the 4-5 smoothing rule) with
+    about ``wet_share`` of its open cells, anywhere in the cave, holding 1..8 units of water
+    (uniform, seeded) -- "a flowing cave with a fifth of its open cells wet" (issues 8, 9)."""
+    rng = np.random.Generator(np.random.PCG64(seed))
+    open_ = (rng.random((height, width)) >= 0.45).astype(np.uint8)
+    open_ = smooth(open_, RULE_45, 5) != 0
+    world = World.empty(width, height, seed=seed)
+    world.mat[~open_] = M.ROCK
+    fill = open_ & (rng.random((height, width)) < wet_share)
     world.water[fill] = rng.integers(1, M.CAPACITY + 1, size=int(fill.sum()), dtype=np.uint8)
     return world
 

@@ -77,7 +77,7 @@ from inprofundis_tui.simulation.hashjit import trailing_zeros
 from inprofundis_tui.simulation.jitconfig import kernel, rebind
 
 CAP = 8
-SEG = 32  # must equal water.SEG (the sleep segment width)
+SEG = 64  # must equal water.SEG (the sleep segment width)
 LOW_BITS = 0x0101010101010101
 FULL8 = 0x0808080808080808
 NO_TARGET = 1 << 40

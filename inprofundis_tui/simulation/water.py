@@ -7,9 +7,17 @@ read with ``int(...)`` so numpy scalar types never change the arithmetic between
 
 The rule is written inline in the loop on purpose: in numba 0.68 a per-cell helper that takes
 arrays ran 8-10x slower than the same code inline (reference counting of array arguments);
-helpers that take only scalars (the hash) cost nothing.  Measured again here: moving the
-seven "log the first write" blocks into one helper compiled with ``inline="always"`` made the
-whole tick 3x slower (1.2 -> 3.6 ms on the 1024x512 cave), so those blocks stay repeated.
+helpers that take only scalars (the hash) cost nothing; a helper called once a row
+(``count_row``) costs nothing either.  Measured again here: moving the seven "log the first
+write" blocks of an earlier version into one helper compiled with ``inline="always"`` made the
+whole tick 3x slower (1.2 -> 3.6 ms on the 1024x512 cave).
+
+Written for the machine code numba makes of it (measured with ``valgrind --tool=callgrind
+--branch-sim=yes`` on the wet 4-5 cave, ``bench.scenes.wet_cave``: instructions and
+mispredicted branches per tick, each change bit-identical): the hot loop reads flat views of
+the grid (fewer arrays whose pointers and sizes spill out of registers), indices masked with
+``IDX`` (no negative-index wraparound code), selects instead of branches where a condition is
+unpredictable, one loop over a segment's set bits, and whole-row copies for the changed count.
 
 Visit order: rows from the bottom up; within a row, left-to-right or right-to-left, alternating
 with (row + tick) parity.  ``mark`` holds a per-call row stamp: a cell whose stamp equals the
@@ -41,8 +49,8 @@ connected surface is level to within one unit, also where it spans two rows (a l
 a gap over a partly filled cell steps into the gap and falls).
 
 Returned value: the number of cells whose state (water or flags) differs after the tick from
-before it -- exact: the first write to a cell in a tick logs its old state, compared once the
-cell's row can no longer change.
+before it -- exact: a row is copied before its first write in a tick and compared with the copy
+once it can no longer change.
 """
 
 from __future__ import annotations
@@ -75,16 +83,47 @@ CAP = 8
 HAS_DIR = 1
 DIR_RIGHT = 2
 PURPOSE_TIE = 1
-SEG = 32  # cells per sleep segment (a multiple of 8, the word-skip width)
+SEG = 64  # cells per sleep segment (a multiple of 8, the word-skip width)
 FULL8 = 0x0808080808080808  # eight full cells read as one word
 LOW_BITS = 0x0101010101010101
+GATHER = 0x0102040810204080  # (w * GATHER) >> 56: bit 0 of each byte of w, packed into 8 bits
+#: Indices are masked with IDX where numba would otherwise emit negative-index wraparound code
+#: (no grid has 2**31 cells): a masked index is provably >= 0, so the check folds away.
+IDX = 0x7FFFFFFF
+
+
+def count_row(touch, s, wrow, frow):
+    """Cells of a final row whose water or flags differ from the copy saved in slot ``s`` of
+    the changed-count log (see ``water_tick``), eight cells a word: the XOR's non-zero bytes."""
+    W = wrow.shape[0]
+    nwords = W >> 3
+    tail0 = nwords * 8
+    w64 = wrow[:tail0].view(np.int64)
+    f64 = frow[:tail0].view(np.int64)
+    sav = touch[2 + s]
+    tl = touch[4 + s]
+    n = 0
+    for k in range(nwords):
+        d = int(sav[k] ^ w64[k]) | int(sav[nwords + k] ^ f64[k])
+        t = d | (d >> 4)  # fold each byte onto its bit 0 (a sign fill stays in byte 7's top)
+        t = t | (t >> 2)
+        t = (t | (t >> 1)) & LOW_BITS
+        t += t >> 32  # sum the eight bits into the low byte (no overflow)
+        t += t >> 16
+        t += t >> 8
+        n += t & 0xFF
+    for c in range(tail0, W):
+        if tl[c - tail0] != wrow[c] or sav[2 * nwords + c - tail0] != frow[c]:
+            n += 1
+    return n
 
 
 def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate, tc):
     """Advance the water of one world by one tick, in place.  Returns the changed-cell count.
 
     mat, water, flags: uint8 (H, W).  solid: uint8 per material id (1 blocks liquid).
-    mark: int64 (W,) scratch.  touch: int64 (8, W), tcnt: int64 (2,): the first-write log.
+    mark: int64 (W,) scratch.  touch: int64 (8, W), tcnt: int64 (2,): the changed-count log
+    (touch[0:2] zero at the start of a call: stamps).
     segstate: int64 (7, H + 1, nseg) sleep bookkeeping (see below); all zeros = all awake.
     tc: this tick's number within the current ``water_ticks`` call (1, 2, ...).
     """
@@ -92,6 +131,7 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
     W = water.shape[1]
     classic = RULES == RULES_CLASSIC  # a compile-time constant in each specialisation
     nwords = W >> 3
+    tail0 = nwords * 8  # the first cell after the row's whole words
     nseg = (W + SEG - 1) // SEG
     changed = 0
     # -- Exact sleeping of settled segments (SEG cells of one row).
@@ -109,13 +149,18 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
     reach_hi = segstate[4]
     rcnt = segstate[5]  # [r, 0]: writes to row r (a cheap first test before the reach sums)
     seen_row = segstate[6]
-    # -- Exact changed count: the first write to a cell in a tick logs its old state; when a
-    # row is final its logged cells are compared.  Rows y (being processed) and y+1 (receiving
-    # falls) are the only live ones, so two slots (r & 1) suffice.  rid: unique per row & tick.
-    tst = touch[0:2]
-    tow = touch[2:4]
-    tof = touch[4:6]
-    tls = touch[6:8]
+    # -- Exact changed count: before the first write to a row in a tick, the row's water and
+    # flags are saved; when the row is final it is compared with the copy, eight cells a word
+    # (``count_row``).  Rows y (being processed) and y+1 (receiving falls) are the only live
+    # ones, so two slots (r & 1) suffice.  A row is written only while an awake segment of it
+    # or of the row above is processed, so it is saved when the first such segment starts.
+    # touch[s, 0]: the stamp (unique per row and tick) of the row saved in slot s; touch[2+s]:
+    # its water words [0, nwords), flags words [nwords, 2 nwords), then the tail cells' flags;
+    # touch[4+s]: the tail cells' water.  (A log entry per first write to a cell, or a save per
+    # segment, cost a fifth of a wet cave's tick; a whole row is a few vector copies.)
+    wa = water.reshape(H * W)  # flat views: cell (y, x) is y * W + x
+    fa = flags.reshape(H * W)
+    ma = mat.reshape(H * W)
     for i in range(W):
         mark[i] = 0
     stamp = 0
@@ -133,8 +178,16 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
         wb = water[yb]
         fb = flags[yb]
         mb = mat[yb]
-        wr64 = water[y, : nwords * 8].view(np.int64)  # int64: levels <= 8 keep words >= 0
-        wb64 = water[yb, : nwords * 8].view(np.int64)
+        r0 = (y * W) & IDX  # row y and the row below in the flat views (fewer arrays in the
+        rb0 = (r0 + W) & IDX  # hot loop: each array's pointer and size spill out of registers)
+        wr64 = water[y, :tail0].view(np.int64)  # int64: levels <= 8 keep words >= 0
+        wb64 = water[yb, :tail0].view(np.int64)
+        fr64 = flags[y, :tail0].view(np.int64)
+        fb64 = flags[yb, :tail0].view(np.int64)
+        sav_y = touch[2 + sy]
+        sav_b = touch[2 + sb]
+        tl_y = touch[4 + sy]
+        tl_b = touch[4 + sb]
         rtl = ((y + tick) & 1) == 1
         for si in range(nseg):
             g = nseg - 1 - si if rtl else si
@@ -168,279 +221,272 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
             writes = 0
             lo_g = g - 1 if g > 0 else 0  # every cell reads its left and right neighbours
             hi_g = g + 1 if g + 1 < nseg else g
-            n = gx1 - gx0
-            nw = (n + 7) >> 3  # words of this segment (the row's last may be partial)
-            for wi in range(nw):
-                wj = nw - 1 - wi if rtl else wi
-                wx0 = gx0 + 8 * wj
-                wx1 = wx0 + 8 if wx0 + 8 < gx1 else gx1
-                # Word skip: skip an aligned 8-cell word that cannot change -- all empty, or
-                # all full over a full row below with full-or-solid outside neighbours.  Pure
-                # speed: those cells would do nothing (and their reads lie inside the reach).
-                if wx1 - wx0 == 8:
-                    wv = wr64[wx0 >> 3]
-                    if wv == 0:
+            # The segment is awake: its row and the row below may be written from now on.
+            if touch[sy, 0] != ry:
+                touch[sy, 0] = ry
+                for k in range(nwords):
+                    sav_y[k] = wr64[k]
+                    sav_y[nwords + k] = fr64[k]
+                for c in range(tail0, W):
+                    tl_y[c - tail0] = wr[c]
+                    sav_y[2 * nwords + c - tail0] = fr[c]
+            if has_below and touch[sb, 0] != rb:
+                touch[sb, 0] = rb
+                for k in range(nwords):
+                    sav_b[k] = wb64[k]
+                    sav_b[nwords + k] = fb64[k]
+                for c in range(tail0, W):
+                    tl_b[c - tail0] = wb[c]
+                    sav_b[2 * nwords + c - tail0] = fb[c]
+            wy = 0  # writes to (y, g) and (y + 1, g): added to the counters once, at the end
+            wyb = 0
+            # Cells to visit: those holding water now, one bit each (bit c: cell gx0 + c), in
+            # scan order.  That is exactly the cells the full scan would process: a cell's water
+            # changes before its turn only by receiving some, which marks it nocalc (and water
+            # from a segment scanned earlier arrived before this mask was taken).  One loop over
+            # the segment's bits: a loop per 8-cell word mispredicted its exit (and its "empty
+            # word?" test) once a word.  cand: the bit, in scan order first, of each whole word
+            # all full over a full row below (the word skip below).
+            vm = 0
+            cand = 0
+            k0 = gx0 >> 3
+            for k in range(k0, (gx1 if gx1 < tail0 else tail0) >> 3):
+                wv = int(wr64[k])
+                # One bit per cell holding water: levels are <= 8, so bits 0-3 of a byte fold
+                # into its bit 0 without touching other bytes; GATHER packs the 8 bits.
+                nzw = wv | (wv >> 1)
+                nzw = (nzw | (nzw >> 2)) & LOW_BITS
+                sh = 8 * (k - k0)
+                vm |= (((nzw * GATHER) >> 56) & 0xFF) << sh
+                full = (wv == FULL8) & (wb64[k] == FULL8)  # (the last row: wb64 is row y)
+                cand |= int(full) << (sh + (7 if rtl else 0))
+            for c in range(gx0 if gx0 > tail0 else tail0, gx1):
+                if wa[r0 + c] != 0:
+                    vm |= 1 << (c - gx0)
+            while vm != 0:
+                # The next cell in scan order: the highest set bit right to left, else the
+                # lowest (both counts are computed: a select, not a branch, picks one).
+                hi_bit = 63 - leading_zeros(vm)
+                lo_bit = trailing_zeros(vm)
+                bpos = hi_bit if rtl else lo_bit
+                vm ^= 1 << bpos
+                x = (gx0 + bpos) & IDX
+                if (cand >> bpos) & 1 != 0:
+                    # Word skip: the scan reaches a word that was all full over a full row
+                    # below; if its outside neighbours are full or solid now, none of its cells
+                    # can move (they would do nothing: pure speed, and their reads lie inside
+                    # the reach).  Skip the whole word.
+                    wx0 = gx0 + (bpos & ~7)
+                    xl = wx0 - 1
+                    xr = wx0 + 8
+                    okl = xl < 0 or solid[ma[r0 + xl]] != 0 or wa[r0 + xl] == CAP
+                    okr = xr >= W or solid[ma[r0 + xr]] != 0 or wa[r0 + xr] == CAP
+                    if okl and okr:
+                        vm &= ~(0xFF << (bpos & ~7))
                         continue
-                    if wv == FULL8 and (not has_below or wb64[wx0 >> 3] == FULL8):
-                        xl = wx0 - 1
-                        xr = wx1
-                        okl = xl < 0 or solid[mr[xl]] != 0 or wr[xl] == CAP
-                        okr = xr >= W or solid[mr[xr]] != 0 or wr[xr] == CAP
-                        if okl and okr:
-                            continue
-                    # One bit (bit 0 of each byte) per cell holding water.  Levels are <= 8, so
-                    # bits 0-3 of a byte fold into its bit 0 without touching other bytes.
-                    nz = wv | (wv >> 1)
-                    nz = nz | (nz >> 2)
-                    nz = nz & LOW_BITS
-                else:
-                    nz = 0
-                    for xx in range(wx0, wx1):
-                        if wr[xx] != 0:
-                            nz = nz | (1 << (8 * (xx - wx0)))
-                # Visit only the cells that held water when the scan reached this word, in scan
-                # order.  That is exactly the cells the full scan would process: a cell's water
-                # changes before its turn only by receiving some, which marks it nocalc.
-                # (No per-cell empty test: those branches were the loop's worst mispredictions.)
-                while nz != 0:
-                    if rtl:
-                        bpos = 63 - leading_zeros(nz)
-                        nz = nz ^ (1 << bpos)
-                    else:
-                        bpos = trailing_zeros(nz)
-                        nz = nz & (nz - 1)
-                    x = wx0 + (bpos >> 3)
-                    v = int(wr[x])
-                    if v == 0:
-                        continue
-                    if mark[x] == stamp:
-                        # nocalc: received water this tick.  The segment cannot count as quiet: this
-                        # cell was not evaluated, so it must be visited next tick.
+                v = int(wa[r0 + x])
+                if v == 0:
+                    continue
+                if mark[x] == stamp:
+                    # nocalc: received water this tick.  The segment cannot count as quiet: this
+                    # cell was not evaluated, so it must be visited next tick.
+                    writes += 1
+                    continue
+                f = int(fa[r0 + x])
+
+                # -- steps 1 and 2: fall whole into an empty cell below, or pour what fits.
+                # The room below is read without branches (a cell holding water is open,
+                # so the material decides only for an empty one): one test, "moves down".
+                if has_below:
+                    b = int(wa[rb0 + x])
+                    opn_b = (b > 0) | (solid[ma[rb0 + x]] == 0)
+                    room = CAP - b if opn_b else 0
+                    m = v if v < room else room
+                    if m > 0:
                         writes += 1
+                        wy += 1
+                        wyb += 1
+                        wa[rb0 + x] = b + m
+                        if b == 0:
+                            fa[rb0 + x] = f  # a falling body keeps its flow direction
+                        v -= m
+                        wa[r0 + x] = v
+                        if v == 0:
+                            fa[r0 + x] = 0  # an empty cell carries no flags
+                            continue
+
+                # -- step 3: below is solid or full: look left and right (open cells only).
+                # 99: blocked (solid or the border); read without branches.
+                xl = (x - 1 if x > 0 else x) & IDX
+                xr = (x + 1 if x + 1 < W else x) & IDX
+                lv = int(wa[r0 + xl])
+                rv = int(wa[r0 + xr])
+                lblk = (xl == x) | ((lv == 0) & (solid[ma[r0 + xl]] != 0))
+                rblk = (xr == x) | ((rv == 0) & (solid[ma[r0 + xr]] != 0))
+                lv = 99 if lblk else lv
+                rv = 99 if rblk else rv
+                # Threshold for a side to take one more unit: classic takes any lower side
+                # (rounded halves, hence restless single units); level needs a 2-unit gradient.
+                need = 1 if classic else 2
+                if v - lv < need and v - rv < need:
+                    if classic:
                         continue
-                    f = int(fr[x])
-
-                    # -- steps 1 and 2: fall whole into an empty cell below, or pour what fits.
-                    # (A cell holding water is open, so the material is looked up only for an
-                    # empty cell: fewer dependent loads on the common paths.)
-                    if has_below:
-                        b = int(wb[x])
-                        if b < CAP and (b > 0 or solid[mb[x]] == 0):
-                            room = CAP - b
-                            writes += 1
-                            wcount[y, g] += 1
-                            rcnt[y, 0] += 1
-                            wcount[y + 1, g] += 1
-                            rcnt[y + 1, 0] += 1
-                            if tst[sy, x] != ry:  # first write this tick: keep the old state
-                                tst[sy, x] = ry
-                                tow[sy, x] = wr[x]
-                                tof[sy, x] = fr[x]
-                                tls[sy, tcnt[sy]] = x
-                                tcnt[sy] += 1
-                            if tst[sb, x] != rb:  # first write this tick: keep the old state
-                                tst[sb, x] = rb
-                                tow[sb, x] = wb[x]
-                                tof[sb, x] = fb[x]
-                                tls[sb, tcnt[sb]] = x
-                                tcnt[sb] += 1
-                            if v <= room:
-                                wb[x] = b + v
-                                if b == 0:
-                                    fb[x] = f  # a falling body keeps its flow direction
-                                wr[x] = 0
-                                fr[x] = 0  # an empty cell carries no flags
-                                continue
-                            wb[x] = CAP
-                            v -= room
-                            wr[x] = v
-
-                    # -- step 3: below is solid or full: look left and right (open cells only).
-                    lv = 99  # 99: blocked (solid or the border)
-                    if x > 0:
-                        lv = int(wr[x - 1])
-                        if lv == 0 and solid[mr[x - 1]] != 0:
-                            lv = 99
-                    rv = 99
-                    if x + 1 < W:
-                        rv = int(wr[x + 1])
-                        if rv == 0 and solid[mr[x + 1]] != 0:
-                            rv = 99
-                    # Threshold for a side to take one more unit: classic takes any lower side
-                    # (rounded halves, hence restless single units); level needs a 2-unit gradient.
-                    need = 1 if classic else 2
-                    if v - lv < need and v - rv < need:
-                        if classic:
+                    if lv != v - 1 and rv != v - 1:
+                        continue  # no plateau beside this cell (the common case)
+                    # -- level only: plateau transfer (module doc).  Scan each side over a
+                    # run of supported cells at level v-1 for a "hole": a cell at level
+                    # <= v-2, or an unsupported cell at <= v-1 (its water drains away, so
+                    # a lone unit beside a gap steps into it and falls).  The scan stops at
+                    # rock, at a higher cell, and at a cell that received water this tick
+                    # (no unit passes over one: nothing is carried along the scan).
+                    hl = -1
+                    hr = -1
+                    for d in (-1, 1):
+                        if (rv if d == 1 else lv) != v - 1:
                             continue
-                        # -- level only: plateau transfer (module doc).  Scan each side over a
-                        # run of supported cells at level v-1 for a "hole": a cell at level
-                        # <= v-2, or an unsupported cell at <= v-1 (its water drains away, so
-                        # a lone unit beside a gap steps into it and falls).  The scan stops at
-                        # rock, at a higher cell, and at a cell that received water this tick
-                        # (no unit passes over one: nothing is carried along the scan).
-                        hl = -1
-                        hr = -1
-                        for d in (-1, 1):
-                            if (rv if d == 1 else lv) != v - 1:
-                                continue
-                            hole = -1
-                            k = x + d
-                            while 0 <= k < W:
-                                wk = int(wr[k])
-                                if wk == 0 and solid[mr[k]] != 0:
-                                    break
-                                if wk <= v - 2:
-                                    hole = k
-                                    break
-                                if wk != v - 1:
-                                    break
-                                if mark[k] == stamp:
-                                    writes += 1  # decided on this tick's marks: stay awake
-                                    break
-                                if has_below and wb[k] < CAP and solid[mb[k]] == 0:
-                                    hole = k  # unsupported: drains
-                                    break
-                                k += d
-                            # The scan read up to k: widen the segment's reach to it.
-                            kg = (k if 0 <= k < W else k - d) // SEG
-                            if d == 1:
-                                hr = hole
-                                if kg > hi_g:
-                                    hi_g = kg
-                            else:
-                                hl = hole
-                                if kg < lo_g:
-                                    lo_g = kg
-                        if hl < 0 and hr < 0:
-                            continue
-                        if hl >= 0 and hr >= 0:
-                            if (f & HAS_DIR) != 0:
-                                go_right = (f & DIR_RIGHT) != 0
-                            else:
-                                go_right = (hash5(seed, tick, x, y, PURPOSE_TIE) & 1) == 1
+                        hole = -1
+                        k = x + d
+                        while 0 <= k < W:
+                            wk = int(wa[r0 + k])
+                            if wk == 0 and solid[ma[r0 + k]] != 0:
+                                break
+                            if wk <= v - 2:
+                                hole = k
+                                break
+                            if wk != v - 1:
+                                break
+                            if mark[k] == stamp:
+                                writes += 1  # decided on this tick's marks: stay awake
+                                break
+                            if has_below and wa[rb0 + k] < CAP and solid[ma[rb0 + k]] == 0:
+                                hole = k  # unsupported: drains
+                                break
+                            k += d
+                        # The scan read up to k: widen the segment's reach to it.
+                        kg = (k if 0 <= k < W else k - d) // SEG
+                        if d == 1:
+                            hr = hole
+                            if kg > hi_g:
+                                hi_g = kg
                         else:
-                            go_right = hr >= 0
-                        h = hr if go_right else hl
-                        dflag = HAS_DIR | DIR_RIGHT if go_right else HAS_DIR
-                        writes += 1
-                        wcount[y, g] += 1
-                        rcnt[y, 0] += 1
-                        wcount[y, h // SEG] += 1
-                        rcnt[y, 0] += 1
-                        if tst[sy, x] != ry:  # first write this tick: keep the old state
-                            tst[sy, x] = ry
-                            tow[sy, x] = wr[x]
-                            tof[sy, x] = fr[x]
-                            tls[sy, tcnt[sy]] = x
-                            tcnt[sy] += 1
-                        if tst[sy, h] != ry:  # first write this tick: keep the old state
-                            tst[sy, h] = ry
-                            tow[sy, h] = wr[h]
-                            tof[sy, h] = fr[h]
-                            tls[sy, tcnt[sy]] = h
-                            tcnt[sy] += 1
-                        wr[x] = v - 1
-                        fr[x] = dflag if v > 1 else 0  # a giver left empty carries no flags
-                        wr[h] = wr[h] + 1
-                        fr[h] = dflag
-                        mark[h] = stamp
+                            hl = hole
+                            if kg < lo_g:
+                                lo_g = kg
+                    if hl < 0 and hr < 0:
                         continue
-
-                    # Give one unit at a time to the lower side that can take it (ties: the flow
-                    # flag, else the hash), so "spread to make the three levels as equal as they
-                    # can" and "move half the difference, rounded" are the same loop.  With only
-                    # one side able to take, the loop's count has a closed form (fewer
-                    # unpredictable branches): each unit narrows the gap by 2, so classic moves
-                    # ceil(d/2) and level moves floor(d/2) units.
-                    gl = 0
-                    gr = 0
-                    cl = v - lv >= need
-                    cr = v - rv >= need
-                    if cl and not cr:
-                        gl = (v - lv + 2 - need) // 2
-                        lv += gl
-                        v -= gl
-                    elif cr and not cl:
-                        gr = (v - rv + 2 - need) // 2
-                        rv += gr
-                        v -= gr
+                    if hl >= 0 and hr >= 0:
+                        if (f & HAS_DIR) != 0:
+                            go_right = (f & DIR_RIGHT) != 0
+                        else:
+                            go_right = (hash5(seed, tick, x, y, PURPOSE_TIE) & 1) == 1
                     else:
-                        pref_known = False
-                        pref_right = False
-                        while True:
-                            cl = v - lv >= need
-                            cr = v - rv >= need
-                            if cl and cr:
-                                if lv < rv:
-                                    cr = False
-                                elif rv < lv:
+                        go_right = hr >= 0
+                    h = hr if go_right else hl
+                    dflag = HAS_DIR | DIR_RIGHT if go_right else HAS_DIR
+                    writes += 1
+                    wy += 1
+                    hg = h // SEG
+                    if hg == g:
+                        wy += 1
+                    else:  # a write into another segment of this row
+                        wcount[y, hg] += 1
+                        rcnt[y, 0] += 1
+                    wa[r0 + x] = v - 1
+                    fa[r0 + x] = dflag if v > 1 else 0  # a giver left empty carries no flags
+                    wa[r0 + h] = wa[r0 + h] + 1
+                    fa[r0 + h] = dflag
+                    mark[h] = stamp
+                    continue
+
+                # Give one unit at a time to the lower side that can take it (ties: the flow
+                # flag, else the hash), so "spread to make the three levels as equal as they
+                # can" and "move half the difference, rounded" are the same loop.  With only
+                # one side able to take, the loop's count has a closed form (fewer
+                # unpredictable branches): each unit narrows the gap by 2, so classic moves
+                # ceil(d/2) and level moves floor(d/2) units.
+                gl = 0
+                gr = 0
+                cl = v - lv >= need
+                cr = v - rv >= need
+                if cl and not cr:
+                    gl = (v - lv + 2 - need) // 2
+                    lv += gl
+                    v -= gl
+                elif cr and not cl:
+                    gr = (v - rv + 2 - need) // 2
+                    rv += gr
+                    v -= gr
+                else:
+                    pref_known = False
+                    pref_right = False
+                    while True:
+                        cl = v - lv >= need
+                        cr = v - rv >= need
+                        if cl and cr:
+                            if lv < rv:
+                                cr = False
+                            elif rv < lv:
+                                cl = False
+                            else:
+                                if not pref_known:
+                                    if (f & HAS_DIR) != 0:
+                                        pref_right = (f & DIR_RIGHT) != 0
+                                    else:
+                                        pref_right = (
+                                            hash5(seed, tick, x, y, PURPOSE_TIE) & 1
+                                        ) == 1
+                                    pref_known = True
+                                if pref_right:
                                     cl = False
                                 else:
-                                    if not pref_known:
-                                        if (f & HAS_DIR) != 0:
-                                            pref_right = (f & DIR_RIGHT) != 0
-                                        else:
-                                            pref_right = (
-                                                hash5(seed, tick, x, y, PURPOSE_TIE) & 1
-                                            ) == 1
-                                        pref_known = True
-                                    if pref_right:
-                                        cl = False
-                                    else:
-                                        cr = False
-                            if cl:
-                                lv += 1
-                                gl += 1
-                                v -= 1
-                            elif cr:
-                                rv += 1
-                                gr += 1
-                                v -= 1
-                            else:
-                                break
-                    writes += 1
-                    wcount[y, g] += 1
-                    rcnt[y, 0] += 1
-                    if tst[sy, x] != ry:  # first write this tick: keep the old state
-                        tst[sy, x] = ry
-                        tow[sy, x] = wr[x]
-                        tof[sy, x] = fr[x]
-                        tls[sy, tcnt[sy]] = x
-                        tcnt[sy] += 1
-                    wr[x] = v
-                    if gl > 0:
-                        if tst[sy, x - 1] != ry:  # first write this tick: keep the old state
-                            tst[sy, x - 1] = ry
-                            tow[sy, x - 1] = wr[x - 1]
-                            tof[sy, x - 1] = fr[x - 1]
-                            tls[sy, tcnt[sy]] = x - 1
-                            tcnt[sy] += 1
-                        wr[x - 1] = lv
-                        fr[x - 1] = HAS_DIR
-                        mark[x - 1] = stamp
-                        wcount[y, (x - 1) // SEG] += 1
+                                    cr = False
+                        if cl:
+                            lv += 1
+                            gl += 1
+                            v -= 1
+                        elif cr:
+                            rv += 1
+                            gr += 1
+                            v -= 1
+                        else:
+                            break
+                writes += 1
+                wy += 1
+                wa[r0 + x] = v
+                if gl > 0:
+                    if xl // SEG == g:
+                        wy += 1
+                    else:  # a write into the segment to the left
+                        wcount[y, g - 1] += 1
                         rcnt[y, 0] += 1
-                    if gr > 0:
-                        if tst[sy, x + 1] != ry:  # first write this tick: keep the old state
-                            tst[sy, x + 1] = ry
-                            tow[sy, x + 1] = wr[x + 1]
-                            tof[sy, x + 1] = fr[x + 1]
-                            tls[sy, tcnt[sy]] = x + 1
-                            tcnt[sy] += 1
-                        wr[x + 1] = rv
-                        fr[x + 1] = HAS_DIR | DIR_RIGHT
-                        mark[x + 1] = stamp
-                        wcount[y, (x + 1) // SEG] += 1
+                    wa[r0 + xl] = lv
+                    fa[r0 + xl] = HAS_DIR
+                    mark[xl] = stamp
+                if gr > 0:
+                    if xr // SEG == g:
+                        wy += 1
+                    else:  # a write into the segment to the right
+                        wcount[y, g + 1] += 1
                         rcnt[y, 0] += 1
-                    if v == 0:
-                        fr[x] = 0
-                    elif gl > 0 and gr == 0:
-                        fr[x] = HAS_DIR
-                    elif gr > 0 and gl == 0:
-                        fr[x] = HAS_DIR | DIR_RIGHT
-                    # (both sides: a fork keeps the cell's own flag)
+                    wa[r0 + xr] = rv
+                    fa[r0 + xr] = HAS_DIR | DIR_RIGHT
+                    mark[xr] = stamp
+                if v == 0:
+                    fa[r0 + x] = 0
+                elif gl > 0 and gr == 0:
+                    fa[r0 + x] = HAS_DIR
+                elif gr > 0 and gl == 0:
+                    fa[r0 + x] = HAS_DIR | DIR_RIGHT
+                # (both sides: a fork keeps the cell's own flag)
 
-            # Segment done: remember what it read and whether it wrote.
+            # Segment done: its writes into its own cells counted; remember what it read and
+            # whether it wrote.
+            if wy > 0:
+                wcount[y, g] += wy
+                rcnt[y, 0] += wy
+            if wyb > 0:
+                wcount[y + 1, g] += wyb
+                rcnt[y + 1, 0] += wyb
             if writes > 0:
                 quiet[y, g] = 0  # processed again next tick whatever happens
             else:
@@ -454,24 +500,20 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
                 seen_row[y, g] = rcnt[y, 0] + rcnt[y + 1, 0]
 
         # Row y+1 is final now (only rows y and y+1 were written): count what changed there.
-        if has_below:
-            for k in range(tcnt[sb]):
-                x = tls[sb, k]
-                if wb[x] != tow[sb, x] or fb[x] != tof[sb, x]:
-                    changed += 1
-            tcnt[sb] = 0
-    for k in range(tcnt[0]):
-        x = tls[0, k]
-        if water[0, x] != tow[0, x] or flags[0, x] != tof[0, x]:
-            changed += 1
-    tcnt[0] = 0
-    tcnt[1] = 0
+        if has_below and touch[sb, 0] == rb:
+            changed += count_row(touch, sb, wb, fb)
+    if touch[0, 0] == tc * (H + 1) + 1:  # row 0 (slot 0), if it was written
+        changed += count_row(touch, 0, water[0], flags[0])
     return changed
 
 
 # One source, one compiled loop per ruleset (RULES is folded into a constant).
-water_tick_classic = kernel(rebind(water_tick, "water_tick_classic", RULES=RULES_CLASSIC))
-water_tick_level = kernel(rebind(water_tick, "water_tick_level", RULES=RULES_LEVEL))
+count_row_jit = kernel(count_row)
+_JIT_HELPERS = dict(count_row=count_row_jit)
+water_tick_classic = kernel(rebind(water_tick, "water_tick_classic", RULES=RULES_CLASSIC,
+                                   **_JIT_HELPERS))
+water_tick_level = kernel(rebind(water_tick, "water_tick_level", RULES=RULES_LEVEL,
+                                 **_JIT_HELPERS))
 
 
 def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt, segstate,
