@@ -171,6 +171,18 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
         sb = 1 - sy
         ry = tc * (H + 1) + y + 1
         rb = ry + 1
+        # A row whose segments all pass the first sleep test below is skipped before any row
+        # view is made (making views costs; a world at rest is all such rows).
+        rowsum = rcnt[y, 0] + rcnt[y + 1, 0]
+        asleep = True
+        for g in range(nseg):
+            if quiet[y, g] != 1 or seen_row[y, g] != rowsum:
+                asleep = False
+                break
+        if asleep:
+            if has_below and touch[sb, 0] == rb:  # row y+1 is final: count what changed there
+                changed += count_row(touch, sb, water[y + 1], flags[y + 1])
+            continue
         yb = y + 1 if has_below else y  # row views below alias row y on the last row,
         wr = water[y]  # where has_below guards every use (1-D indexing in the hot loop)
         fr = flags[y]
