@@ -85,7 +85,7 @@ NO_TARGET = 1 << 40
 UNITS = 8
 EVERY = 1
 #: Rows of ``runs``: y, x0, x1, union-find parent.  ``best``: S, source pos, T, target pos,
-#: state (0 resting, 1 falling, 2 clean: skipped).
+#: state (bit 0 dirty, bit 1 falling: only state 1, dirty and resting, is searched and moved).
 RUN_ROWS = 4
 BEST_ROWS = 5
 
@@ -105,24 +105,47 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, s
     W = water.shape[1]
     cap = runs.shape[1]
     nwords = W >> 3
+    ntail = W - nwords * 8
     ry = runs[0]
     rx0 = runs[1]
     rx1 = runs[2]
     parent = runs[3]
+    bs = best[0]
+    bsp = best[1]
+    bt = best[2]
+    btp = best[3]
+    state = best[4]  # bit 0: a cell it reads was written since the previous pass; bit 1: falling
     wcount = segstate[1]
     rcnt = segstate[5]
-    # -- 1. Runs of full cells, row by row, found a word (8 cells) at a time: bit 0 of byte i of
-    # ``fm`` says cell 8k+i is full (levels are <= 8, so that is bit 3 of the byte).  Each run
-    # is joined to the runs of the row above that it overlaps (both rows' runs are in x order).
+    nseg = wcount.shape[1]
+    # -- 1. One sweep over the rows, top-down.  Runs of full cells, found a word (8 cells) at a
+    # time: bit 0 of byte i of ``fm`` says cell 8k+i is full (levels are <= 8, so that is bit 3
+    # of the byte).  Each run is joined to the runs of the row above that it overlaps (both
+    # rows' runs are in x order), and right away gets its state: *dirty* when a cell it reads
+    # (its own row and the rows above and below, one cell wider) lies in a (row, segment)
+    # written since the previous pass, *falling* when an open cell under it is not full.  A
+    # body none of whose runs is dirty is the very same body around the very same cells, so
+    # the previous pass's verdict stands -- and that was "no move" (a move writes inside those
+    # segments).  A body with a falling run is left to the ordinary rules.  (One sweep with the
+    # row below at hand: separate passes over the runs made a row view per run's row again.)
     nr = 0
     prev_lo = 0
     prev_hi = 0
-    ntail = W - nwords * 8
+    wd = water[0]  # the row below (y + 1), made once per row
+    od = opn[0]
+    wd64 = water[0, : nwords * 8].view(np.int64)
+    od64 = opn[0, : nwords * 8].view(np.int64)
+    rowstart = np.empty(H + 1, np.int64)  # the runs of row y: rowstart[y] .. rowstart[y + 1]
     for y in range(H):
         cur_lo = nr
-        wr = water[y]
-        wr64 = water[y, : nwords * 8].view(np.int64)
-        start = -1
+        rowstart[y] = nr
+        wr = wd  # this row is the previous row's "below"
+        wr64 = wd64
+        if y + 1 < H:
+            wd = water[y + 1]
+            od = opn[y + 1]
+            wd64 = water[y + 1, : nwords * 8].view(np.int64)
+            od64 = opn[y + 1, : nwords * 8].view(np.int64)
         acc = 0
         for k in range(nwords):  # a row with no full cell at all (the common case) is skipped
             acc |= wr64[k]
@@ -132,6 +155,7 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, s
             prev_lo = nr
             prev_hi = nr
             continue
+        start = -1
         for k in range(nwords + (1 if ntail > 0 else 0)):
             if k < nwords:
                 wv = wr64[k]
@@ -194,162 +218,148 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, s
                 a += 1
             else:
                 b += 1
+        # Each new run's state.
+        ylo = y - 1 if y > 0 else 0
+        yhi = y + 2 if y + 2 <= H else H
+        for r in range(cur_lo, nr):
+            x0 = rx0[r]
+            x1 = rx1[r]
+            st = 0
+            if y + 1 < H:
+                for k in range(x0 >> 3, (x1 >> 3) + 1):
+                    if k < nwords:
+                        wv = wd64[k]
+                        ov = od64[k]
+                    else:
+                        wv = 0
+                        ov = 0
+                        for i in range(ntail):
+                            wv |= int(wd[8 * k + i]) << (8 * i)
+                            ov |= int(od[8 * k + i]) << (8 * i)
+                    lo = x0 if x0 > 8 * k else 8 * k
+                    hi = x1 if x1 < 8 * k + 7 else 8 * k + 7
+                    rm = (LOW_BITS >> (8 * (7 - hi + lo))) << (8 * (lo - 8 * k))
+                    if (~(wv >> 3)) & rm & ov != 0:  # a run cell over an open cell not full
+                        st = 2
+                        break
+            if st == 0:  # (a falling body is left alone whether dirty or not)
+                g0 = (x0 - 1 if x0 > 0 else 0) // SEG
+                g1 = (x1 + 1 if x1 + 1 < W else W - 1) // SEG
+                for yy in range(ylo, yhi):
+                    for g in range(g0, g1 + 1):
+                        if wcount[yy, g] != seg_seen[yy, g]:
+                            st = 1
+                    if st != 0:
+                        break
+            state[r] = st
         prev_lo = cur_lo
         prev_hi = nr
+    rowstart[H] = nr
     if nr == 0:
         return 0
-    bs = best[0]
-    bsp = best[1]
-    bt = best[2]
-    btp = best[3]
-    falling = best[4]
-    view_y = -1
-    wb = water[0]
-    ob = opn[0]
-    wb64 = water[0, : nwords * 8].view(np.int64)
-    ob64 = opn[0, : nwords * 8].view(np.int64)
-    # -- 2a. Roots (a parent always has a lower index, so one hop after the earlier runs are
-    # resolved) and *clean* bodies: none of the cells a body's runs read (their own row and the
-    # rows above and below, one cell wider) lies in a (row, segment) written since the previous
-    # pass.  A clean body is the very same body around the very same cells, so the previous
-    # pass's verdict stands -- and that was "no move" (a move writes inside those segments).
-    nseg = wcount.shape[1]
-    for r in range(nr):
-        root = parent[parent[r]]
-        parent[r] = root
-        if root == r:
-            bs[r] = -1
-            bt[r] = NO_TARGET
-            falling[r] = 2
-        if falling[root] == 2:
-            y = ry[r]
-            g0 = (rx0[r] - 1 if rx0[r] > 0 else 0) // SEG
-            g1 = (rx1[r] + 1 if rx1[r] + 1 < W else W - 1) // SEG
-            for yy in range(y - 1 if y > 0 else 0, y + 2 if y + 2 <= H else H):
-                for g in range(g0, g1 + 1):
-                    if wcount[yy, g] != seg_seen[yy, g]:
-                        falling[root] = 0
-                        break
-                if falling[root] == 0:
-                    break
-    # What this pass reads (a pass that ran out of room above is redone from the same counts).
+    # What this pass read (a pass that ran out of room above is redone from the same counts).
     for y in range(H):
         for g in range(nseg):
             seg_seen[y, g] = wcount[y, g]
-    # Which bodies are falling: an open, not-full cell under one of their runs.
+    # -- 2. Roots (a parent always has a lower index, so one hop after the earlier runs are
+    # resolved) and each body's state: dirty if any run is, falling if any run is.
     for r in range(nr):
-        root = parent[r]
-        y = ry[r]
-        if falling[root] != 0 or y + 1 >= H:
-            continue
-        if y != view_y:  # row views once per row, not per run (making a view costs)
-            view_y = y
-            wb = water[y + 1]
-            ob = opn[y + 1]
-            wb64 = water[y + 1, : nwords * 8].view(np.int64)
-            ob64 = opn[y + 1, : nwords * 8].view(np.int64)
-        x0 = rx0[r]
-        x1 = rx1[r]
-        for k in range(x0 >> 3, (x1 >> 3) + 1):
-            if k < nwords:
-                wv = wb64[k]
-                ov = ob64[k]
-            else:
-                wv = 0
-                ov = 0
-                for i in range(ntail):
-                    wv |= int(wb[8 * k + i]) << (8 * i)
-                    ov |= int(ob[8 * k + i]) << (8 * i)
-            lo = x0 if x0 > 8 * k else 8 * k
-            hi = x1 if x1 < 8 * k + 7 else 8 * k + 7
-            rm = (LOW_BITS >> (8 * (7 - hi + lo))) << (8 * (lo - 8 * k))
-            if (~(wv >> 3)) & rm & ov != 0:  # a run cell over an open cell that is not full
-                falling[root] = 1
+        root = parent[parent[r]]
+        parent[r] = root
+        state[root] |= state[r]
+    # -- 3. Each resting dirty body's sources and targets (first in scan order wins ties), row
+    # by row: the row views are made once per row (a view assigned inside the loop over runs
+    # cost reference-count calls on every run).
+    for y in range(H):
+        r_lo = rowstart[y]
+        r_hi = rowstart[y + 1]
+        need = False
+        for r in range(r_lo, r_hi):
+            if state[parent[r]] == 1:
+                need = True
                 break
-    # -- 2b. Each resting body's sources and targets (first in scan order wins ties).
-    view_y = -1
-    wa = water[0]
-    oa = opn[0]
-    wa64 = water[0, : nwords * 8].view(np.int64)
-    oa64 = opn[0, : nwords * 8].view(np.int64)
-    for r in range(nr):
-        root = parent[r]
-        if falling[root] != 0:
+        if not need:
             continue
-        y = ry[r]
-        x0 = rx0[r]
-        x1 = rx1[r]
+        ya = y - 1 if y > 0 else 0  # the row above (unused on row 0)
+        wa = water[ya]
+        oa = opn[ya]
+        wa64 = water[ya, : nwords * 8].view(np.int64)
+        oa64 = opn[ya, : nwords * 8].view(np.int64)
         base = CAP * (H - 1 - y)
-        s_best = bs[root]
-        s_pos = bsp[root]
-        t_best = bt[root]
-        t_pos = btp[root]
-        if y == 0:
-            if base + CAP > s_best:
-                s_best = base + CAP
-                s_pos = x0
-        else:
-            if y != view_y:
-                view_y = y
-                wa = water[y - 1]
-                oa = opn[y - 1]
-                wa64 = water[y - 1, : nwords * 8].view(np.int64)
-                oa64 = opn[y - 1, : nwords * 8].view(np.int64)
-            for k in range(x0 >> 3, (x1 >> 3) + 1):
-                if k < nwords:
-                    wv = wa64[k]
-                    ov = oa64[k]
-                else:
-                    wv = 0
-                    ov = 0
-                    for i in range(ntail):
-                        wv |= int(wa[8 * k + i]) << (8 * i)
-                        ov |= int(oa[8 * k + i]) << (8 * i)
-                lo = x0 if x0 > 8 * k else 8 * k
-                hi = x1 if x1 < 8 * k + 7 else 8 * k + 7
-                rm = (LOW_BITS >> (8 * (7 - hi + lo))) << (8 * (lo - 8 * k))
-                cand = rm & ~(wv >> 3)  # under a cell that is not full
-                if cand == 0:
-                    continue  # the body's interior
-                nz = wv | (wv >> 1)
-                nz = (nz | (nz >> 2)) & LOW_BITS  # the cell above holds water
-                empty = cand & ~nz
-                if empty != 0:
-                    # A full cell under rock, the border or an empty cell: its top is a source.
-                    if base + CAP > s_best:
-                        s_best = base + CAP
-                        s_pos = y * W + 8 * k + (trailing_zeros(empty) >> 3)
-                    eo = empty & ov  # an empty *open* cell above is a target
-                    if eo != 0 and base + CAP < t_best:
-                        t_best = base + CAP
-                        t_pos = (y - 1) * W + 8 * k + (trailing_zeros(eo) >> 3)
-                part = cand & nz
-                while part != 0:  # partly filled cells resting on the body
-                    bpos = trailing_zeros(part)
-                    part &= part - 1
-                    xa = 8 * k + (bpos >> 3)
-                    sv = base + CAP + int(wa[xa])
-                    if sv > s_best:
-                        s_best = sv
-                        s_pos = (y - 1) * W + xa
-                    if sv < t_best:
-                        t_best = sv
-                        t_pos = (y - 1) * W + xa
-        if x0 > 0 and opn[y, x0 - 1] != 0 and base + int(water[y, x0 - 1]) < t_best:
-            t_best = base + int(water[y, x0 - 1])
-            t_pos = y * W + x0 - 1
-        if x1 + 1 < W and opn[y, x1 + 1] != 0 and base + int(water[y, x1 + 1]) < t_best:
-            t_best = base + int(water[y, x1 + 1])
-            t_pos = y * W + x1 + 1
-        bs[root] = s_best
-        bsp[root] = s_pos
-        bt[root] = t_best
-        btp[root] = t_pos
-    # -- 3. One move per resting body (state 0), its amount re-read from the current levels (a cell may
-    # belong to two bodies' candidates), so every unit lands strictly lower than it left.
+        for r in range(r_lo, r_hi):
+            root = parent[r]
+            if state[root] != 1:
+                continue
+            if root == r:
+                bs[r] = -1
+                bt[r] = NO_TARGET
+            x0 = rx0[r]
+            x1 = rx1[r]
+            s_best = bs[root]
+            s_pos = bsp[root]
+            t_best = bt[root]
+            t_pos = btp[root]
+            if y == 0:
+                if base + CAP > s_best:
+                    s_best = base + CAP
+                    s_pos = x0
+            else:
+                for k in range(x0 >> 3, (x1 >> 3) + 1):
+                    if k < nwords:
+                        wv = wa64[k]
+                        ov = oa64[k]
+                    else:
+                        wv = 0
+                        ov = 0
+                        for i in range(ntail):
+                            wv |= int(wa[8 * k + i]) << (8 * i)
+                            ov |= int(oa[8 * k + i]) << (8 * i)
+                    lo = x0 if x0 > 8 * k else 8 * k
+                    hi = x1 if x1 < 8 * k + 7 else 8 * k + 7
+                    rm = (LOW_BITS >> (8 * (7 - hi + lo))) << (8 * (lo - 8 * k))
+                    cand = rm & ~(wv >> 3)  # under a cell that is not full
+                    if cand == 0:
+                        continue  # the body's interior
+                    nz = wv | (wv >> 1)
+                    nz = (nz | (nz >> 2)) & LOW_BITS  # the cell above holds water
+                    empty = cand & ~nz
+                    if empty != 0:
+                        # A full cell under rock, the border or an empty cell: its top is a
+                        # source.
+                        if base + CAP > s_best:
+                            s_best = base + CAP
+                            s_pos = y * W + 8 * k + (trailing_zeros(empty) >> 3)
+                        eo = empty & ov  # an empty *open* cell above is a target
+                        if eo != 0 and base + CAP < t_best:
+                            t_best = base + CAP
+                            t_pos = (y - 1) * W + 8 * k + (trailing_zeros(eo) >> 3)
+                    part = cand & nz
+                    while part != 0:  # partly filled cells resting on the body
+                        bpos = trailing_zeros(part)
+                        part &= part - 1
+                        xa = 8 * k + (bpos >> 3)
+                        sv = base + CAP + int(wa[xa])
+                        if sv > s_best:
+                            s_best = sv
+                            s_pos = (y - 1) * W + xa
+                        if sv < t_best:
+                            t_best = sv
+                            t_pos = (y - 1) * W + xa
+            if x0 > 0 and opn[y, x0 - 1] != 0 and base + int(water[y, x0 - 1]) < t_best:
+                t_best = base + int(water[y, x0 - 1])
+                t_pos = y * W + x0 - 1
+            if x1 + 1 < W and opn[y, x1 + 1] != 0 and base + int(water[y, x1 + 1]) < t_best:
+                t_best = base + int(water[y, x1 + 1])
+                t_pos = y * W + x1 + 1
+            bs[root] = s_best
+            bsp[root] = s_pos
+            bt[root] = t_best
+            btp[root] = t_pos
+    # -- 4. One move per resting dirty body, its amount re-read from the current levels (a cell
+    # may belong to two bodies' candidates), so every unit lands strictly lower than it left.
     nlog = 0
     for r in range(nr):
-        if parent[r] != r or falling[r] != 0 or bs[r] - bt[r] < 2:
+        if parent[r] != r or state[r] != 1 or bs[r] - bt[r] < 2:
             continue
         sy = bsp[r] // W
         sx = bsp[r] - sy * W
