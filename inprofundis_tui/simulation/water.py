@@ -86,6 +86,17 @@ PURPOSE_TIE = 1
 SEG = 64  # cells per sleep segment (a multiple of 8, the word-skip width)
 FULL8 = 0x0808080808080808  # eight full cells read as one word
 LOW_BITS = 0x0101010101010101
+#: Room below a cell, by (level below + 256 if that cell is solid): an open cell takes up to
+#: CAP - level; a solid empty cell takes nothing (a cell holding water counts as open).  A
+#: table read, not a branch: the fall / no-fall test was the loop's worst misprediction.
+ROOM = np.array([max(CAP - b, 0) for b in range(256)] + [0]
+                + [max(CAP - b, 0) for b in range(1, 256)], np.int64)
+#: Masks for "new if c else old" written as old ^ ((old ^ new) & SEL[c]): as a select, LLVM
+#: folded the load of old into a cmov, and x86's cmov converter turns every cmov with a memory
+#: operand into a branch -- mispredicted here a third of the time.  A mask read from a table
+#: is opaque to it.
+SEL8 = np.array([0, 0xFF], np.int64)
+SEL64 = np.array([0, -1], np.int64)
 GATHER = 0x0102040810204080  # (w * GATHER) >> 56: bit 0 of each byte of w, packed into 8 bits
 #: Indices are masked with IDX where numba would otherwise emit negative-index wraparound code
 #: (no grid has 2**31 cells): a masked index is provably >= 0, so the check folds away.
@@ -200,6 +211,7 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
         sav_b = touch[2 + sb]
         tl_y = touch[4 + sy]
         tl_b = touch[4 + sb]
+        wcr = wcount[y]  # this row's write counters (sideways writes into neighbour cells)
         rtl = ((y + tick) & 1) == 1
         for si in range(nseg):
             g = nseg - 1 - si if rtl else si
@@ -311,16 +323,19 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
                 # so the material decides only for an empty one): one test, "moves down".
                 if has_below:
                     b = int(wa[rb0 + x])
-                    opn_b = (b > 0) | (solid[ma[rb0 + x]] == 0)
-                    room = CAP - b if opn_b else 0
-                    m = v if v < room else room
+                    sbl = int(solid[ma[rb0 + x]] != 0)
+                    room = int(ROOM[(b + (sbl << 8)) & 511])
+                    dm = v - room
+                    m = room + (dm & (dm >> 63))  # min(v, room), branch-free
                     if m > 0:
                         writes += 1
                         wy += 1
                         wyb += 1
                         wa[rb0 + x] = b + m
-                        if b == 0:
-                            fa[rb0 + x] = f  # a falling body keeps its flow direction
+                        # A falling body keeps its flow direction (an empty cell below takes the
+                        # flags), written through a table mask (see SEL8).
+                        ofb = int(fa[rb0 + x])
+                        fa[rb0 + x] = ofb ^ ((ofb ^ f) & int(SEL8[(b == 0) & 1]))
                         v -= m
                         wa[r0 + x] = v
                         if v == 0:
@@ -340,95 +355,17 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
                 # Threshold for a side to take one more unit: classic takes any lower side
                 # (rounded halves, hence restless single units); level needs a 2-unit gradient.
                 need = 1 if classic else 2
-                if v - lv < need and v - rv < need:
-                    if classic:
-                        continue
-                    if lv != v - 1 and rv != v - 1:
-                        continue  # no plateau beside this cell (the common case)
-                    # -- level only: plateau transfer (module doc).  Scan each side over a
-                    # run of supported cells at level v-1 for a "hole": a cell at level
-                    # <= v-2, or an unsupported cell at <= v-1 (its water drains away, so
-                    # a lone unit beside a gap steps into it and falls).  The scan stops at
-                    # rock, at a higher cell, and at a cell that received water this tick
-                    # (no unit passes over one: nothing is carried along the scan).
-                    hl = -1
-                    hr = -1
-                    for d in (-1, 1):
-                        if (rv if d == 1 else lv) != v - 1:
-                            continue
-                        hole = -1
-                        k = x + d
-                        while 0 <= k < W:
-                            wk = int(wa[r0 + k])
-                            if wk == 0 and solid[ma[r0 + k]] != 0:
-                                break
-                            if wk <= v - 2:
-                                hole = k
-                                break
-                            if wk != v - 1:
-                                break
-                            if mark[k] == stamp:
-                                writes += 1  # decided on this tick's marks: stay awake
-                                break
-                            if has_below and wa[rb0 + k] < CAP and solid[ma[rb0 + k]] == 0:
-                                hole = k  # unsupported: drains
-                                break
-                            k += d
-                        # The scan read up to k: widen the segment's reach to it.
-                        kg = (k if 0 <= k < W else k - d) // SEG
-                        if d == 1:
-                            hr = hole
-                            if kg > hi_g:
-                                hi_g = kg
-                        else:
-                            hl = hole
-                            if kg < lo_g:
-                                lo_g = kg
-                    if hl < 0 and hr < 0:
-                        continue
-                    if hl >= 0 and hr >= 0:
-                        if (f & HAS_DIR) != 0:
-                            go_right = (f & DIR_RIGHT) != 0
-                        else:
-                            go_right = (hash5(seed, tick, x, y, PURPOSE_TIE) & 1) == 1
-                    else:
-                        go_right = hr >= 0
-                    h = hr if go_right else hl
-                    dflag = HAS_DIR | DIR_RIGHT if go_right else HAS_DIR
-                    writes += 1
-                    wy += 1
-                    hg = h // SEG
-                    if hg == g:
-                        wy += 1
-                    else:  # a write into another segment of this row
-                        wcount[y, hg] += 1
-                        rcnt[y, 0] += 1
-                    wa[r0 + x] = v - 1
-                    fa[r0 + x] = dflag if v > 1 else 0  # a giver left empty carries no flags
-                    wa[r0 + h] = wa[r0 + h] + 1
-                    fa[r0 + h] = dflag
-                    mark[h] = stamp
-                    continue
-
-                # Give one unit at a time to the lower side that can take it (ties: the flow
-                # flag, else the hash), so "spread to make the three levels as equal as they
-                # can" and "move half the difference, rounded" are the same loop.  With only
-                # one side able to take, the loop's count has a closed form (fewer
-                # unpredictable branches): each unit narrows the gap by 2, so classic moves
-                # ceil(d/2) and level moves floor(d/2) units.
-                gl = 0
+                dl = v - lv
+                dr = v - rv
+                dmin = dl if dl < dr else dr  # one comparison each for "both sides lower" and
+                dmax = dl if dl > dr else dr  # "a plateau beside": x86 splits a && b in two
+                gl = 0                        # branches, each mispredicted
                 gr = 0
-                cl = v - lv >= need
-                cr = v - rv >= need
-                if cl and not cr:
-                    gl = (v - lv + 2 - need) // 2
-                    lv += gl
-                    v -= gl
-                elif cr and not cl:
-                    gr = (v - rv + 2 - need) // 2
-                    rv += gr
-                    v -= gr
-                else:
+                if dmin >= need:
+                    # Both sides lower: give one unit at a time to the lower side that can take
+                    # it (ties: the flow flag, else the hash), so "spread to make the three
+                    # levels as equal as they can" and "move half the difference, rounded" are
+                    # the same loop.
                     pref_known = False
                     pref_right = False
                     while True:
@@ -462,34 +399,109 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
                             v -= 1
                         else:
                             break
-                writes += 1
-                wy += 1
+                else:
+                    if not classic and dmax == 1:  # neither side lower, one at v - 1
+                        # -- level only: plateau transfer (module doc).  Scan each side over a
+                        # run of supported cells at level v-1 for a "hole": a cell at level
+                        # <= v-2, or an unsupported cell at <= v-1 (its water drains away, so
+                        # a lone unit beside a gap steps into it and falls).  The scan stops at
+                        # rock, at a higher cell, and at a cell that received water this tick
+                        # (no unit passes over one: nothing is carried along the scan).
+                        hl = -1
+                        hr = -1
+                        for d in (-1, 1):
+                            if (rv if d == 1 else lv) != v - 1:
+                                continue
+                            hole = -1
+                            k = x + d
+                            while 0 <= k < W:
+                                wk = int(wa[r0 + k])
+                                if wk == 0 and solid[ma[r0 + k]] != 0:
+                                    break
+                                if wk <= v - 2:
+                                    hole = k
+                                    break
+                                if wk != v - 1:
+                                    break
+                                if mark[k] == stamp:
+                                    writes += 1  # decided on this tick's marks: stay awake
+                                    break
+                                if has_below and wa[rb0 + k] < CAP and solid[ma[rb0 + k]] == 0:
+                                    hole = k  # unsupported: drains
+                                    break
+                                k += d
+                            # The scan read up to k: widen the segment's reach to it.
+                            kg = (k if 0 <= k < W else k - d) // SEG
+                            if d == 1:
+                                hr = hole
+                                if kg > hi_g:
+                                    hi_g = kg
+                            else:
+                                hl = hole
+                                if kg < lo_g:
+                                    lo_g = kg
+                        if hl < 0 and hr < 0:
+                            continue
+                        if hl >= 0 and hr >= 0:
+                            if (f & HAS_DIR) != 0:
+                                go_right = (f & DIR_RIGHT) != 0
+                            else:
+                                go_right = (hash5(seed, tick, x, y, PURPOSE_TIE) & 1) == 1
+                        else:
+                            go_right = hr >= 0
+                        h = hr if go_right else hl
+                        dflag = HAS_DIR | DIR_RIGHT if go_right else HAS_DIR
+                        writes += 1
+                        wy += 1
+                        hg = h // SEG
+                        if hg == g:
+                            wy += 1
+                        else:  # a write into another segment of this row
+                            wcount[y, hg] += 1
+                            rcnt[y, 0] += 1
+                        wa[r0 + x] = v - 1
+                        fa[r0 + x] = dflag if v > 1 else 0  # a giver left empty carries no flags
+                        wa[r0 + h] = wa[r0 + h] + 1
+                        fa[r0 + h] = dflag
+                        mark[h] = stamp
+                        continue
+
+                    # One side lower, or neither: the loop above has a closed form (fewer
+                    # unpredictable branches): each unit narrows the gap by 2, so classic moves
+                    # ceil(d/2) and level moves floor(d/2) units; neither side moves none.
+                    gl = (dl + 2 - need) // 2 if dl >= need else 0
+                    gr = (dr + 2 - need) // 2 if dr >= need else 0
+                    lv += gl
+                    rv += gr
+                    v -= gl + gr
+                # Write back without branches: a side that takes nothing is rewritten with its
+                # own value (xl, xr are x itself at the border), the cell's flag is kept unless
+                # exactly one side took (a fork keeps the cell's own flag), an emptied cell has
+                # none.
+                tl = int(gl > 0)
+                tr = int(gr > 0)
+                moved = tl | tr
+                writes += moved
+                wy += moved
                 wa[r0 + x] = v
-                if gl > 0:
-                    if xl // SEG == g:
-                        wy += 1
-                    else:  # a write into the segment to the left
-                        wcount[y, g - 1] += 1
-                        rcnt[y, 0] += 1
-                    wa[r0 + xl] = lv
-                    fa[r0 + xl] = HAS_DIR
-                    mark[xl] = stamp
-                if gr > 0:
-                    if xr // SEG == g:
-                        wy += 1
-                    else:  # a write into the segment to the right
-                        wcount[y, g + 1] += 1
-                        rcnt[y, 0] += 1
-                    wa[r0 + xr] = rv
-                    fa[r0 + xr] = HAS_DIR | DIR_RIGHT
-                    mark[xr] = stamp
-                if v == 0:
-                    fa[r0 + x] = 0
-                elif gl > 0 and gr == 0:
-                    fa[r0 + x] = HAS_DIR
-                elif gr > 0 and gl == 0:
-                    fa[r0 + x] = HAS_DIR | DIR_RIGHT
-                # (both sides: a fork keeps the cell's own flag)
+                nf = f
+                nf = HAS_DIR if tl > tr else nf
+                nf = HAS_DIR | DIR_RIGHT if tr > tl else nf
+                nf = 0 if v == 0 else nf
+                fa[r0 + x] = nf
+                wa[r0 + xl] = wa[r0 + xl] + gl
+                ofl = int(fa[r0 + xl])
+                fa[r0 + xl] = ofl ^ ((ofl ^ HAS_DIR) & int(SEL8[tl]))
+                oml = mark[xl]
+                mark[xl] = oml ^ ((oml ^ stamp) & SEL64[tl])
+                wcr[xl // SEG] += tl
+                wa[r0 + xr] = wa[r0 + xr] + gr
+                ofr = int(fa[r0 + xr])
+                fa[r0 + xr] = ofr ^ ((ofr ^ (HAS_DIR | DIR_RIGHT)) & int(SEL8[tr]))
+                omr = mark[xr]
+                mark[xr] = omr ^ ((omr ^ stamp) & SEL64[tr])
+                wcr[xr // SEG] += tr
+                rcnt[y, 0] += tl + tr
 
             # Segment done: its writes into its own cells counted; remember what it read and
             # whether it wrote.
