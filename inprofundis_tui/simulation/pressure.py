@@ -106,6 +106,7 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, s
     cap = runs.shape[1]
     nwords = W >> 3
     ntail = W - nwords * 8
+    nkw = nwords + (1 if ntail > 0 else 0)  # words of a row, the last maybe partial
     ry = runs[0]
     rx0 = runs[1]
     rx1 = runs[2]
@@ -135,10 +136,14 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, s
     od = opn[0]
     wd64 = water[0, : nwords * 8].view(np.int64)
     od64 = opn[0, : nwords * 8].view(np.int64)
+    wr = wd
+    wr64 = wd64
     rowstart = np.empty(H + 1, np.int64)  # the runs of row y: rowstart[y] .. rowstart[y + 1]
     for y in range(H):
         cur_lo = nr
         rowstart[y] = nr
+        wu = wr  # the row above (row 0: itself, unused)
+        wu64 = wr64
         wr = wd  # this row is the previous row's "below"
         wr64 = wd64
         if y + 1 < H:
@@ -156,7 +161,7 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, s
             prev_hi = nr
             continue
         start = -1
-        for k in range(nwords + (1 if ntail > 0 else 0)):
+        for k in range(nkw):
             if k < nwords:
                 wv = wr64[k]
             else:  # the row's last, partial word, read cell by cell
@@ -218,15 +223,23 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, s
                 a += 1
             else:
                 b += 1
-        # Each new run's state.
+        # Each new run's state.  A falling run with no full cell above or below it is a body
+        # of its own (its row's run is maximal) that cannot move: it is dropped here (the runs
+        # of this row are kept packed; their parents are themselves or in earlier rows).  In
+        # a wet cave most full cells are such falling drops.
         ylo = y - 1 if y > 0 else 0
         yhi = y + 2 if y + 2 <= H else H
+        nk = cur_lo
         for r in range(cur_lo, nr):
             x0 = rx0[r]
             x1 = rx1[r]
-            st = 0
-            if y + 1 < H:
-                for k in range(x0 >> 3, (x1 >> 3) + 1):
+            fall = 0
+            near = 0  # full cells right above or below the run
+            for k in range(x0 >> 3, (x1 >> 3) + 1):
+                lo = x0 if x0 > 8 * k else 8 * k
+                hi = x1 if x1 < 8 * k + 7 else 8 * k + 7
+                rm = (LOW_BITS >> (8 * (7 - hi + lo))) << (8 * (lo - 8 * k))
+                if y + 1 < H:
                     if k < nwords:
                         wv = wd64[k]
                         ov = od64[k]
@@ -236,12 +249,19 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, s
                         for i in range(ntail):
                             wv |= int(wd[8 * k + i]) << (8 * i)
                             ov |= int(od[8 * k + i]) << (8 * i)
-                    lo = x0 if x0 > 8 * k else 8 * k
-                    hi = x1 if x1 < 8 * k + 7 else 8 * k + 7
-                    rm = (LOW_BITS >> (8 * (7 - hi + lo))) << (8 * (lo - 8 * k))
-                    if (~(wv >> 3)) & rm & ov != 0:  # a run cell over an open cell not full
-                        st = 2
-                        break
+                    fall |= (~(wv >> 3)) & rm & ov  # a run cell over an open cell not full
+                    near |= (wv >> 3) & rm
+                if y > 0:
+                    if k < nwords:
+                        uv = wu64[k]
+                    else:
+                        uv = 0
+                        for i in range(ntail):
+                            uv |= int(wu[8 * k + i]) << (8 * i)
+                    near |= (uv >> 3) & rm
+            if fall != 0 and near == 0:
+                continue
+            st = 2 if fall != 0 else 0
             if st == 0:  # (a falling body is left alone whether dirty or not)
                 g0 = (x0 - 1 if x0 > 0 else 0) // SEG
                 g1 = (x1 + 1 if x1 + 1 < W else W - 1) // SEG
@@ -251,7 +271,13 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, s
                             st = 1
                     if st != 0:
                         break
-            state[r] = st
+            ry[nk] = y
+            rx0[nk] = x0
+            rx1[nk] = x1
+            parent[nk] = nk if parent[r] == r else parent[r]
+            state[nk] = st
+            nk += 1
+        nr = nk
         prev_lo = cur_lo
         prev_hi = nr
     rowstart[H] = nr
