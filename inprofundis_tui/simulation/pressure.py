@@ -161,6 +161,7 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, s
             prev_hi = nr
             continue
         start = -1
+        skip = 0  # the full-bits of a word that changes nothing: none outside a run, all in one
         for k in range(nkw):
             if k < nwords:
                 wv = wr64[k]
@@ -169,9 +170,7 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, s
                 for i in range(ntail):
                     wv |= int(wr[8 * k + i]) << (8 * i)
             fm = (wv >> 3) & LOW_BITS
-            if start < 0 and fm == 0:
-                continue
-            if start >= 0 and fm == LOW_BITS:
+            if fm == skip:  # (one test a word: most words hold no full cell)
                 continue
             i = 0  # bit position of the scan inside the word (a multiple of 8)
             while True:
@@ -181,6 +180,7 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, s
                         break
                     i += trailing_zeros(rest)
                     start = 8 * k + (i >> 3)
+                    skip = LOW_BITS
                 else:
                     rest = ((~fm) & LOW_BITS) >> i
                     if rest == 0:
@@ -194,6 +194,7 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, s
                     parent[nr] = nr
                     nr += 1
                     start = -1
+                    skip = 0
         if start >= 0:
             if nr >= cap:
                 return -1
