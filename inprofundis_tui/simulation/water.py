@@ -466,9 +466,11 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
                         mark[h] = stamp
                         continue
 
-                    # One side lower, or neither: the loop above has a closed form (fewer
-                    # unpredictable branches): each unit narrows the gap by 2, so classic moves
-                    # ceil(d/2) and level moves floor(d/2) units; neither side moves none.
+                    if dmax < need:
+                        continue  # neither side lower (and no plateau): nothing moves
+                    # One side lower: the loop above has a closed form (fewer unpredictable
+                    # branches): each unit narrows the gap by 2, so classic moves ceil(d/2) and
+                    # level moves floor(d/2) units.
                     gl = (dl + 2 - need) // 2 if dl >= need else 0
                     gr = (dr + 2 - need) // 2 if dr >= need else 0
                     lv += gl
