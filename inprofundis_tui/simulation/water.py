@@ -133,8 +133,9 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
     """Advance the water of one world by one tick, in place.  Returns the changed-cell count.
 
     mat, water, flags: uint8 (H, W).  solid: uint8 per material id (1 blocks liquid).
-    mark: int64 (W,) scratch.  touch: int64 (8, W), tcnt: int64 (2,): the changed-count log
-    (touch[0:2] zero at the start of a call: stamps).
+    mark: int64 (W,) scratch.  touch: int64 (8, W): the changed-count log (touch[0:2] zero at
+    the start of a call: stamps; rows 6-7 unused).  tcnt: int64 (2,): unused since the log
+    became row copies (kept so every caller's signature stays as it was).
     segstate: int64 (7, H + 1, nseg) sleep bookkeeping (see below); all zeros = all awake.
     tc: this tick's number within the current ``water_ticks`` call (1, 2, ...).
     """
