@@ -45,14 +45,13 @@ from inprofundis_tui.game import depths
 from inprofundis_tui.game.messages import MessageLog
 from inprofundis_tui.game.player import MAX_BREATH, MAX_HP, Player
 from inprofundis_tui.game.sight import light_radius, visible_cells
+from inprofundis_tui.generation.movement import GAS_CHOKE, HEAD_WET, SAFE_FALL, SWIM_LEVEL
 
 #: Version of the rules: a recording or save made by other rules is refused.
 RULES_VERSION = 2  # 2: climbing walls (up beside a solid cell, clinging until let go)
 TICKS_PER_TURN = 4
-SWIM_LEVEL = 4  # liquid units in a neighbouring cell that hold the player up
-HEAD_WET = 5  # liquid units in the cell over the head that stop breathing
-GAS_CHOKE = 3  # gas units over/beside the head that stop breathing
-SAFE_FALL = 4  # cells a fall may last without harm
+# SWIM_LEVEL, HEAD_WET, GAS_CHOKE, SAFE_FALL: generation.movement (imported above), shared
+# with the walker that generation guarantees every cave's exit for and travel plans with.
 REST_MAX = 50  # turns "rest" runs when nothing needs recovering
 WIN_DEPTH = 5
 DEFAULT_SIZE = (160, 60)

@@ -36,10 +36,10 @@ import numpy as np
 from inprofundis_tui.core import hashing
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import World
-from inprofundis_tui.generation import contents
+from inprofundis_tui.generation import contents, ladders
 from inprofundis_tui.generation.cellular import RULE_45, random_fill, smooth
 from inprofundis_tui.generation.features import add_ledges, carve_shafts
-from inprofundis_tui.generation.markers import place_markers
+from inprofundis_tui.generation.markers import far_floor, place_start
 from inprofundis_tui.generation.noise import blur_noise, white_noise
 from inprofundis_tui.generation.regions import label_regions, tunnel_tree
 
@@ -49,7 +49,7 @@ MAX_DEPTH = 50
 
 #: Version of the generator.  Bump it (and regenerate tests/data/seed_catalog.json with
 #: tests/regen_seed_catalog.py) whenever a change alters any generated cave.
-GENERATOR_VERSION = 2  # 2: the living cave (sand, boulders, wood, moss, gas, oil, lava)
+GENERATOR_VERSION = 3  # 3: the exit is reached on foot (walkable, ladders); 2: the living cave
 
 ATTEMPTS = 12
 SPECK = 3  # regions smaller than this (half-width cells) become rock
@@ -236,12 +236,24 @@ def generate_with_settled_water(seed: int, width: int, height: int, depth: int =
         settled = world.copy()
         if quick_settle(settled)["leftover"] != 0:  # never expected; keep the old water then
             settled = world.copy()
-        found = place_markers(passable(settled), settled.solid, draft.labels == draft.main,
-                              int(keys[K_MARK]), min_distance)
-        if found is None:
+        dry = passable(settled)
+        start, stand, rank = place_start(dry, settled.solid, draft.labels == draft.main,
+                                         int(keys[K_MARK]))
+        if start is None:
             continue
-        world.start, world.exit, walk = found
-        world.meta.update(generator=GENERATOR_VERSION, depth=depth, attempt=attempt, walk=walk)
+        far, dist = far_floor(dry, stand, start, min_distance)
+        if far is None:
+            continue
+        # The exit is reached on foot (the game's walker, ``walkable``), not only along a dry
+        # path: the far floor the cheapest way reaches, with rungs and planks of wood where
+        # the cave alone does not allow it (``ladders``).
+        world.start = start
+        wood = ladders.place_exit(world, settled, far, rank)
+        if wood is None:
+            continue
+        walk = int(dist[world.exit[1], world.exit[0]])
+        world.meta.update(generator=GENERATOR_VERSION, depth=depth, attempt=attempt, walk=walk,
+                          ladder_wood=wood)
         return world, settled.water
     raise RuntimeError(f"no cave met the targets for seed {seed} at {width}x{height} "
                        f"after {ATTEMPTS} attempts")

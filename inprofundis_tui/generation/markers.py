@@ -37,23 +37,40 @@ def _pick(mask: np.ndarray, rank: np.ndarray) -> tuple[int, int] | None:
     return int(xs[i]), int(ys[i])
 
 
-def place_markers(passable, solid, main, key, min_distance):
-    """Return ``(start, exit, distance)`` or None when this cave has no good pair."""
+def place_start(passable, solid, main, key):
+    """``(start, stand, rank)``: the start (None when this cave has no floor to stand on), the
+    standing cells and the hashed rank that breaks ties between them."""
     H, W = passable.shape
     passable = passable.astype(np.uint8)
     stand = standing_cells(passable, solid, main)
     if not stand.any():
-        return None
+        return None, stand, None
     rank = white_noise(H, W, key, 11)
     top = stand.copy()
     top[H // 3 :] = False
-    start = _pick(top if top.any() else stand, rank)
-    dist = bfs_distance(passable, start[0], start[1])
+    return _pick(top if top.any() else stand, rank), stand, rank
+
+
+def far_floor(passable, stand, start, min_distance):
+    """``(far, dist)``: the standing cells at least FAR_SHARE percent of the farthest dry walking
+    distance from ``start`` (None when even the farthest is nearer than ``min_distance``)."""
+    dist = bfs_distance(passable.astype(np.uint8), start[0], start[1])
     reach = stand & (dist > 0)
     if not reach.any():
-        return None
+        return None, dist
     far = int(dist[reach].max())
     if far < min_distance:
+        return None, dist
+    return reach & (dist.astype(np.int64) * 100 >= far * FAR_SHARE), dist
+
+
+def place_markers(passable, solid, main, key, min_distance):
+    """Return ``(start, exit, distance)`` or None when this cave has no good pair."""
+    start, stand, rank = place_start(passable, solid, main, key)
+    if start is None:
         return None
-    exit_ = _pick(reach & (dist.astype(np.int64) * 100 >= far * FAR_SHARE), rank)
+    far, dist = far_floor(passable, stand, start, min_distance)
+    if far is None:
+        return None
+    exit_ = _pick(far, rank)
     return start, exit_, int(dist[exit_[1], exit_[0]])

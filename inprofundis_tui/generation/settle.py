@@ -178,8 +178,9 @@ def make_cave(seed: int, width: int, height: int, depth: int = 1, settle: bool =
     Pre-settling: the fast water placement, then the contents that sit on the settled water
     (``generation.wetcontents``: gas domes, lava pools and pits, oil layers), ordinary ticks of the default rules
     until at rest (at most SETTLE_TICKS), moss grown to saturation, ticks until at rest again.
-    An attempt that does not come to rest within the budget, burns, or loses its dry path from
-    the start to the exit is rejected and the generator's next attempt is used: a cave that is
+    An attempt that does not come to rest within the budget, burns, or loses its walk from
+    the start to the exit (``generation.walkable``: on foot, dry, no fall longer than safe) is
+    rejected and the generator's next attempt is used: a cave that is
     not at rest is never returned.
 
     The returned world is exactly what its level file loads as: tick 0, flags clear (at rest
@@ -226,8 +227,8 @@ def _pre_settle(world: World, water, seed: int, depth: int,
     from inprofundis_tui.core import materials as M
     from inprofundis_tui.generation import wetcontents as wet
     from inprofundis_tui.generation.caves import attempt_key
-    from inprofundis_tui.generation.drypath import has_dry_path, path_cells
-    from inprofundis_tui.generation.solids import dilate
+    from inprofundis_tui.generation import walkable
+    from inprofundis_tui.generation.solids import dilate, dilate4
     from inprofundis_tui.generation.strata import strata_for_depth
 
     t = time.perf_counter()
@@ -241,12 +242,15 @@ def _pre_settle(world: World, water, seed: int, depth: int,
                           placed=True)
     strata = strata_for_depth(depth)
     attempt = int(world.meta["attempt"])
-    path = path_cells(world)
+    # Every cell the walk from the start to the exit passes (``walkable``): no lava or oil on
+    # it or beside it, no gas body touching it or beside it (the walker breathes there).
+    path = walkable.route_cells(world)
     if path is None:
-        return placed, "no dry path after the water settled"
+        return placed, "no walk to the exit after the water settled"
     forbid = dilate(path, 1)
     cave = wet.cave_mask(world)
-    gas = wet.gas_domes(world, strata, attempt_key(seed, attempt, purpose=4), path, cave)
+    gas = wet.gas_domes(world, strata, attempt_key(seed, attempt, purpose=4), dilate4(path),
+                        cave)
     pools = wet.lava_pools(world, strata, attempt_key(seed, attempt, purpose=1), forbid, cave)
     pits = wet.lava_pits(world, strata, attempt_key(seed, attempt, purpose=5), forbid, cave)
     wet.cool_wood_near_lava(world)
@@ -269,7 +273,7 @@ def _pre_settle(world: World, water, seed: int, depth: int,
         return report, f"not at rest after moss ({SETTLE_TICKS} ticks)"
     if (world.mat == M.FIRE).any():
         return report, "something caught fire"
-    if not has_dry_path(world):
-        return report, "the dry path was lost"
+    if not walkable.has_walk(world):
+        return report, "the walk to the exit was lost"
     world.validate()
     return report, ""
