@@ -45,13 +45,14 @@ from inprofundis_tui.game import depths
 from inprofundis_tui.game.messages import MessageLog
 from inprofundis_tui.game.player import MAX_BREATH, MAX_HP, Player
 from inprofundis_tui.game.sight import light_radius, visible_cells
-from inprofundis_tui.generation.movement import GAS_CHOKE, HEAD_WET, SAFE_FALL, SWIM_LEVEL
+from inprofundis_tui.generation.movement import (  # noqa: F401 (re-exported)
+    GAS_CHOKE, HEAD_WET, SAFE_FALL, SWIM_LEVEL, TICKS_PER_TURN)
 
 #: Version of the rules: a recording or save made by other rules is refused.
 RULES_VERSION = 2  # 2: climbing walls (up beside a solid cell, clinging until let go)
-TICKS_PER_TURN = 4
-# SWIM_LEVEL, HEAD_WET, GAS_CHOKE, SAFE_FALL: generation.movement (imported above), shared
-# with the walker that generation guarantees every cave's exit for and travel plans with.
+# TICKS_PER_TURN, SWIM_LEVEL, HEAD_WET, GAS_CHOKE, SAFE_FALL: generation.movement (imported
+# above), shared with the walker that generation guarantees every cave's exit for and travel
+# plans with.
 REST_MAX = 50  # turns "rest" runs when nothing needs recovering
 WIN_DEPTH = 5
 DEFAULT_SIZE = (160, 60)

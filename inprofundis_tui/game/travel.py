@@ -1,10 +1,10 @@
 """Travel to the exit and auto-explore: paths over what the player knows, avoiding hazards.
 
 A plan is a breadth-first search over *standing positions* on a snapshot of the world, with
-the walker of ``generation.walkable``: the game's own moves on foot (walking, falls no longer
-than SAFE_FALL, one-cell steps, climbing up and down walls, hanging on to deep edges), a
-subset of ``Game._move`` that the generator also uses to guarantee every cave's exit can be
-reached this way -- one model, so what generation promises travel finds.  Only known cells are
+the walker of ``generation.walkable``: the game's own moves on foot (walking, short falls that
+do no harm, one-cell steps, climbing up and down walls, hanging on to deep edges), a subset of
+``Game._move`` that the generator also uses to guarantee every cave's exit can be reached
+this way -- one model, so what generation promises travel finds.  Only known cells are
 used (the screen's memory of what was seen), and a position is refused when it is dangerous as
 far as the player can tell: lava or fire in or beside it, liquid deep enough to swim in it or
 beside it (over the head included), gas that chokes.  No digging and no swimming: travel keeps
@@ -20,10 +20,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from inprofundis_tui.game.sight import light_radius, visible_cells
 from inprofundis_tui.generation import walkable
 
 #: Positions a plan's search may reach (the searches are compiled: this only bounds a huge map).
 MAX_NODES = 1 << 22
+#: Frontier positions a plan checks with the game's sight at most, nearest first (each costs
+#: about a millisecond; one that shows nothing is not checked again within an ``explore``).
+EXPLORE_TRIES = 400
 
 
 class Planner:
@@ -61,8 +65,10 @@ def plan_to(game, target: tuple[int, int], known=None):
     return p.search(goal)
 
 
-def plan_explore(game, known: np.ndarray):
-    """A plan to the nearest known treasure, else to the nearest spot next to the unknown."""
+def plan_explore(game, known: np.ndarray, duds: set | None = None):
+    """A plan to the nearest known treasure, else to the nearest spot that shows something
+    unknown.  ``duds``: positions already found to show nothing (known only grows, so they
+    stay so; ``explore`` keeps them over its plans), added to here."""
     p = Planner(game, known)
     H, W = known.shape
     treasure = np.zeros((H, W), bool)
@@ -72,15 +78,35 @@ def plan_explore(game, known: np.ndarray):
         plan = p.search(treasure)
         if plan:
             return plan, "treasure"
-    # Frontier: known open cells beside an unknown one (wall interiors are never seen, but
-    # they only touch known *solid* cells, so they are no frontier).  A goal is a position
-    # within two cells of the frontier (what it reveals is then in sight).
-    front = known & (p.open != 0) & walkable.grow4(~known)
-    near = front.copy()
-    for _ in range(2):
-        near = _grow8(near)
-    plan = p.search(near)
-    return (plan, "unexplored") if plan else (None, "")
+    # The frontier: the nearest position from which an unknown cell would come into sight,
+    # checked with the game's own sight (``visible_cells``) on the positions within two cells
+    # of an unknown one, nearest first.  Any spot near an unknown cell is not enough: rays
+    # miss some cells (a corner in the way), and exploring went back and forth for ever
+    # between two spots that never showed them.
+    return _plan_sight(game, p, known, set() if duds is None else duds)
+
+
+def _plan_sight(game, p: Planner, known: np.ndarray, duds: set, tries: int = EXPLORE_TRIES):
+    sx, sy = game.player.pos
+    none = np.zeros((p.H, p.W), np.uint8)
+    dist, parent, action, _found = walkable.walk_search(p.open, p.safe, sx, sy, none, MAX_NODES)
+    near = _grow8(_grow8(~known))
+    near[sy, sx] = False
+    ys, xs = np.nonzero((dist > 0) & near)
+    if len(xs) == 0:
+        return None, ""
+    r = light_radius(game.depth)
+    for i in np.argsort(dist[ys, xs], kind="stable"):
+        x, y = int(xs[i]), int(ys[i])
+        if (x, y) in duds:
+            continue
+        if (visible_cells(game.world, x, y, r) & ~known).any():
+            return walkable.unwind(parent, action, y * p.W + x, p.W), "unexplored"
+        duds.add((x, y))
+        tries -= 1
+        if tries <= 0:
+            break
+    return None, ""
 
 
 def _grow8(mask: np.ndarray) -> np.ndarray:
@@ -148,8 +174,9 @@ def travel_to(game, target, known: np.ndarray, act=None, max_replans: int = 3) -
 def explore(game, known: np.ndarray, act=None, max_steps: int = 300) -> str:
     """Auto-explore: collect known treasure, then walk to the edge of what is known."""
     taken = 0
+    duds: set = set()
     while taken < max_steps and game.alive:
-        plan, what = plan_explore(game, known)
+        plan, what = plan_explore(game, known, duds)
         if not plan:
             return "Nothing left to explore that you can safely reach."
         steps, why = follow(game, plan[: max(1, min(len(plan), 12))], known, act)

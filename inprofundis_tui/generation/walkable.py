@@ -21,12 +21,12 @@ wall beside it or a solid cell diagonally below it):
 - left / right into a solid cell: climbs the one-cell step when the cells above the player and
   above the step are open (the player is always standing or clinging, as the game requires).
 
-A fall is allowed only when it lasts at most ``SAFE_FALL`` cells (no harm on landing; the game
-pulls the player down ``TICKS_PER_TURN`` = 4 cells a turn, so such a fall ends within the
-action's turn) and every cell it passes through, and every position, is *safe*: open, no fire
-or lava in it or beside it, no liquid deep enough to swim in beside, above or below it (the
-game lets a swimmer float: its moves differ), and what the caller's mask allows (generation:
-no fluid at all in the cell; travel: what the player knows).  Longer falls, mid-fall grabs,
+A fall is allowed only when it lasts at most ``MAX_FALL`` cells (SAFE_FALL or less, so no harm
+on landing, and short enough to be over within the action's turn, see MAX_FALL) and every cell
+it passes through, and every position, is *safe*: open, no fire or lava in it or beside it, no
+liquid deep enough to swim in it or beside, above or below it (the game lets a swimmer float:
+its moves differ), less gas than chokes, and what the caller's mask allows (generation: no
+fluid at all in the cell; travel: what the player knows).  Longer falls, mid-fall grabs,
 swimming and digging are real game moves the walker leaves out: it is conservative.
 
 The searches are numba kernels (``jitconfig.kernel``); the plan search returns parents so the
@@ -39,13 +39,21 @@ import numba
 import numpy as np
 
 from inprofundis_tui.core import materials as M
-from inprofundis_tui.generation.movement import GAS_CHOKE, HEAD_WET, SAFE_FALL, SWIM_LEVEL  # noqa: F401
+from inprofundis_tui.generation.movement import (  # noqa: F401 (re-exported)
+    GAS_CHOKE, HEAD_WET, SAFE_FALL, SWIM_LEVEL, TICKS_PER_TURN)
 from inprofundis_tui.simulation.jitconfig import JIT_OPTIONS, kernel
 
 #: Scalar helpers inlined into the searches (numba IR inlining).  Measured on a 1024x512 cave:
 #: a numba call to a helper taking arrays costs ~30 ns; inlining the move rules made the
 #: repair search (``generation.ladders``) 3x faster (0.16 s -> 0.056 s a search).
 inline = numba.njit(inline="always", **JIT_OPTIONS)
+
+#: The longest fall the walker takes.  Not SAFE_FALL itself: the game counts a fall until the
+#: first gravity pull that finds floor, and a fall of TICKS_PER_TURN cells lands on the turn's
+#: last pull, so its count is still running when the next action moves the player: a
+#: following fall adds to it (measured: 4 cells down, then a step off a 1-cell ledge, hurt as a
+#: fall of 5).  A fall of at most TICKS_PER_TURN - 1 cells is over, and counted, within its turn.
+MAX_FALL = min(SAFE_FALL, TICKS_PER_TURN - 1)
 
 LEFT, RIGHT, UP, DOWN = 0, 1, 2, 3
 #: Action names of the moves, as ``Game.act`` spells them (index = move id).
@@ -64,7 +72,7 @@ def cell_flags(open_, safe):
     cell left or right (a wall to climb); HOLD: WALL or a solid cell diagonally below (something
     to hang on to); DEEP: more than SAFE_FALL open cells straight below.  land int32 (H, W):
     the row where a player let go in this open cell comes to stand, -1 when the fall lasts more
-    than SAFE_FALL cells or passes an unsafe cell (this one included).  Outside the world is
+    than MAX_FALL cells or passes an unsafe cell (this one included).  Outside the world is
     rock.  (One pass with the rules written inline: numba calls to helpers taking arrays cost
     ~30 ns each, measured, so the searches read these flags instead.)"""
     H, W = open_.shape
@@ -100,7 +108,7 @@ def cell_flags(open_, safe):
             else:
                 to = y
                 bad = not ok
-            if not bad and to - y <= SAFE_FALL:
+            if not bad and to - y <= MAX_FALL:
                 land[y, x] = to
             below_land = to
             below_bad = bad
