@@ -21,6 +21,7 @@ from inprofundis_tui.generation.caves import (
 )
 from inprofundis_tui.generation.regions import bfs_distance, label_regions
 from inprofundis_tui.generation.settle import make_cave
+from inprofundis_tui.generation.walkable import has_walk
 from inprofundis_tui.simulation.engine import Simulator
 
 from conftest import REPO, rest_violations
@@ -81,7 +82,7 @@ def test_one_start_one_exit_reachable_and_on_dry_floor(seed):
     text = format_level(world)
     assert text.count("@") == 1 and text.count(">") == 1
     assert world.start != world.exit
-    assert _reachable(world)
+    assert _reachable(world) and has_walk(world)
     for x, y in (world.start, world.exit):
         assert world.mat[y, x] == M.AIR and world.water[y, x] == 0  # dry open air
         assert world.solid[y + 1, x]  # standing on the floor
@@ -120,7 +121,7 @@ def test_every_size_is_at_rest_after_the_default_warm_up(size):
     report = world.meta["settle"]
     assert report["at_rest"] and report["method"] == "fast"
     assert Simulator(world).step(1)[0] == 0
-    assert _reachable(world)
+    assert _reachable(world) and has_walk(world)
 
 
 @pytest.mark.parametrize(
@@ -272,6 +273,7 @@ def _check_living_cave(world):
     solid = world.solid
     assert not (mat == M.FIRE).any(), "no fire in a generated cave"
     assert has_dry_path(world), "a dry path from the start to the exit"
+    assert has_walk(world), "a walk on foot from the start to the exit (generation.walkable)"
     # Falling solids are supported and cannot slide or roll.
     H, W = mat.shape
     for y, x in zip(*np.nonzero((mat == M.SAND) | (mat == M.BOULDER))):
@@ -342,20 +344,20 @@ def test_living_caves_give_the_same_bytes_twice():
 
 
 def test_an_attempt_that_fails_the_pre_settle_checks_is_rejected_for_the_next(monkeypatch):
-    from inprofundis_tui.generation import drypath
+    from inprofundis_tui.generation import walkable
 
     plain = make_cave(6, 100, 40, 3)
-    real = drypath.has_dry_path
+    real = walkable.has_walk
     calls = []
 
     def first_fails(world):
         calls.append(world.meta["attempt"])
         return real(world) and len(calls) > 1
 
-    monkeypatch.setattr(drypath, "has_dry_path", first_fails)
+    monkeypatch.setattr(walkable, "has_walk", first_fails)
     world = make_cave(6, 100, 40, 3)
     assert world.meta["attempt"] > plain.meta["attempt"]
-    assert world.meta["rejected"] == [f"attempt {plain.meta['attempt']}: the dry path was lost"]
+    assert world.meta["rejected"] == [f"attempt {plain.meta['attempt']}: the walk to the exit was lost"]
     assert Simulator(world.copy()).step(1)[0] == 0 and real(world)
 
 
