@@ -76,6 +76,20 @@ def test_a_game_is_won_by_walking_to_the_exit_of_every_depth(seed):
     assert g.outcome == "won"
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("size, seeds", [((160, 60), range(31, 101)), ((320, 100), range(1, 9)),
+                                         ((80, 24), range(1, 41))])
+def test_sweep_more_games_are_won_by_walking(size, seeds):
+    for seed in seeds:
+        g = Game(seed, size=size)
+        while g.alive:
+            plan = travel.plan_to(g, g.exit)
+            assert plan, (seed, size, g.depth)
+            walk_the_plan(g, plan)
+            g.act("descend")
+        assert g.outcome == "won", (seed, size)
+
+
 @pytest.mark.parametrize("seed", range(1, 7))
 def test_travel_to_the_exit_as_the_ui_does(seed):
     """``travel_to`` (the UI's key) stops when something new and dangerous comes into sight;
