@@ -2,7 +2,9 @@
 
 ``generate_cave(seed, width, height, depth)`` builds an *unsettled* cave: rock, open space,
 water where it starts (not yet where it rests), one start '@' and one exit '>' that can be
-reached from the start through open cells.  ``generation.settle.make_cave`` adds the warm-up.
+reached from the start on foot once the water has settled (``generation.walkable``).
+``generation.settle.make_cave`` adds
+the warm-up.
 
 Pipeline (each stage in its own module):
 1. Terrain, on a half-width grid then doubled across (terminal cells are about twice as tall as
@@ -17,7 +19,9 @@ Pipeline (each stage in its own module):
    holds a pool) (``features``).
 3. Content passes: water blobs and water-filled sealed pockets; the hooks for later materials
    are there (``contents``).
-4. Start and exit on dry floor, judged on the water's settled positions (``markers``).
+4. Start and exit on dry floor, judged on the water's settled positions (``markers``), the exit
+   reached from the start on foot by the game's walker (``walkable``), with wood rungs and
+   planks where the cave alone does not allow it (``ladders``).
 Every stage's randomness is the counter hash of a key drawn from ``PCG64(seed)``; integer
 arithmetic only, so a seed and size give the same cave on every machine.  An attempt that misses
 its targets (too little connected cave, start and exit too close) is rejected and the next
@@ -231,8 +235,7 @@ def generate_with_settled_water(seed: int, width: int, height: int, depth: int =
             pass_(draft, hashing.hash4(int(keys[K_CONTENT]), 100 + i, 0, 0))
         world = _world(draft, seed)
         stage("start and exit")
-        # Markers stand on floor that stays dry once the water has found its basins, and the
-        # exit is reached from the start through such cells (the dry path).
+        # Markers stand on floor that stays dry once the water has found its basins.
         settled = world.copy()
         if quick_settle(settled)["leftover"] != 0:  # never expected; keep the old water then
             settled = world.copy()

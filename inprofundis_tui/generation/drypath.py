@@ -1,11 +1,10 @@
-"""The guaranteed dry path from the start to the exit.
+"""Passable cells and the 4-connected dry path from the start to the exit.
 
 A cell is *passable* when it is open (air or moss: not solid, not fire) and holds no liquid and
-no gas.  The generator picks the exit among the cells the start reaches through passable cells
-(4-connected: the player's own climbing rules belong to the game; this is the least they need:
-no water, oil, lava or gas on the way), and ``settle.make_cave`` checks the path again on the
-settled cave, rejecting the attempt when it is gone.
-"""
+no gas.  The far floors the exit is chosen among are measured along passable cells; the walk
+the generator guarantees (``generation.walkable``: the game's moves on foot) keeps to passable
+cells too, and is stricter: a 4-connected dry path need not be one a player can walk under
+gravity."""
 
 from __future__ import annotations
 

@@ -283,7 +283,7 @@ def _way_blocks(open_, safe, free, start, target, first=None):
             if b in used:
                 for alt in _options(a, frm, to, flags):
                     c = _block(alt, to)
-                    if c not in used and free[c[1], c[0]]:
+                    if c not in used and _free(free, c[0], c[1]):
                         b = c
                         break
                 else:
@@ -313,9 +313,9 @@ def _place(world, settled, blocks, free) -> int:
 def place_exit(world, settled, far: np.ndarray, rank: np.ndarray):
     """Choose the exit among the ``far`` floor cells and make it reachable on foot.
 
-    The exit is the far cell the cheapest way reaches (fewest new blocks, then fewest moves;
-    ties by ``rank``); wood is added along that way, then checked and repaired as ``repair``
-    does.  ``world`` and ``settled``: the same cave, its water unsettled and settled; both get
+    The exit is the far cell the cheapest way reaches (moves + BLOCK_COST per new block; ties
+    by the lowest ``rank``); wood is added along that way, then checked and repaired as
+    ``repair`` does.  ``world`` and ``settled``: the same cave, its water unsettled and settled; both get
     the wood and the markers.  Returns the number of wood cells added, or None (no far cell
     can be reached even with wood, or the repair failed: reject the attempt)."""
     sx, sy = world.start

@@ -1,12 +1,12 @@
-"""Where the player starts ('@') and where the exit ('>') is.
+"""Where the player starts ('@') and the floors the exit ('>') is chosen among.
 
 Both stand on dry floor: a *passable* cell of the main cave (open, holding no liquid and no
 gas once the warm-up has moved the water into its basins: the caller passes that mask, see
-``generation.drypath``) with a solid cell below and a passable one above.  The start is high up (the top third, if it has such a floor), the exit is far away
-along the cave: among the floors at least ``FAR_SHARE`` percent of the farthest walking
-distance, a hashed pick.  The walk is a breadth-first search through passable cells, so a found
-exit is reachable from the start along a dry path by construction.
-"""
+``generation.drypath``) with a solid cell below and a passable one above.  The start is high
+up (the top third, if it has such a floor), a hashed pick; the *far floors* are those at least
+``FAR_SHARE`` percent of the farthest dry walking distance (breadth-first through passable
+cells).  ``generation.ladders.place_exit`` picks the exit among them, the one the game's walker
+reaches most cheaply."""
 
 from __future__ import annotations
 

@@ -2,7 +2,8 @@
 
 This is the movement model shared by generation (which guarantees a walk from the start to the
 exit) and the game's travel planner (``game/travel.py``).  Generation may not import the game,
-so the model and the movement constants live here and ``game/explorer.py`` imports them.
+so the model lives here and its constants in ``generation.movement``, which
+``game/explorer.py`` imports.
 
 A walker *position* is an open cell the player can stay in: standing (solid below) or clinging
 (open below, holding on).  The moves are a SUBSET of ``Game._move`` and ``Game._gravity``

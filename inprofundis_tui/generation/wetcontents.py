@@ -6,13 +6,13 @@ construction (the warm-up's ordinary ticks then confirm it):
   with 8 units a cell: nothing under it to fall into, no room beside it.  Only in the lower two
   thirds of the cave, never within 3 cells of water or oil (lava touching water reacts) nor 2
   cells of moss or gas (lava ignites fuel it touches; wood that near turns back to rock),
-  never on or beside the dry path.
+  never on or beside the walk from the start to the exit (``generation.walkable``).
 - *Lava pits*: a pit dug into a dry rock floor, rock on both sides and under it, filled full:
   a closed basin of full cells (same distances as the pools; the floor over it is open air).
 - *Gas domes*: cave gas released in the cave as blobs is moved straight to where it rests by
   the fast settle run upside down (``quickwater`` on the world flipped top to bottom: the gas
   rules are the water kernel's ``level`` rules with height inverted, and only solids block
-  gas), so it gathers under the ceilings.  A gas body (4-connected) that touches the dry path
+  gas), so it gathers under the ceilings.  A gas body (4-connected) that touches the walk or a cell beside it
   is taken out whole, which leaves every other body as it was (gas moves only to 4-neighbours).
 - *Oil layers*: a lake's surface row (the top row of a connected body of water: whole
   segments, each cell over rock or a full cell, levels L or L+1 after the fast settle) is
@@ -20,7 +20,7 @@ construction (the warm-up's ordinary ticks then confirm it):
   water unit (each cell's stack is lava, water, oil from the bottom up) and the row is full:
   no surface or interface left to level.  Deeper down whole rows of oil follow
   (``strata.oil_extra_rows``), each only where every segment of it stands on solid or full
-  cells.  Never within 3 cells of lava, never on the dry path.
+  cells.  Never within 3 cells of lava, never on or beside the walk.
 - *Moss* grows (``simulation.growth``) into an air cell holding no liquid, with rock or dirt
   among its 4-neighbours, water in its 3x3 block, and moss among its 8 neighbours.  A cave with
   moss is at rest only if no such cell is left: moss is placed SATURATED.  Seeds are picked
@@ -95,7 +95,7 @@ def lava_pools(world, strata, key: int, forbid: np.ndarray, cave: np.ndarray) ->
 
 
 def _lava_bad(world, forbid) -> np.ndarray:
-    """bool: where no lava may go (near water, oil, moss, fire, gas, or the dry path)."""
+    """bool: where no lava may go (near water, oil, moss, fire, gas, or the walk)."""
     mat = world.mat
     bad = dilate((world.water > 0) | (world.oil > 0), LAVA_NEAR_WATER)
     bad |= dilate((mat == M.MOSS) | (mat == M.FIRE) | (world.gas > 0), LAVA_NEAR_FUEL)
