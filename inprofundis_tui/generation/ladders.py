@@ -40,7 +40,7 @@ ROUNDS = 4
 FIX_NONE, FIX_LEFT, FIX_RIGHT, FIX_PLANK, FIX_LOW_LEFT, FIX_LOW_RIGHT = 0, 1, 2, 3, 4, 5
 FIX_OFFSETS = {FIX_LEFT: (-1, 0), FIX_RIGHT: (1, 0), FIX_PLANK: (0, 1),
                FIX_LOW_LEFT: (-1, 1), FIX_LOW_RIGHT: (1, 1)}
-UNREACHED = 1 << 40
+UNREACHED = (1 << 31) - 1  # int32: a way costs far less (at most 13 a move)
 #: Searches within one round that move blocks off the way's own cells.
 CONFLICT_TRIES = 8
 
@@ -104,20 +104,20 @@ def _repair_search(flags, land, free, sx, sy, goal, prio, block_cost):
 
     Dijkstra with a bucket queue (every move costs 1 or 1 + block_cost).  The goal reached is
     the cheapest one, ties broken by the lowest ``prio``; the search stops once no cheaper
-    or equal one can come.  Returns ``(dist, parent, kind, found)``: dist int64 (H*W,) the cost
+    or equal one can come.  Returns ``(dist, parent, kind, found)``: dist int32 (H*W,) the cost
     of each position settled (UNREACHED: not), parent int32 (H*W,), kind int8 (H*W,) = action
     * 8 + fix of the move that reached it, found: the flat index of the goal (-1: none)."""
     H, W = flags.shape
     N = H * W
-    dist = np.full(N, UNREACHED, np.int64)
+    dist = np.full(N, UNREACHED, np.int32)
     parent = np.full(N, -1, np.int32)
     kind = np.full(N, -1, np.int8)
     done = np.zeros(N, np.uint8)
     nb = block_cost + 2  # pending costs lie in [cur, cur + 1 + block_cost]
-    head = np.full(nb, -1, np.int64)
+    head = np.full(nb, -1, np.int32)
     cap = 4 * N + 1  # one entry per improvement: at most one per move into a position
     node = np.empty(cap, np.int32)
-    nxt = np.empty(cap, np.int64)
+    nxt = np.empty(cap, np.int32)
     s = sy * W + sx
     dist[s] = 0
     node[0] = s
