@@ -16,10 +16,10 @@ from hypothesis import strategies as st
 from inprofundis_tui.core import hashing
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import FLUID_LAYERS, World
-from inprofundis_tui.simulation import bytescan
 from inprofundis_tui.simulation import fire as F
 from inprofundis_tui.simulation.engine import Simulator
 from inprofundis_tui.simulation.passes import TickContext
+from inprofundis_tui.simulation.rowsleep import RowSleep
 
 FAST = settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -360,9 +360,10 @@ def _tick_alone(world, tick=0):
     ledger = np.zeros((M.NFLUID, 2), np.int64)
     n = H * W
     fn = F._python_tick()
-    fn(cells, bytescan.words(cells), M.SOLID, ALWAYS, M.BURN, flam, 0, tick,
-       np.zeros((H, W), np.int32), np.zeros(n, np.int64), np.zeros(n, np.int64),
-       np.zeros(n, np.int64), ledger)
+    rows = RowSleep(H)  # every row awake
+    fn(cells, M.SOLID, ALWAYS, M.BURN, flam, 0, tick, np.zeros((H, W), np.int32),
+       np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros(n, np.int64), ledger, rows.wl,
+       rows.wg, rows.seen_for("fire"), rows.begin_pass(), rows.stats)
     return ledger
 
 

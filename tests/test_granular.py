@@ -123,6 +123,7 @@ def test_sand_slides_only_down_a_step_of_two():
     sim = Simulator(w)
     assert sim.step(5).tolist() == [0] * 5 and np.array_equal(w.mat, before)
     w.mat[1, 2] = M.SAND  # now the middle column is 2 higher than its neighbours
+    sim.invalidate(2, 1, 3, 2)  # (sleep lasts across calls: edits are reported)
     sim.step(1)
     assert (w.mat[1:4, 2] == M.SAND).sum() == 2 and (w.mat == M.SAND).sum() == 5
 

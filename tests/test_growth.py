@@ -9,11 +9,11 @@ from hypothesis import strategies as st
 
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import World
-from inprofundis_tui.simulation import bytescan
 from inprofundis_tui.simulation import growth as G
 from inprofundis_tui.simulation.engine import Simulator
 from inprofundis_tui.simulation.jitconfig import rebind
 from inprofundis_tui.simulation.passes import TickContext
+from inprofundis_tui.simulation.rowsleep import RowSleep
 
 FAST = settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -101,16 +101,18 @@ def test_one_tick_grows_exactly_where_the_rule_and_the_roll_say(seed, tick, w, h
 def test_growth_is_buffered_one_ring_a_tick():
     """With every roll succeeding, one tick grows exactly the cells next to the moss present at
     the start: moss grown this tick never seeds more in the same tick (any scan order)."""
-    always = rebind(G.growth_tick, "growth_always", GROW_CHANCE=1024, hash5=lambda *a: 0,
-                    has_byte=bytescan.has_byte_py)
+    always = rebind(G.growth_tick, "growth_always", GROW_CHANCE=1024, hash_at=lambda *a: 0,
+                    hash_key=lambda *a: 0)
     w = World.empty(9, 3)
     w.mat[2, :] = M.ROCK
     w.mat[1, 4] = M.MOSS
     w.water[0, :] = 1  # damp along the whole floor (the top row is within one cell of row 1)
     grown = np.zeros(w.width * w.height, np.int64)
-    always(w.cells, bytescan.words(w.cells), 0, 0, grown)
+    rows = RowSleep(w.height)  # all awake
+    seen = rows.seen_for("growth")
+    always(w.cells, 0, 0, grown, rows.wl, seen, rows.begin_pass(), rows.stats)
     assert (w.mat[1] == M.MOSS).nonzero()[0].tolist() == [3, 4, 5]
-    always(w.cells, bytescan.words(w.cells), 0, 1, grown)
+    always(w.cells, 0, 1, grown, rows.wl, seen, rows.begin_pass(), rows.stats)
     assert (w.mat[1] == M.MOSS).nonzero()[0].tolist() == [2, 3, 4, 5, 6]
     assert not (w.mat[0] == M.MOSS).any()  # row 0 holds water: moss grows in dry air only
 

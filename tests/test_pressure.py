@@ -324,6 +324,7 @@ def test_tick_pipeline_certificate_sees_edits():
     assert sim.step(120)[-1] == 0
     assert sim.step(5).tolist() == [0] * 5  # certified: passes skipped, still at rest
     w.mat[15, 16] = M.AIR  # dig beside the full pipe
+    sim.invalidate(16, 15, 17, 16)  # (sleep lasts across calls: edits are reported)
     fresh = w.copy()
     got = sim.step(40)
     want = Simulator(fresh).step(40)

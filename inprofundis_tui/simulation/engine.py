@@ -11,7 +11,9 @@ what it holds: at the start of each ``step`` call the engine looks at which laye
 materials are present, and a world holding only rock, dirt and water takes the water kernel's
 own multi-tick loop (``water_ticks``, with its exact sleeping and changed counts) exactly as
 before the other materials existed.  Otherwise every tick runs the passes that are switched
-on, and the changed count is taken by comparing the cell layers with a snapshot.
+on, each skipping the rows it proved quiet (``simulation/rowsleep.py``: sleep that lasts
+across ticks and calls, exact), and the changed count is taken by comparing the rows written
+during the tick with a snapshot kept row by row.
 
 Usage::
 
@@ -29,7 +31,9 @@ from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import World
 from inprofundis_tui.simulation import passes as P
 from inprofundis_tui.simulation import presence
+from inprofundis_tui.simulation import rowsleep as RS
 from inprofundis_tui.simulation import water as W
+from inprofundis_tui.simulation.rowsleep import RowSleep
 from inprofundis_tui.simulation.jitconfig import kernel
 
 ENGINES = ("numba", "python")
@@ -51,83 +55,6 @@ def seed32(seed: int) -> int:
         seed >>= 32
         if seed == 0:
             return out
-
-
-LOW8 = 0x0101010101010101
-
-
-DIFF_BLOCK = 32  # words per block of the change test
-
-
-def diff_sync(cur, snap, cur_tail, snap_tail):
-    """Cells where any layer differs between the world and the snapshot; then snap = world.
-
-    cur, snap: uint64 (L, n) -- each layer's cells read as whole 8-cell words (a cell is the
-    same byte of the same word in every layer, so the layers' XORs can be OR-ed together);
-    cur_tail, snap_tail: uint8 (L, t) the cells after the last whole word.
-
-    Most words do not change in a tick, so a block of DIFF_BLOCK words is first tested for
-    any change in any layer with a branch-free OR of XORs (a loop LLVM vectorises); a block that
-    changed is copied and its words' XORs gathered layer by layer (branch-free too), then
-    counted.  The count is the same as word by word.
-    """
-    L = cur.shape[0]
-    nw = cur.shape[1]
-    n = 0
-    acc = np.zeros(DIFF_BLOCK, np.uint64)  # per word of a changed block: the cells' XORs
-    for j0 in range(0, nw, DIFF_BLOCK):
-        j1 = j0 + DIFF_BLOCK if j0 + DIFF_BLOCK < nw else nw
-        any_ = np.uint64(0)
-        for k in range(L):
-            for j in range(j0, j1):
-                any_ |= cur[k, j] ^ snap[k, j]
-        if any_ == 0:
-            continue
-        for j in range(j1 - j0):
-            acc[j] = 0
-        for k in range(L):
-            for j in range(j0, j1):
-                a = cur[k, j]
-                acc[j - j0] |= a ^ snap[k, j]
-                snap[k, j] = a
-        for j in range(j1 - j0):
-            d = acc[j]
-            if d != 0:
-                t = d | (d >> np.uint64(4))
-                t |= t >> np.uint64(2)
-                t |= t >> np.uint64(1)
-                t &= np.uint64(LOW8)  # one bit per differing cell
-                n += int((t * np.uint64(LOW8)) >> np.uint64(56))
-    for j in range(cur_tail.shape[1]):
-        d = 0
-        for k in range(L):
-            if cur_tail[k, j] != snap_tail[k, j]:
-                d = 1
-                snap_tail[k, j] = cur_tail[k, j]
-        n += d
-    return n
-
-
-diff_sync_jit = kernel(diff_sync)
-
-
-def _diff_sync_numpy(cells, snap) -> int:
-    """``diff_sync`` for the python engine (the same count; the rules are what it checks)."""
-    n = int(np.count_nonzero((cells != snap).any(axis=0)))
-    snap[...] = cells
-    return n
-
-
-def _diff_sync_words(cells, snap) -> int:
-    L = cells.shape[0]
-    a = cells.reshape(L, -1)
-    b = snap.reshape(L, -1)
-    nw = a.shape[1] // 8
-    tail_a = a[:, nw * 8:]
-    tail_b = b[:, nw * 8:]
-    n = diff_sync_jit(a[:, : nw * 8].view(np.uint64), b[:, : nw * 8].view(np.uint64),
-                      tail_a, tail_b)
-    return n
 
 
 class Simulator:
@@ -169,6 +96,11 @@ class Simulator:
         self._snap = None
         self.scratch: dict[str, np.ndarray] = {}  # per-pass buffers, keyed by the pass
         self._awake = True  # the next fast-path call starts all-awake
+        #: The pipeline's lasting sleep (``simulation/rowsleep.py``): row write stamps, each
+        #: pass's quiet verdicts, the presence of every layer and material per row.
+        self._rows = RowSleep(self.world.height)
+        self._cells = self.world.cells  # the array the sleep state describes
+        self._path = None  # what the last call ran: "fast", or the pipeline's pass names
 
     # ------------------------------------------------------------------ invalidation
     def invalidate(self, x0: int = 0, y0: int = 0, x1: int | None = None,
@@ -179,6 +111,8 @@ class Simulator:
 
         The rectangle's row segments get a write, exactly as if a kernel had written them: a
         sleeping segment whose reach covers one wakes (its own row and the row above read it).
+        For the tick pipeline its rows are stamped as written (``rowsleep``): every pass that
+        reads them wakes, and the changed count and the presence scan look at them again.
         """
         wd = self.world
         h, w = wd.height, wd.width
@@ -187,7 +121,11 @@ class Simulator:
         x0, y0 = max(0, int(x0)), max(0, int(y0))
         if x0 >= x1 or y0 >= y1:
             return
-        if (x1 - x0) * (y1 - y0) * 4 >= w * h or self._segstate.shape[1] != h + 1:
+        if self._segstate.shape[1] != h + 1 or self._rows.height != h:
+            self._resize()  # a resized world: everything starts awake anyway
+            return
+        self._rows.mark_rows(y0, y1)
+        if (x1 - x0) * (y1 - y0) * 4 >= w * h:
             self._awake = True  # most of the world: cheaper to wake everything
             return
         wcount = self._segstate[1]
@@ -208,36 +146,53 @@ class Simulator:
 
     def active_passes(self) -> list:
         """The passes this world needs now (a pass is on when anything it acts on is present,
-        or when a pass that is on can create it)."""
-        return P.active(presence.present(self.world, self.engine))
+        or when a pass that is on can create it).  Presence is kept per row and rescanned
+        only on rows written since the last look (``presence.present_rows``)."""
+        self._check_shape()
+        return P.active(presence.present_rows(self.world, self._rows, self.engine))
+
+    def _check_shape(self) -> None:
+        wd = self.world
+        if (self._mark.shape[0] != wd.width or self._segstate.shape[1] != wd.height + 1
+                or self._cells is not wd.cells):
+            self._resize()
 
     def step(self, ticks: int = 1, count: str = "every") -> np.ndarray:
         """Advance ``ticks`` ticks; returns the changed-cell count of each tick (int64 array).
 
         ``count="last"``: only the last tick's count is wanted (the others are -1).  Worlds
-        with materials other than water count changes by comparing every layer with a
-        snapshot, a memory pass per tick; "last" pays it once per call instead.  Water-only
-        worlds count every tick exactly either way (the kernel's first-write log)."""
+        with materials other than water count changes by comparing the rows written during a
+        tick with a snapshot kept row by row; "last" pays that once per call instead.
+        Water-only worlds count every tick exactly either way (the kernel's first-write log)."""
         if count not in ("every", "last"):
             raise ValueError(f"count must be 'every' or 'last', not {count!r}")
         wd = self.world
-        if self._mark.shape[0] != wd.width or self._segstate.shape[1] != wd.height + 1:
-            self._resize()
+        self._check_shape()
         out = np.zeros(ticks, np.int64)
         self.hits = []
         if ticks <= 0:
             return out
         passes = self.active_passes()
-        if not self.force_pipeline and [p.name for p in passes] == ["water"]:
+        names = tuple(p.name for p in passes)
+        if not self.force_pipeline and names == ("water",):
+            if self._path != "fast":
+                self._awake = True
+            self._path = "fast"
             if self.always_awake:
                 for i in range(ticks):  # the oracle: each tick from all-awake
                     self._awake = True
                     self._water_only(1, out[i:i + 1])
             else:
                 self._water_only(ticks, out)
+            # The water kernel writes only water and flags, and keeps every unit: what is
+            # present cannot change but row by row the water moved (kept conservative).
+            self._rows.rowbits |= presence.WATER_ROW_BITS
         else:
+            if self._path != names:  # another set of passes: no verdict carries over
+                self._wake_pipeline()
+            self._path = names
             self._pipeline(passes, ticks, out, count == "every")
-            self._awake = True  # the pipeline keeps no sleep state for the fast path
+            self._awake = True  # the fast path keeps no account of the pipeline's writes
         return out
 
     # ------------------------------------------------------------------ the two paths
@@ -251,32 +206,49 @@ class Simulator:
         self._awake = False  # sleep lasts into the next call (writers report: invalidate)
         wd.tick += ticks
 
+    def _wake_pipeline(self) -> None:
+        """Forget every verdict: the next tick is a full scan (the water segments too)."""
+        rs = self._rows
+        rs.wake_all()
+        self._segstate[...] = 0
+        rs.rc_seen[:] = 0
+
     def _pipeline(self, passes, ticks: int, out: np.ndarray, every: bool) -> None:
         wd = self.world
+        rs = self._rows
         if self._snap is None or self._snap.shape != wd.cells.shape:
             self._snap = np.empty_like(wd.cells)
-        # The water kernel's sleep state lives across the ticks of this call; a write by any
-        # other pass wakes everything (segstate cleared), which keeps it exact.
-        self._segstate[...] = 0
-        self._touch[0:2] = 0
+            rs.synced = 0  # every row must be copied before it is counted
+        if self.engine == "numba":
+            sync, diff = RS.sync_rows_jit, RS.diff_rows_jit
+        else:
+            sync, diff = RS.sync_rows_numpy, RS.diff_rows_numpy
+        self._touch[0:2] = 0  # the water pass's first-write log (its count is not used here)
         self._tcnt[:] = 0
-        diff = _diff_sync_words if self.engine == "numba" else _diff_sync_numpy
-        # Only the water kernel reads the sleep state: without it in the pipeline (the liquids
-        # pass stands in for it whenever oil or lava is present) there is nothing to wake, and
-        # clearing the ~1 MB state after every writing pass cost ~0.1 ms a pass at 1024x512.
-        runs = [(p.run, p.name != "water" and any(q.name == "water" for q in passes))
-                for p in passes]
         for i in range(ticks):
             counted = every or i == ticks - 1
-            if counted and (i == 0 or not every):
-                self._snap[...] = wd.cells  # later counted ticks: diff leaves snap == cells
-            if self.always_awake:
-                self._segstate[...] = 0
-            ctx = P.TickContext(self, wd.tick, i + 1)
-            for run, wakes_water in runs:
-                if run(ctx) and wakes_water:
-                    self._segstate[...] = 0
-            out[i] = diff(wd.cells, self._snap) if counted else -1
+            if self.always_awake:  # the oracle: every tick a full scan from the world as is
+                self._wake_pipeline()
+            elif rs.quiet:
+                # The last tick wrote nothing and left nothing pending, and nobody has
+                # written since: this tick is the same (nothing moves; see rowsleep).
+                out[i] = 0 if counted else -1
+                wd.tick += 1
+                continue
+            if counted:
+                sync(wd.cells, self._snap, rs.wl, rs.wg, rs.synced)
+                rs.synced = rs.since()
+            since = rs.since()
+            rs.stats[:] = 0
+            ctx = P.TickContext(self, wd.tick, i + 1, rs)
+            for p in passes:
+                p.run(ctx)
+            rs.quiet = rs.stats[0] == 0 and rs.stats[1] == 0
+            if counted:
+                out[i] = diff(wd.cells, self._snap, rs.wl, rs.wg, since)
+                rs.synced = rs.since()
+            else:
+                out[i] = -1
             wd.tick += 1
 
 

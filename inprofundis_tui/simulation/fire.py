@@ -51,8 +51,8 @@ import numpy as np
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import LAYER_INDEX
 from inprofundis_tui.simulation import bytescan
-from inprofundis_tui.simulation.bytescan import has_byte
-from inprofundis_tui.simulation.hashjit import hash5
+from inprofundis_tui.simulation import rowsleep as RS
+from inprofundis_tui.simulation.hashjit import PY_HASH, hash_cell, hash_key, hash_purpose
 from inprofundis_tui.simulation.jitconfig import kernel, rebind
 
 L_MAT = LAYER_INDEX["mat"]
@@ -87,56 +87,93 @@ T_LAVA = 2  # lava in the cell or an open 4-neighbour
 T_DOUSE = 4  # the cell burns, or a 4-neighbour fire holds no oil/gas (water puts it out)
 IGNITE = 8
 FLOODED = 16  # visited by the gas chain
+ROLLED = 32  # a chance to ignite was rolled (failed rolls may succeed later: pending)
+# Which bytes of an int64 word of eight material ids equal FIRE (as in ``granular``): ids are
+# < 16, so (word ^ FIRE_WORD) + NIB carries into a byte's bit 4 exactly when that byte is not
+# FIRE, never across bytes, and stays >= 0 (the same bits in numba and plain Python).
+assert M.NCELL <= 16
+NIB = 0x0F * bytescan.LOW
+BIT4 = 0x10 * bytescan.LOW
 
 
-def fire_tick(cells, words, solid, fuel, burn, flammable, seed, tick, plane, cand, facts, stack,
-              ledger):
-    """One tick of fire and lava reactions, in place (``words``: ``bytescan.words(cells)``).
-    Returns the number of cells whose material or liquids it changed."""
+def fire_tick(cells, solid, fuel, burn, flammable, seed, tick, plane, cand, facts, stack,
+              ledger, wl, wg, seen, base, stats):
+    """One tick of fire and lava reactions, in place.  Returns the number of cells whose
+    material or liquids it changed.
+
+    wl, wg, seen, base, stats: the lasting row sleep (``rowsleep``).  A row's *sources* (fire
+    and lava cells) make candidates in rows y-1..y+1 whose fate reads rows y-2..y+2, so the
+    row is skipped while seen[y] is newer than wl and wg of those rows.  A candidate that
+    changes or rolls (a chance to ignite that may succeed later) keeps the rows of every
+    source that can reach it, y-1..y+1 around it, awake (seen -1).
+    """
     H = cells.shape[1]
     W = cells.shape[2]
-    nw = words.shape[1]
+    nwr = W >> 3  # whole words of a row
+    key = hash_key(seed, tick)
+    end = base + H + 1  # the stamp of phase 2's writes (after every row's visit)
     n = 0
     # ---- phase 1a: sources (fire, lava) and their 4-neighbours are the candidates
-    for j in range(nw + 1):  # whole words (8 cells), then the tail
-        if j < nw:
-            if words[L_LAVA, j] == 0 and not has_byte(words[L_MAT, j], FIRE_WORD):
-                continue
-            lo = 8 * j
-            hi = lo + 8
-        else:
-            lo = 8 * nw
-            hi = H * W
-        for c in range(lo, hi):
-            y = c // W
-            x = c - y * W
-            if cells[L_MAT, y, x] != FIRE and cells[L_LAVA, y, x] == 0:
-                continue
-            for k in range(5):
-                yy = y
-                xx = x
-                if k == 1:
-                    yy = y - 1
-                elif k == 2:
-                    xx = x + 1
-                elif k == 3:
-                    yy = y + 1
-                elif k == 4:
-                    xx = x - 1
-                if yy < 0 or yy >= H or xx < 0 or xx >= W:
+    for y in range(H):
+        now = base + 1 + y
+        sy = seen[y]
+        awake = False
+        for r in range(y - 2, y + 3):
+            if 0 <= r < H and (sy <= wl[r] or sy <= wg[r]):
+                awake = True
+                break
+        if not awake:
+            continue  # asleep: nothing its sources' candidates read was written since
+        seen[y] = now
+        # The whole row first, branch-free (vectorised): no lava and no fire byte -> none.
+        l64 = cells[L_LAVA, y, : nwr * 8].view(np.int64)
+        m64 = cells[L_MAT, y, : nwr * 8].view(np.int64)
+        acc = 0
+        for k in range(nwr):
+            acc |= l64[k] | (~((m64[k] ^ FIRE_WORD) + NIB) & BIT4)
+        tail = 0
+        for x in range(nwr * 8, W):
+            if cells[L_MAT, y, x] == FIRE or cells[L_LAVA, y, x] != 0:
+                tail = 1
+        if acc == 0 and tail == 0:
+            continue
+        for j in range(nwr + 1):  # whole words (8 cells), then the tail
+            if j < nwr:
+                if l64[j] == 0 and (~((m64[j] ^ FIRE_WORD) + NIB) & BIT4) == 0:
                     continue
-                if plane[yy, xx] != 0:
+                lo = 8 * j
+                hi = lo + 8
+            else:
+                lo = 8 * nwr
+                hi = W
+            for x in range(lo, hi):
+                if cells[L_MAT, y, x] != FIRE and cells[L_LAVA, y, x] == 0:
                     continue
-                m = int(cells[L_MAT, yy, xx])
-                if solid[m] != 0 and m != WOOD:
-                    continue  # rock, dirt, ...: nothing here can change
-                if m == AIR and (cells[L_WATER, yy, xx] == 0 and cells[L_OIL, yy, xx] == 0
-                                 and cells[L_LAVA, yy, xx] == 0 and cells[L_GAS, yy, xx] == 0):
-                    continue  # empty air: nothing to boil, burn or freeze
-                cand[n] = yy * W + xx
-                facts[n] = 0
-                n += 1
-                plane[yy, xx] = n
+                for k in range(5):
+                    yy = y
+                    xx = x
+                    if k == 1:
+                        yy = y - 1
+                    elif k == 2:
+                        xx = x + 1
+                    elif k == 3:
+                        yy = y + 1
+                    elif k == 4:
+                        xx = x - 1
+                    if yy < 0 or yy >= H or xx < 0 or xx >= W:
+                        continue
+                    if plane[yy, xx] != 0:
+                        continue
+                    m = int(cells[L_MAT, yy, xx])
+                    if solid[m] != 0 and m != WOOD:
+                        continue  # rock, dirt, ...: nothing here can change
+                    if m == AIR and (cells[L_WATER, yy, xx] == 0 and cells[L_OIL, yy, xx] == 0
+                                     and cells[L_LAVA, yy, xx] == 0 and cells[L_GAS, yy, xx] == 0):
+                        continue  # empty air: nothing to boil, burn or freeze
+                    cand[n] = yy * W + xx
+                    facts[n] = 0
+                    n += 1
+                    plane[yy, xx] = n
     if n == 0:
         return 0
     # ---- phase 1b: facts from the untouched world
@@ -164,8 +201,11 @@ def fire_tick(cells, words, solid, fuel, burn, flammable, seed, tick, plane, can
                 chance = int(flammable[OIL])
             if gas > 0 and int(flammable[GAS]) > chance:
                 chance = int(flammable[GAS])
+        hc = -1  # hash_cell(key, x, y), made at the first roll
         if chance > 0 and lav > 0:
-            if (hash5(seed, tick, x, y, PURPOSE_IGNITE) & 255) < chance:
+            hc = hash_cell(key, x, y)
+            f |= ROLLED
+            if (hash_purpose(hc, PURPOSE_IGNITE) & 255) < chance:
                 f |= IGNITE
         for k in range(1, 5):
             yy = y
@@ -194,7 +234,10 @@ def fire_tick(cells, words, solid, fuel, burn, flammable, seed, tick, plane, can
                 if cells[L_OIL, yy, xx] == 0 and cells[L_GAS, yy, xx] == 0:
                     f |= T_DOUSE
             if src and chance > 0 and (f & IGNITE) == 0:
-                if (hash5(seed, tick, x, y, PURPOSE_IGNITE + k) & 255) < chance:
+                if hc < 0:
+                    hc = hash_cell(key, x, y)
+                f |= ROLLED
+                if (hash_purpose(hc, PURPOSE_IGNITE + k) & 255) < chance:
                     f |= IGNITE
         facts[i] = f
         # cells burning gas this tick seed the gas chain
@@ -251,6 +294,11 @@ def fire_tick(cells, words, solid, fuel, burn, flammable, seed, tick, plane, can
         lav = int(cells[L_LAVA, y, x])
         stm = int(cells[L_STEAM, y, x])
         gas = int(cells[L_GAS, y, x])
+        if (f & ROLLED) != 0:
+            # Pending: every source that can reach this cell lies in rows y-1..y+1.
+            stats[1] += 1
+            for r in range(y - 1 if y > 0 else 0, y + 2 if y + 2 <= H else H):
+                seen[r] = -1
         if not ((lav > 0 and (f & T_WATER) != 0) or m == FIRE or (f & IGNITE) != 0
                 or (wat > 0 and (f & (T_LAVA | T_DOUSE)) != 0)):
             continue  # no rule applies (most cells of a lava lake)
@@ -259,6 +307,9 @@ def fire_tick(cells, words, solid, fuel, burn, flammable, seed, tick, plane, can
         wat0 = wat
         oil0 = oil
         lav0 = lav
+        stm0 = stm
+        gas0 = gas
+        tmr0 = tmr
         if lav > 0 and (f & T_WATER) != 0:
             if wat == 0 and oil == 0 and stm == 0 and gas == 0:
                 ledger[LAVA, 1] += lav
@@ -267,6 +318,9 @@ def fire_tick(cells, words, solid, fuel, burn, flammable, seed, tick, plane, can
                 cells[L_TIMER, y, x] = 0
                 cells[L_FLAGS, y, x] = 0
                 writes += 1
+                wl[y] = end
+                wg[y] = end
+                stats[0] += 1
                 continue
             lav -= 1
             ledger[LAVA, 1] += 1
@@ -312,6 +366,11 @@ def fire_tick(cells, words, solid, fuel, burn, flammable, seed, tick, plane, can
             cells[L_FLAGS, y, x] = int(cells[L_FLAGS, y, x]) & DRY_KEEP
         if m != m0 or wat != wat0 or oil != oil0 or lav != lav0:
             writes += 1
+        if (m != m0 or wat != wat0 or oil != oil0 or lav != lav0 or stm != stm0 or gas != gas0
+                or tmr != tmr0):
+            wl[y] = end
+            wg[y] = end
+            stats[0] += 1
     return writes
 
 
@@ -322,10 +381,7 @@ _fire_tick_py = None
 def _python_tick():
     global _fire_tick_py
     if _fire_tick_py is None:
-        from inprofundis_tui.core import hashing
-
-        _fire_tick_py = rebind(fire_tick, "fire_tick_py", hash5=hashing.hash5,
-                               has_byte=bytescan.has_byte_py)
+        _fire_tick_py = rebind(fire_tick, "fire_tick_py", **PY_HASH)
     return _fire_tick_py
 
 
@@ -347,6 +403,7 @@ def run(ctx) -> int:
     sim = ctx.sim
     plane, cand, facts, stack = _scratch(sim)
     fn = fire_tick_jit if sim.engine == "numba" else _python_tick()
-    cells = sim.world.cells
-    return int(fn(cells, bytescan.words(cells), sim._solid, M.FUEL, M.BURN, M.FLAMMABLE,
-                  sim.seed32, ctx.tick, plane, cand, facts, stack, sim.ledger))
+    rs = RS.rows_of(ctx)
+    return int(fn(sim.world.cells, sim._solid, M.FUEL, M.BURN, M.FLAMMABLE, sim.seed32,
+                  ctx.tick, plane, cand, facts, stack, sim.ledger, rs.wl, rs.wg,
+                  rs.seen_for("fire"), rs.begin_pass(), rs.stats))

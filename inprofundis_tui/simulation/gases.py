@@ -50,7 +50,16 @@ import numpy as np
 
 from inprofundis_tui.core import hashing
 from inprofundis_tui.core import materials as M
-from inprofundis_tui.simulation.hashjit import hash5, leading_zeros, trailing_zeros
+from inprofundis_tui.simulation import rowsleep as RS
+from inprofundis_tui.simulation.hashjit import (
+    PY_HASH,
+    hash_at,
+    hash_cell,
+    hash_key,
+    hash_purpose,
+    leading_zeros,
+    trailing_zeros,
+)
 from inprofundis_tui.simulation.jitconfig import kernel, rebind
 
 CAP = M.CAPACITY
@@ -64,23 +73,34 @@ CONDENSE_CHANCE = 2
 LOW_BITS = 0x0101010101010101
 
 
-def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger):
+def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger, wl, wg, seen,
+             base, stats):
     """Advance steam and gas by one tick, in place; returns the writes to liquid layers.
 
     mat, steam, gas, water, oil, lava: uint8 (H, W).  solid: uint8 per material id.
     mark: int64 (W,) scratch.  ledger: int64 (NFLUID, 2) (created, destroyed), added to.
+    wl, wg, seen, base, stats: the lasting row sleep (``rowsleep``).  Row y reads rows y-1 and
+    y (every layer but flags and timer), so it is skipped while seen[y] is newer than wl and
+    wg of both.  A row holding steam that rolled to condense is *pending* (seen -1): the roll
+    may succeed on a later tick.
     """
     H = steam.shape[0]
     W = steam.shape[1]
     nwords = W >> 3
     nwall = (W + 7) >> 3
+    key = hash_key(seed, tick)
     writes = 0
     for i in range(W):
         mark[i] = 0
     stamp = 0
     for y in range(H):
         stamp += 1
+        now = base + 1 + y  # this row's visit stamp (rows visited top-down)
         has_above = y > 0
+        sy = seen[y]
+        if sy > wl[y] and sy > wg[y] and (not has_above or (sy > wl[y - 1] and sy > wg[y - 1])):
+            continue  # asleep: nothing it reads was written since it last did nothing
+        seen[y] = now
         ya = y - 1 if has_above else y  # row views above alias row y on the top row,
         sr = steam[y]  # where has_above guards every use
         gr = gas[y]
@@ -93,6 +113,16 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger)
         lr = lava[y]
         s64 = steam[y, : nwords * 8].view(np.int64)
         g64 = gas[y, : nwords * 8].view(np.int64)
+        # The whole row first, branch-free (vectorised): no gas at all -> nothing to do.
+        acc = 0
+        for k in range(nwords):
+            acc |= s64[k] | g64[k]
+        for xx in range(nwords * 8, W):
+            acc |= sr[xx] | gr[xx]
+        if acc == 0:
+            continue
+        wrote = 0  # bit 0: row y's gases, bit 1: the row above's, bit 2: row y's water
+        rolled = False
         rtl = ((y + tick) & 1) == 1
         for wi in range(nwall):
             wj = nwall - 1 - wi if rtl else wi
@@ -133,14 +163,16 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger)
                 if s > 0:
                     room = CAP - int(wr[x]) - int(orow[x]) - int(lr[x])
                     if room > 0:
-                        h = hash5(seed, tick, x, y, PURPOSE_CONDENSE)
+                        rolled = True
+                        hc = hash_cell(key, x, y)
+                        h = hash_purpose(hc, PURPOSE_CONDENSE)
                         c = 0
                         n = s if s < 4 else 4
                         for i in range(n):
                             if ((h >> (8 * i)) & 255) < CONDENSE_CHANCE:
                                 c += 1
                         if s > 4:
-                            h = hash5(seed, tick, x, y, PURPOSE_CONDENSE_MORE)
+                            h = hash_purpose(hc, PURPOSE_CONDENSE_MORE)
                             for i in range(s - 4):
                                 if ((h >> (8 * i)) & 255) < CONDENSE_CHANCE:
                                     c += 1
@@ -153,6 +185,7 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger)
                             ledger[STEAM, 1] += c
                             ledger[WATER, 0] += c
                             writes += 1
+                            wrote |= 5
                             if s + g == 0:
                                 continue
 
@@ -168,6 +201,7 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger)
                         g -= mg
                         sr[x] = s
                         gr[x] = g
+                        wrote |= 3
                         if s + g == 0:
                             continue
 
@@ -215,7 +249,7 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger)
                     if hl < 0 and hr < 0:
                         continue
                     if hl >= 0 and hr >= 0:
-                        go_right = (hash5(seed, tick, x, y, PURPOSE_TIE) & 1) == 1
+                        go_right = (hash_at(key, x, y, PURPOSE_TIE) & 1) == 1
                     else:
                         go_right = hr >= 0
                     h = hr if go_right else hl
@@ -226,6 +260,7 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger)
                         gr[x] = g - 1
                         gr[h] = int(gr[h]) + 1
                     mark[h] = stamp
+                    wrote |= 1
                     continue
 
                 # One unit at a time to the lower side that can take it (gradient >= 2); with
@@ -254,7 +289,7 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger)
                                 cl = False
                             else:
                                 if not pref_known:
-                                    pref_right = (hash5(seed, tick, x, y, PURPOSE_TIE) & 1) == 1
+                                    pref_right = (hash_at(key, x, y, PURPOSE_TIE) & 1) == 1
                                     pref_known = True
                                 if pref_right:
                                     cl = False
@@ -289,12 +324,24 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger)
                     sr[x + 1] = int(sr[x + 1]) + rs
                     gr[x + 1] = int(gr[x + 1]) + rg
                     mark[x + 1] = stamp
+                if gl + gright > 0:
+                    wrote |= 1
+        if wrote != 0:
+            stats[0] += 1
+            wg[y] = now
+            if (wrote & 2) != 0:
+                wg[y - 1] = now
+            if (wrote & 4) != 0:
+                wl[y] = now
+        if rolled:
+            stats[1] += 1
+            seen[y] = -1  # a roll that failed may succeed later: keep visiting
     return writes
 
 
 gas_tick_jit = kernel(gas_tick)
 #: The python engine: the same source, its hash bound to the plain-Python twin.
-gas_tick_py = rebind(gas_tick, "gas_tick_py", hash5=hashing.hash5,
+gas_tick_py = rebind(gas_tick, "gas_tick_py", **PY_HASH,
                      leading_zeros=hashing.leading_zeros64, trailing_zeros=hashing.trailing_zeros64)
 
 
@@ -306,5 +353,7 @@ def run(ctx) -> int:
     if mark is None or mark.shape[0] != wd.width:
         mark = sim.scratch["gases.mark"] = np.zeros(wd.width, np.int64)
     fn = gas_tick_jit if sim.engine == "numba" else gas_tick_py
+    rs = RS.rows_of(ctx)
     return int(fn(wd.mat, wd.steam, wd.gas, wd.water, wd.oil, wd.lava, sim._solid, sim.seed32,
-                  ctx.tick, mark, sim.ledger))
+                  ctx.tick, mark, sim.ledger, rs.wl, rs.wg, rs.seen_for("gases"),
+                  rs.begin_pass(), rs.stats))

@@ -43,7 +43,8 @@ import numpy as np
 from inprofundis_tui.core import hashing
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import FLUID_LAYERS, LAYER_INDEX
-from inprofundis_tui.simulation.hashjit import hash5, leading_zeros, trailing_zeros
+from inprofundis_tui.simulation import rowsleep as RS
+from inprofundis_tui.simulation.hashjit import PY_HASH, hash_at, hash_key, leading_zeros, trailing_zeros
 from inprofundis_tui.simulation.jitconfig import kernel, rebind
 
 AIR = M.AIR
@@ -71,12 +72,15 @@ PAT_SAND = M.SAND * _LOW
 PAT_BOULDER = M.BOULDER * _LOW
 
 
-def granular_tick(cells, solid, falls, seed, tick, hits, out):
+def granular_tick(cells, solid, falls, seed, tick, hits, out, wl, wg, seen, base, stats):
     """Advance sand and boulders by one tick, in place.
 
     cells: uint8 (L, H, W) every layer.  solid, falls: uint8 per material id.
     hits: int64 (>= H*W,) scratch; out: int64 (2,) scratch.  On return out[0] = number of
     impacts written to hits[:out[0]], each ((y * W + x) * 16 + material) of the cell hit.
+    wl, wg, seen, base, stats: the lasting row sleep (``rowsleep``): row y reads rows y and
+    y+1 (mat and flags), so it is skipped while seen[y] is newer than wl of both; the rows a
+    move writes get stamp base + 1 + (scan index), all of their layers.
     Returns the number of writes to mat and the fluid layers.
     """
     mat = cells[0]
@@ -86,13 +90,30 @@ def granular_tick(cells, solid, falls, seed, tick, hits, out):
     W = mat.shape[1]
     nwords = W >> 3
     nwall = (W + 7) >> 3
+    key = hash_key(seed, tick)
     writes = 0
     nh = 0
     for y in range(H - 1, -1, -1):
+        now = base + H - y  # this row's visit stamp (rows visited bottom-up)
         has_below = y + 1 < H
+        sy = seen[y]
+        if sy > wl[y] and (not has_below or sy > wl[y + 1]):
+            continue  # asleep: nothing it reads was written since it last did nothing
+        seen[y] = now
         mr = mat[y]
         fr = flags[y]
         m64 = mat[y, : nwords * 8].view(np.int64)
+        # The whole row first, branch-free (vectorised): no sand, no boulder -> nothing to do.
+        acc = 0
+        for k in range(nwords):
+            v = m64[k]
+            acc |= ~((v ^ PAT_SAND) + _NIB) | ~((v ^ PAT_BOULDER) + _NIB)
+        tailf = 0
+        for xx in range(nwords * 8, W):
+            tailf |= falls[mr[xx]]
+        if (acc & _BIT4) == 0 and tailf == 0:
+            continue
+        wrote = 0  # bit 0: row y written, bit 1: row y + 1
         rtl = ((y + tick) & 1) == 1
         for wi in range(nwall):
             wj = nwall - 1 - wi if rtl else wi
@@ -137,7 +158,7 @@ def granular_tick(cells, solid, falls, seed, tick, hits, out):
                             okr = (x + 1 < W and solid[mr[x + 1]] == 0
                                    and solid[mat[y + 1, x + 1]] == 0)
                             if okl and okr:
-                                if (hash5(seed, tick, x, y, PURPOSE_SIDE) & 1) == 1:
+                                if (hash_at(key, x, y, PURPOSE_SIDE) & 1) == 1:
                                     tx = x + 1
                                 else:
                                     tx = x - 1
@@ -148,6 +169,7 @@ def granular_tick(cells, solid, falls, seed, tick, hits, out):
                 if tx < 0:
                     if (f & FALLING) != 0:
                         fr[x] = f & ~FALLING  # at rest now
+                        wrote |= 1
                     continue
                 # 3. swap with the target: its fluids move up into the cell left behind.
                 ty = y + 1
@@ -161,13 +183,21 @@ def granular_tick(cells, solid, falls, seed, tick, hits, out):
                 timer[ty, tx] = timer[y, x]
                 timer[y, x] = 0
                 writes += 2
+                wrote |= 3
+        if wrote != 0:
+            stats[0] += 1
+            wl[y] = now
+            if (wrote & 2) != 0:
+                wl[y + 1] = now
+                wg[y] = now  # the gases of the target came up
+                wg[y + 1] = now
     out[0] = nh
     return writes
 
 
 granular_tick_jit = kernel(granular_tick)
 #: The python engine: the same source, its hash bound to the plain-Python twin.
-granular_tick_py = rebind(granular_tick, "granular_tick_py", hash5=hashing.hash5,
+granular_tick_py = rebind(granular_tick, "granular_tick_py", **PY_HASH,
                           leading_zeros=hashing.leading_zeros64,
                           trailing_zeros=hashing.trailing_zeros64)
 
@@ -184,7 +214,9 @@ def run(ctx) -> int:
         sim.scratch["granular.out"] = np.zeros(2, np.int64)
     out = sim.scratch["granular.out"]
     fn = granular_tick_jit if sim.engine == "numba" else granular_tick_py
-    writes = int(fn(wd.cells, sim._solid, M.FALLS, sim.seed32, ctx.tick, hits, out))
+    rs = RS.rows_of(ctx)
+    writes = int(fn(wd.cells, sim._solid, M.FALLS, sim.seed32, ctx.tick, hits, out, rs.wl,
+                    rs.wg, rs.seen_for("granular"), rs.begin_pass(), rs.stats))
     nh = int(out[0])
     if nh:
         h = hits[:nh]

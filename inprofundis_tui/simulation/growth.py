@@ -24,9 +24,11 @@ from __future__ import annotations
 
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import LAYER_INDEX
+import numpy as np
+
 from inprofundis_tui.simulation import bytescan
-from inprofundis_tui.simulation.bytescan import has_byte
-from inprofundis_tui.simulation.hashjit import hash5
+from inprofundis_tui.simulation import rowsleep as RS
+from inprofundis_tui.simulation.hashjit import PY_HASH, hash_at, hash_key
 from inprofundis_tui.simulation.jitconfig import kernel, rebind
 
 L_MAT = LAYER_INDEX["mat"]
@@ -39,68 +41,103 @@ ROCK = M.ROCK
 DIRT = M.DIRT
 MOSS = M.MOSS
 MOSS_WORD = bytescan.repeat(MOSS)
+# Which bytes of an int64 word of material ids equal MOSS (ids < 16; see ``granular``).
+assert M.NCELL <= 16
+NIB = 0x0F * bytescan.LOW
+BIT4 = 0x10 * bytescan.LOW
 PENDING = 255  # a mark inside the pass only (never a material id: NCELL < 255)
 
 PURPOSE_GROW = 50
 GROW_CHANCE = 8  # in 1024 per tick: moss spreads slowly
 
 
-def growth_tick(cells, words, seed, tick, grown):
-    """One tick of moss growth, in place.  ``words``: ``bytescan.words(cells)``.  Returns the
-    number of cells that became moss."""
+def growth_tick(cells, seed, tick, grown, wl, seen, base, stats):
+    """One tick of moss growth, in place.  Returns the number of cells that became moss.
+
+    wl, seen, base, stats: the lasting row sleep (``rowsleep``).  A row's moss reaches targets
+    in rows y-1..y+1 whose tests read rows y-2..y+2 (mat and liquids), so the row is skipped
+    while seen[y] is newer than wl of those rows.  A row whose moss rolled for a target is
+    pending (seen -1): the roll may succeed on a later tick."""
     H = cells.shape[1]
     W = cells.shape[2]
-    nw = words.shape[1]
+    nwr = W >> 3
+    key = hash_key(seed, tick)
+    end = base + H + 1  # the stamp of the conversions (after every row's visit)
     n = 0
-    for j in range(nw + 1):  # whole words, then the tail
-        if j < nw:
-            if not has_byte(words[L_MAT, j], MOSS_WORD):
-                continue
-            lo = 8 * j
-            hi = lo + 8
-        else:
-            lo = 8 * nw
-            hi = H * W
-        for c in range(lo, hi):
-            y = c // W
-            x = c - y * W
-            if cells[L_MAT, y, x] != MOSS:
-                continue
-            for dy in range(-1, 2):
-                ty = y + dy
-                if ty < 0 or ty >= H:
+    for y in range(H):
+        now = base + 1 + y
+        sy = seen[y]
+        awake = False
+        for r in range(y - 2, y + 3):
+            if 0 <= r < H and sy <= wl[r]:
+                awake = True
+                break
+        if not awake:
+            continue  # asleep: nothing its moss's targets read was written since
+        seen[y] = now
+        m64 = cells[L_MAT, y, : nwr * 8].view(np.int64)
+        acc = 0  # the whole row first, branch-free (vectorised): any moss at all?
+        for k in range(nwr):
+            acc |= ~((m64[k] ^ MOSS_WORD) + NIB) & BIT4
+        for x in range(nwr * 8, W):
+            if cells[L_MAT, y, x] == MOSS:
+                acc = 1
+        if acc == 0:
+            continue
+        rolled = False
+        for j in range(nwr + 1):  # whole words, then the tail
+            if j < nwr:
+                if (~((m64[j] ^ MOSS_WORD) + NIB) & BIT4) == 0:
                     continue
-                for dx in range(-1, 2):
-                    tx = x + dx
-                    if tx < 0 or tx >= W or cells[L_MAT, ty, tx] != AIR:
+                lo = 8 * j
+                hi = lo + 8
+            else:
+                lo = 8 * nwr
+                hi = W
+            for x in range(lo, hi):
+                if cells[L_MAT, y, x] != MOSS:
+                    continue
+                for dy in range(-1, 2):
+                    ty = y + dy
+                    if ty < 0 or ty >= H:
                         continue
-                    if (cells[L_WATER, ty, tx] != 0 or cells[L_OIL, ty, tx] != 0
-                            or cells[L_LAVA, ty, tx] != 0):
-                        continue
-                    surface = False
-                    damp = False
-                    for ey in range(ty - 1, ty + 2):
-                        if ey < 0 or ey >= H:
+                    for dx in range(-1, 2):
+                        tx = x + dx
+                        if tx < 0 or tx >= W or cells[L_MAT, ty, tx] != AIR:
                             continue
-                        for ex in range(tx - 1, tx + 2):
-                            if ex < 0 or ex >= W:
+                        if (cells[L_WATER, ty, tx] != 0 or cells[L_OIL, ty, tx] != 0
+                                or cells[L_LAVA, ty, tx] != 0):
+                            continue
+                        surface = False
+                        damp = False
+                        for ey in range(ty - 1, ty + 2):
+                            if ey < 0 or ey >= H:
                                 continue
-                            if cells[L_WATER, ey, ex] != 0:
-                                damp = True
-                            if ey == ty or ex == tx:  # a 4-neighbour (or T itself: air)
-                                em = cells[L_MAT, ey, ex]
-                                if em == ROCK or em == DIRT:
-                                    surface = True
-                    if not (surface and damp):
-                        continue
-                    if (hash5(seed, tick, tx, ty, PURPOSE_GROW) & 1023) < GROW_CHANCE:
-                        cells[L_MAT, ty, tx] = PENDING
-                        grown[n] = ty * W + tx
-                        n += 1
+                            for ex in range(tx - 1, tx + 2):
+                                if ex < 0 or ex >= W:
+                                    continue
+                                if cells[L_WATER, ey, ex] != 0:
+                                    damp = True
+                                if ey == ty or ex == tx:  # a 4-neighbour (or T itself: air)
+                                    em = cells[L_MAT, ey, ex]
+                                    if em == ROCK or em == DIRT:
+                                        surface = True
+                        if not (surface and damp):
+                            continue
+                        rolled = True
+                        if (hash_at(key, tx, ty, PURPOSE_GROW) & 1023) < GROW_CHANCE:
+                            cells[L_MAT, ty, tx] = PENDING
+                            grown[n] = ty * W + tx
+                            n += 1
+        if rolled:
+            seen[y] = -1  # a roll that failed may succeed later: keep visiting
+            stats[1] += 1
     for i in range(n):
         c = int(grown[i])
         y = c // W
         cells[L_MAT, y, c - y * W] = MOSS
+        wl[y] = end
+        stats[0] += 1
     return n
 
 
@@ -111,21 +148,18 @@ _growth_tick_py = None
 def _python_tick():
     global _growth_tick_py
     if _growth_tick_py is None:
-        from inprofundis_tui.core import hashing
-
-        _growth_tick_py = rebind(growth_tick, "growth_tick_py", hash5=hashing.hash5,
-                                 has_byte=bytescan.has_byte_py)
+        _growth_tick_py = rebind(growth_tick, "growth_tick_py", **PY_HASH)
     return _growth_tick_py
 
 
 def run(ctx) -> int:
     """The ``growth`` pass of ``simulation.passes``."""
-    import numpy as np
-
     sim = ctx.sim
     wd = sim.world
     grown = sim.scratch.get("growth")
     if grown is None or grown.shape[0] != wd.width * wd.height:
         grown = sim.scratch["growth"] = np.zeros(wd.width * wd.height, np.int64)
     fn = growth_tick_jit if sim.engine == "numba" else _python_tick()
-    return int(fn(wd.cells, bytescan.words(wd.cells), sim.seed32, ctx.tick, grown))
+    rs = RS.rows_of(ctx)
+    return int(fn(wd.cells, sim.seed32, ctx.tick, grown, rs.wl, rs.seen_for("growth"),
+                  rs.begin_pass(), rs.stats))

@@ -102,7 +102,8 @@ import numpy as np
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import FLUID_LAYERS
 from inprofundis_tui.simulation import water as Wk
-from inprofundis_tui.simulation.hashjit import hash5, leading_zeros, trailing_zeros
+from inprofundis_tui.simulation import rowsleep as RS
+from inprofundis_tui.simulation.hashjit import PY_HASH, hash_at, hash_key, leading_zeros, trailing_zeros
 from inprofundis_tui.simulation.jitconfig import kernel, rebind
 
 RULES_CLASSIC = Wk.RULES_CLASSIC
@@ -139,12 +140,14 @@ FULL8 = Wk.FULL8
 LOW_BITS = Wk.LOW_BITS
 
 
-def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
+def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wl, seen, base, stats):
     """Advance the water, oil and lava of one world by one tick, in place.
 
     mat, flags: uint8 (H, W).  liq: uint8 (3, H, W), the water, oil and lava layers (indexed by
     fluid id).  solid: uint8 per material id.  visc: int64 (4,) viscosity per liquid id + air.
-    mark: int64 (W,) scratch.  Returns the number of moves made (writes to liquid layers).
+    mark: int64 (W,) scratch.  wl, seen, base, stats: the lasting row sleep (``rowsleep``):
+    row y reads rows y and y+1 (mat, liquids, flags), so it is skipped while seen[y] is newer
+    than wl of both.  Returns the number of moves made (writes to liquid layers).
     """
     H = liq.shape[1]
     W = liq.shape[2]
@@ -156,9 +159,15 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
     for i in range(W):
         mark[i] = 0
     stamp = 0
+    key = hash_key(seed, tick)
     for y in range(H - 1, -1, -1):
         stamp += 1
+        now = base + H - y  # this row's visit stamp (rows visited bottom-up)
         has_below = y + 1 < H
+        sy = seen[y]
+        if sy > wl[y] and (not has_below or sy > wl[y + 1]):
+            continue  # asleep: nothing it reads was written since it last did nothing
+        seen[y] = now
         yb = y + 1 if has_below else y  # aliases row y on the last row; has_below guards it
         ww = liq[WATER, y, : nwords * 8].view(np.int64)
         ow = liq[OIL, y, : nwords * 8].view(np.int64)
@@ -172,16 +181,20 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
         # (water over water or lava), and no move can bring oil or lava in: the interfaces
         # would find exactly what the top surface found, so only the top is evaluated -- the
         # water kernel's work, no more.
+        # (Branch-free, vectorised; the same loop finds a row holding no liquid at all.  On the
+        # last row the "below" views alias row y, whose oil counts anyway.)
         other = 0
+        anyl = 0
         for k in range(nwords):
-            other |= ow[k] | lw[k]
-            if has_below:
-                other |= bow[k]
+            other |= ow[k] | lw[k] | bow[k]
+            anyl |= ww[k] | ow[k] | lw[k]
         for xx in range(nwords * 8, W):
-            other |= liq[OIL, y, xx] | liq[LAVA, y, xx]
-            if has_below:
-                other |= liq[OIL, yb, xx]
+            other |= liq[OIL, y, xx] | liq[LAVA, y, xx] | liq[OIL, yb, xx]
+            anyl |= liq[WATER, y, xx] | liq[OIL, y, xx] | liq[LAVA, y, xx]
+        if anyl == 0:
+            continue  # no liquid in the row: nothing to do
         s_low = 2 if other == 0 else 0  # the lowest surface evaluated
+        wrote = 0  # bit 0: row y written, bit 1: row y + 1, bit 2: decided on a mark
         rtl = ((y + tick) & 1) == 1
         for wi in range(nw):
             wj = nw - 1 - wi if rtl else wi
@@ -257,6 +270,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                     if bt < CAP and (bt > 0 or solid[mat[yb, x]] == 0):
                         room = CAP - bt
                         writes += 1
+                        wrote |= 3
                         if t <= room:
                             liq[WATER, yb, x] = bw + cw
                             liq[OIL, yb, x] = bo + co
@@ -285,7 +299,11 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                         liq[OIL, y, x] = co
                         liq[LAVA, y, x] = cl
                         bt = CAP
-                    if bt == CAP and mark[x] != stamp - 1:
+                    if bt == CAP and mark[x] == stamp - 1:
+                        # No exchange with a cell that received liquid this tick: a decision
+                        # made on this tick's marks, so the row must be visited again.
+                        wrote |= 4
+                    elif bt == CAP:
                         # heaviest here (bottom of this stack), lightest there (its top)
                         if cl > 0:
                             hc = LAVA
@@ -321,6 +339,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                             liq[hc, yb, x] = there_h + k
                             mark[x] = stamp  # received risen units: the row above leaves them
                             writes += 1
+                            wrote |= 3
                             continue
 
                 # -- step 3: below is solid or full.  The neighbours' amounts, read once.
@@ -432,7 +451,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                             if (f & HAS_DIR) != 0:
                                 go_right = (f & DIR_RIGHT) != 0
                             else:
-                                go_right = (hash5(seed, tick, x, y, purpose) & 1) == 1
+                                go_right = (hash_at(key, x, y, purpose) & 1) == 1
                         else:
                             go_right = hr >= 0
                         h = hr if go_right else hl
@@ -453,7 +472,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                             elif (f & HAS_DIR) != 0:
                                 go_right = (f & DIR_RIGHT) != 0
                             else:
-                                go_right = (hash5(seed, tick, x, y, purpose) & 1) == 1
+                                go_right = (hash_at(key, x, y, purpose) & 1) == 1
                         else:
                             go_right = okr
                         h = x + 1 if go_right else x - 1
@@ -476,9 +495,11 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                             wait = (f >> WAIT_SHIFT) & 3
                             if wait < vv - 1:
                                 flags[y, x] = (f & KEEP_NOT_WAIT) | ((wait + 1) << WAIT_SHIFT)
+                                wrote |= 1
                                 break  # viscous: this turn is spent waiting
                         dflag = HAS_DIR | DIR_RIGHT if go_right else HAS_DIR
                         writes += 1
+                        wrote |= 1
                         if cu == WATER:
                             liq[WATER, y, x] = cw - 1
                             liq[WATER, y, h] = hw + 1
@@ -507,6 +528,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                         wait = (f >> WAIT_SHIFT) & 3
                         if wait < vv - 1:
                             flags[y, x] = (f & KEEP_NOT_WAIT) | ((wait + 1) << WAIT_SHIFT)
+                            wrote |= 1
                             break
                         f = f & KEEP_NOT_WAIT
                     amt = co if cu == OIL else (cw if cu == WATER else cl)
@@ -541,7 +563,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                                             pref_right = (f & DIR_RIGHT) != 0
                                         else:
                                             pref_right = (
-                                                hash5(seed, tick, x, y, PURPOSE_TIE) & 1
+                                                hash_at(key, x, y, PURPOSE_TIE) & 1
                                             ) == 1
                                         pref_known = True
                                     if pref_right:
@@ -559,6 +581,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                             else:
                                 break
                     writes += 1
+                    wrote |= 1
                     liq[cu, y, x] = amt - gl - gr
                     if gl > 0:
                         liq[cu, y, x - 1] = int(liq[cu, y, x - 1]) + gl
@@ -577,6 +600,14 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                     elif vv > 1:
                         flags[y, x] = f  # a fork keeps the cell's flag, minus the wait
                     break
+        if (wrote & 3) != 0:
+            stats[0] += 1
+            wl[y] = now
+            if (wrote & 2) != 0:
+                wl[y + 1] = now
+        if (wrote & 4) != 0:
+            seen[y] = -1
+            stats[1] += 1
     return writes
 
 
@@ -596,7 +627,7 @@ def tick_function(classic: bool, engine: str):
         from inprofundis_tui.core import hashing
 
         _PY_TICK[rules] = rebind(
-            liquids_tick, f"liquids_tick_py{rules}", RULES=rules, hash5=hashing.hash5,
+            liquids_tick, f"liquids_tick_py{rules}", RULES=rules, **PY_HASH,
             leading_zeros=hashing.leading_zeros64, trailing_zeros=hashing.trailing_zeros64,
         )
     return _PY_TICK[rules]
@@ -617,14 +648,27 @@ def run(ctx) -> int:
         mark = np.zeros(wd.width, np.int64)
         sim.scratch["liquids_mark"] = mark
     fn = tick_function(sim.classic, sim.engine)
+    rs = RS.rows_of(ctx)
     pressured = 0
     if sim.rules == "pressure":
         # Pressure acts on the water first, as the water pass's pressure tick does, with the
-        # cells holding oil or lava closed to it (simulation/pressure.py).
-        pressured = int(_pressure_fn(sim.engine)(wd.mat, wd.water, wd.oil, wd.lava, wd.flags,
-                                                 sim._solid, sim._segstate))
+        # cells holding oil or lava closed to it (simulation/pressure.py).  It reads only the
+        # rock and the liquids and never the tick: after a pass that moved nothing, it is
+        # skipped (exactly) until some row is written.  The rows it writes are stamped from
+        # ``segstate``'s row counters, which it bumps.
+        base = rs.begin_pass()
+        quiet = sim.scratch.get("liquids.pressure_quiet")
+        if quiet is None:
+            quiet = sim.scratch["liquids.pressure_quiet"] = np.full(1, -1, np.int64)
+        if quiet[0] < 0 or int(rs.wl.max()) >= quiet[0]:
+            pressured = int(_pressure_fn(sim.engine)(wd.mat, wd.water, wd.oil, wd.lava,
+                                                     wd.flags, sim._solid, sim._segstate))
+            absorb = RS.absorb_rows_jit if sim.engine == "numba" else RS.absorb_rows
+            rs.stats[0] += absorb(sim._segstate, rs.rc_seen, rs.wl, base + 1)
+            quiet[0] = base + 1 if pressured == 0 else -1
     return pressured + int(fn(wd.mat, liquid_layers(wd), wd.flags, sim._solid, VISC_TABLE,
-                              sim.seed32, ctx.tick, mark))
+                              sim.seed32, ctx.tick, mark, rs.wl, rs.seen_for("liquids"),
+                              rs.begin_pass(), rs.stats))
 
 
 _PRESSURE_PY = []

@@ -30,6 +30,9 @@ class TickContext:
     sim: object  # the Simulator (world, rules, engine, ledger, hits, scratch)
     tick: int  # the world tick being computed
     tc: int  # this tick's number within the current step call (1, 2, ...)
+    #: The pipeline's lasting sleep (``rowsleep.RowSleep``); None: the pass runs by itself,
+    #: every row awake (``rowsleep.rows_of``).
+    rows: object = None
 
 
 @dataclass(frozen=True)
@@ -44,15 +47,27 @@ class Pass:
 
 
 def _water_pass(ctx: TickContext) -> int:
-    """The water kernel, one tick (its sleep state kept across the call by the engine)."""
+    """The water kernel, one tick.  Its segment sleep lasts across ticks and calls: rows the
+    other passes (or outside writers) wrote since its last run are fed to it as writes first,
+    and the rows it writes (its row counters moved) are stamped for the others after."""
+    from inprofundis_tui.simulation import rowsleep as RS
     from inprofundis_tui.simulation import water as W
 
     sim = ctx.sim
     wd = sim.world
+    rs = RS.rows_of(ctx)
+    base = rs.begin_pass()
+    numba = sim.engine == "numba"
+    (RS.wake_water_jit if numba else RS.wake_water)(sim._segstate, rs.wl, rs.water_clock,
+                                                    rs.rc_seen)
     fn = W.tick_function(sim._rules_id, sim.engine)
     fn(wd.mat, wd.water, wd.flags, sim._solid, sim.seed32, ctx.tick, sim._mark, sim._touch,
        sim._tcnt, sim._segstate, ctx.tc)
-    return 0
+    n = (RS.absorb_rows_jit if numba else RS.absorb_rows)(sim._segstate, rs.rc_seen, rs.wl,
+                                                          base + 1)
+    rs.water_clock = base + rs.height + 1
+    rs.stats[0] += n
+    return n
 
 
 def _liquids_pass(ctx: TickContext) -> int:

@@ -81,3 +81,26 @@ def present(world: World, engine: str = "numba") -> dict[str, bool]:
     for i, m in enumerate(_ACTIVE):
         out[str(M.MATERIALS["name"][m])] = bool(out_mats[i])
     return out
+
+
+_WATER_LAYER = LAYER_NAMES.index("water")
+_FLAGS_LAYER = LAYER_NAMES.index("flags")
+#: The row bits the water kernel can change (it moves water and writes flow flags).
+WATER_ROW_BITS = (1 << _WATER_LAYER) | (1 << _FLAGS_LAYER)
+
+
+def present_rows(world: World, rows, engine: str = "numba") -> dict[str, bool]:
+    """``present``, kept row by row in ``rows`` (a ``rowsleep.RowSleep``): only the rows
+    stamped as written since the last call are rescanned (``rowsleep.row_bits``), then the
+    rows' bits are OR-ed.  Exact as long as every write is stamped (the pipeline's kernels
+    and ``Simulator.invalidate`` do; the fast path keeps its rows' water bits set)."""
+    from inprofundis_tui.simulation import rowsleep as RS
+
+    fn = RS.row_bits_jit if engine == "numba" else RS.row_bits_numpy
+    fn(world.cells, rows.wl, rows.wg, rows.pres_clock, _ACTIVE, rows.rowbits)
+    rows.pres_clock = rows.since()
+    acc = int(np.bitwise_or.reduce(rows.rowbits)) if len(rows.rowbits) else 0
+    out = {name: bool(acc >> k & 1) for k, name in enumerate(LAYER_NAMES) if k > 0}
+    for i, m in enumerate(_ACTIVE):
+        out[str(M.MATERIALS["name"][m])] = bool(acc >> (16 + i) & 1)
+    return out

@@ -1,0 +1,292 @@
+"""Sleep that lasts for the tick pipeline: per-row write clocks and per-pass quiet verdicts.
+
+The water-only fast path sleeps by segments inside ``water.py``; this module gives the other
+passes (liquids, gases, granular, fire, growth), the changed count and the presence scan the
+same property across ticks AND ``step`` calls: a row none of whose inputs was written since a
+pass last found nothing to do in it is skipped, and the result stays bit-identical to a full
+scan (the ``Simulator.always_awake`` oracle).
+
+The state (one ``RowSleep`` per Simulator):
+
+- a *clock*: every pass run takes a range of H + 2 stamps (``begin_pass``), so a stamp orders
+  every row visit and every write of a tick; ``invalidate`` takes a stamp too;
+- ``wl[y]``: the stamp of the last write to row y's mat, liquids, flags or timer; ``wg[y]``: the
+  last write to its gases (steam, gas).  Every pass kernel stamps the rows it writes (the
+  water kernel and the pressure passes write ``segstate``'s row counters instead, absorbed
+  here by ``absorb_rows``);
+- ``seen[p, y]``: the stamp at which pass p last visited row y and found nothing to do *and
+  nothing pending* (-1: never, or something pending).  Pass p reads, for row y, a fixed set of
+  rows (its *halo*: the liquids pass rows y and y+1, the gas pass y-1 and y, ...); it skips
+  row y while ``seen[p, y]`` is newer than every halo row's write stamps.
+
+Why a skipped row is exact: a visit that writes nothing found every cell of the row unable to
+move, and whether a cell moves is a function of the cells its rule reads (all inside the
+halo) -- never of the tick, which only picks a direction among moves that happen either way,
+nor of the scan order (with nothing moving every cell sees the start state).  The rules that
+act by chance (steam condensing, fire lighting, moss growing) report a visit that *rolled* as
+pending, so such a row is never asleep while a roll could still succeed; rules that wait
+(viscosity, fire timers) write their counters, which is a write.
+
+Writes made outside the kernels must be reported (``Simulator.invalidate``): they stamp the
+rows, which wakes every pass that reads them, the snapshot row and the presence row.  The
+water pass of the pipeline keeps its own segment sleep in ``segstate``; writes by other
+passes are fed to it as whole-row writes (``wake_water``), exactly as ``invalidate`` does.
+
+The changed count compares only rows stamped during the tick with a snapshot that is kept
+equal to the world row by row (``sync_rows``, ``diff_rows``); the presence of each layer and
+active material is kept per row (``row_bits``), recomputed for stamped rows only.  A tick in
+which no pass wrote anything and nothing is pending is followed by identical ticks until
+something is written: the engine then skips whole ticks (``quiet``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from inprofundis_tui.simulation.jitconfig import kernel
+
+LOW8 = 0x0101010101010101
+HIGH8 = 0x8080808080808080
+
+
+class RowSleep:
+    """The lasting sleep state of one Simulator's pipeline (see the module doc)."""
+
+    def __init__(self, height: int):
+        self.height = height
+        self.wl = np.zeros(height, np.int64)
+        self.wg = np.zeros(height, np.int64)
+        self.seen: dict[str, np.ndarray] = {}  # pass name -> its verdict stamp per row
+        self.rc_seen = np.zeros(height + 1, np.int64)  # segstate row counters absorbed
+        self.rowbits = np.zeros(height, np.int64)
+        self.stats = np.zeros(2, np.int64)  # [0] rows written, [1] rows left pending
+        self.clock = 1
+        self.water_clock = 0  # rows with wl > it were written since the water pass last ran
+        self.synced = 0  # the snapshot equals the world on rows stamped before this
+        self.pres_clock = 0  # rowbits are valid for rows stamped before this
+        self.quiet = False  # the last tick wrote nothing and left nothing pending
+        self.wake_all()
+
+    def wake_all(self) -> None:
+        """Every row written now and every verdict forgotten (a full scan follows)."""
+        self.clock += 1
+        self.wl[:] = self.clock
+        self.wg[:] = self.clock
+        for v in self.seen.values():
+            v[:] = -1
+        self.quiet = False
+
+    def seen_for(self, name: str) -> np.ndarray:
+        """Pass ``name``'s verdicts (int64 per row; -1: visit the row)."""
+        v = self.seen.get(name)
+        if v is None:
+            v = self.seen[name] = np.full(self.height, -1, np.int64)
+        return v
+
+    def mark_rows(self, y0: int, y1: int) -> None:
+        """Rows [y0, y1) were written outside the kernels."""
+        self.clock += 1
+        self.wl[y0:y1] = self.clock
+        self.wg[y0:y1] = self.clock
+        self.quiet = False
+
+    def begin_pass(self) -> int:
+        """A stamp range for one pass run: the kernel stamps base + 1 ... base + H + 1."""
+        base = self.clock
+        self.clock += self.height + 2
+        return base
+
+    def since(self) -> int:
+        """The first stamp a pass run started now can give."""
+        return self.clock + 1
+
+
+def rows_of(ctx) -> RowSleep:
+    """The context's sleep state, or a throwaway all-awake one (a pass run by itself)."""
+    rs = getattr(ctx, "rows", None)
+    if rs is None:
+        rs = RowSleep(ctx.sim.world.height)
+    return rs
+
+
+# ---------------------------------------------------------------- the water kernel's segments
+def wake_water(segstate, wl, since, rc_seen):
+    """Rows with wl[y] > since were written by other passes or outside: count one write in
+    every segment of each (as ``Simulator.invalidate`` does), so the water kernel's sleeping
+    segments that read them wake.  Returns the number of rows woken."""
+    wcount = segstate[1]
+    rcnt = segstate[5]
+    nseg = wcount.shape[1]
+    n = 0
+    for y in range(wl.shape[0]):
+        if wl[y] > since:
+            for g in range(nseg):
+                wcount[y, g] += 1
+            rcnt[y, 0] += 1
+            rc_seen[y] = rcnt[y, 0]
+            n += 1
+    return n
+
+
+def absorb_rows(segstate, rc_seen, wl, stamp):
+    """Rows the water kernel or a pressure pass wrote (their row counter moved): stamp them.
+    Returns the number of rows."""
+    rcnt = segstate[5]
+    n = 0
+    for y in range(wl.shape[0]):
+        c = rcnt[y, 0]
+        if c != rc_seen[y]:
+            rc_seen[y] = c
+            wl[y] = stamp
+            n += 1
+    return n
+
+
+# ---------------------------------------------------------------- snapshot and changed count
+def sync_rows(cells, snap, wl, wg, since):
+    """snap = cells on every row stamped at or after ``since`` (nothing counted)."""
+    L = cells.shape[0]
+    H = cells.shape[1]
+    for y in range(H):
+        if wl[y] >= since or wg[y] >= since:
+            for k in range(L):
+                snap[k, y, :] = cells[k, y, :]
+
+
+def diff_rows(cells, snap, wl, wg, since):
+    """The number of cells where any layer differs between the world and the snapshot, over
+    the rows stamped at or after ``since`` (the others are equal by construction); those rows
+    of the snapshot become the world's.
+
+    A row is first tested for any change with a branch-free OR of XORs over its 8-cell words
+    (vectorised); a row that changed gets each word's XORs over the layers gathered and the
+    differing cells counted a word at a time (one bit per cell, summed by a multiply)."""
+    L = cells.shape[0]
+    H = cells.shape[1]
+    W = cells.shape[2]
+    nw = W >> 3
+    n = 0
+    acc = np.zeros(nw + 1, np.uint64)
+    for y in range(H):
+        if wl[y] < since and wg[y] < since:
+            continue
+        any_ = np.uint64(0)
+        for k in range(L):
+            a = cells[k, y, : nw * 8].view(np.uint64)
+            b = snap[k, y, : nw * 8].view(np.uint64)
+            for j in range(nw):
+                any_ |= a[j] ^ b[j]
+        tail = 0
+        for x in range(nw * 8, W):
+            for k in range(L):
+                if cells[k, y, x] != snap[k, y, x]:
+                    tail = 1
+        if tail != 0:
+            for x in range(nw * 8, W):
+                d = 0
+                for k in range(L):
+                    if cells[k, y, x] != snap[k, y, x]:
+                        d = 1
+                        snap[k, y, x] = cells[k, y, x]
+                n += d
+        if any_ == 0:
+            continue
+        for j in range(nw):
+            acc[j] = 0
+        for k in range(L):
+            a = cells[k, y, : nw * 8].view(np.uint64)
+            b = snap[k, y, : nw * 8].view(np.uint64)
+            for j in range(nw):
+                v = a[j]
+                acc[j] |= v ^ b[j]
+                b[j] = v
+        for j in range(nw):
+            d = acc[j]
+            if d != 0:
+                t = d | (d >> np.uint64(4))
+                t |= t >> np.uint64(2)
+                t |= t >> np.uint64(1)
+                t &= np.uint64(LOW8)  # one bit per differing cell
+                n += int((t * np.uint64(LOW8)) >> np.uint64(56))
+    return n
+
+
+sync_rows_jit = kernel(sync_rows)
+diff_rows_jit = kernel(diff_rows)
+wake_water_jit = kernel(wake_water)
+absorb_rows_jit = kernel(absorb_rows)
+
+
+def _stamped(wl, wg, since) -> np.ndarray:
+    return np.nonzero((wl >= since) | (wg >= since))[0]
+
+
+def sync_rows_numpy(cells, snap, wl, wg, since) -> None:
+    """``sync_rows`` for the python engine (numpy bookkeeping; the rules are what it checks)."""
+    ys = _stamped(wl, wg, since)
+    snap[:, ys] = cells[:, ys]
+
+
+def diff_rows_numpy(cells, snap, wl, wg, since) -> int:
+    ys = _stamped(wl, wg, since)
+    if len(ys) == 0:
+        return 0
+    cur = cells[:, ys]
+    n = int(np.count_nonzero((cur != snap[:, ys]).any(axis=0)))
+    snap[:, ys] = cur
+    return n
+
+
+# ---------------------------------------------------------------- presence, row by row
+def row_bits(cells, wl, wg, since, mats, rowbits):
+    """rowbits[y] for every row stamped at or after ``since``: bit k (1 <= k < L) set when
+    layer k holds anything in row y, bit 16 + i when material mats[i] occurs in it."""
+    L = cells.shape[0]
+    H = cells.shape[1]
+    W = cells.shape[2]
+    nw = W >> 3
+    nm = mats.shape[0]
+    for y in range(H):
+        if wl[y] < since and wg[y] < since:
+            continue
+        bits = 0
+        for k in range(1, L):
+            a = cells[k, y, : nw * 8].view(np.uint64)
+            acc = np.uint64(0)
+            for j in range(nw):
+                acc |= a[j]
+            t = 0
+            for x in range(nw * 8, W):
+                t |= cells[k, y, x]
+            if acc != 0 or t != 0:
+                bits |= 1 << k
+        m8 = cells[0, y, : nw * 8].view(np.uint64)
+        for i in range(nm):
+            pat = np.uint64(mats[i] * LOW8)
+            acc = np.uint64(0)
+            for j in range(nw):
+                v = m8[j] ^ pat  # bytes equal to the material become zero bytes
+                acc |= (v - np.uint64(LOW8)) & ~v & np.uint64(HIGH8)
+            found = acc != 0
+            for x in range(nw * 8, W):
+                if cells[0, y, x] == mats[i]:
+                    found = True
+            if found:
+                bits |= 1 << (16 + i)
+        rowbits[y] = bits
+
+
+row_bits_jit = kernel(row_bits)
+
+
+def row_bits_numpy(cells, wl, wg, since, mats, rowbits) -> None:
+    ys = _stamped(wl, wg, since)
+    if len(ys) == 0:
+        return
+    sub = cells[:, ys]
+    bits = np.zeros(len(ys), np.int64)
+    for k in range(1, cells.shape[0]):
+        bits |= np.where(sub[k].any(axis=1), 1 << k, 0)
+    for i, m in enumerate(mats):
+        bits |= np.where((sub[0] == m).any(axis=1), 1 << (16 + i), 0)
+    rowbits[ys] = bits

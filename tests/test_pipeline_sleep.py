@@ -1,0 +1,195 @@
+"""Lasting sleep for the tick pipeline (``simulation/rowsleep.py``): exact, with every material.
+
+The oracle is ``Simulator.always_awake``: every tick starts with every row awake and every
+verdict forgotten (a full scan), and the snapshot of the changed count is taken afresh.  A
+sleeping simulator must give, tick by tick, the same worlds, changed counts, ledgers and hits,
+in one long call, in one-tick calls (as the app steps) and with random edits between calls
+that are reported through ``Simulator.invalidate`` -- on worlds holding every material.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from inprofundis_tui.core import materials as M
+from inprofundis_tui.core.world import World
+from inprofundis_tui.simulation.engine import Simulator
+from inprofundis_tui.simulation.stress import WorldSpec
+from inprofundis_tui.simulation.stress_materials import MATERIAL_LAYOUTS, make_material_world
+
+FAST = settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
+RULES = ("pressure", "level", "classic")
+
+
+def material_world(seed: int, layout: str, w: int, h: int, rules: str = "level") -> World:
+    return make_material_world(WorldSpec(0, seed, "msmall", layout, rules, w, h))
+
+
+@functools.lru_cache(maxsize=None)
+def _cave(seed: int, w: int, h: int) -> World:
+    from inprofundis_tui.bench.scenes import with_every_material
+    from inprofundis_tui.generation.caves import generate_cave
+
+    return with_every_material(generate_cave(seed, w, h), seed=seed)
+
+
+def cave_world(seed: int, w: int = 80, h: int = 40) -> World:
+    """A generated cave with every material (the bench's "living cave", small)."""
+    return _cave(seed, w, h).copy()
+
+
+def paint(world: World, rng: np.random.Generator, x0: int, y0: int, x1: int, y1: int) -> None:
+    """Overwrite a rectangle with one random material and random fluids (a valid world)."""
+    m = int(rng.choice([M.AIR, M.ROCK, M.DIRT, M.SAND, M.BOULDER, M.WOOD, M.MOSS, M.FIRE]))
+    box = (slice(y0, y1), slice(x0, x1))
+    world.mat[box] = m
+    world.flags[box] = 0
+    world.timer[box] = int(rng.integers(0, 5)) if m == M.FIRE else 0
+    for f in range(M.NFLUID):
+        world.fluid(f)[box] = 0
+    if M.SOLID[m]:
+        return
+    shape = (y1 - y0, x1 - x0)
+    liq = rng.choice(list(M.LIQUIDS), 1)[0]
+    world.fluid(int(liq))[box] = rng.integers(0, M.CAPACITY + 1, shape)
+    gas = rng.choice(list(M.GASES), 1)[0]
+    world.fluid(int(gas))[box] = rng.integers(0, M.CAPACITY + 1, shape) * (rng.random(shape) < 0.3)
+
+
+def run_oracle(world: World, rules: str, engine: str, calls: list[int]):
+    """The always-awake run, one tick per call: (world, counts, ledger, hits per call)."""
+    sim = Simulator(world, rules, engine)
+    sim.always_awake = True
+    counts, hits = [], []
+    for n in calls:
+        for _ in range(n):
+            counts.append(int(sim.step(1)[0]))
+            hits.extend(sim.hits)
+    return counts, sim.ledger.copy(), hits
+
+
+def check_same(base: World, rules: str, engine: str, calls: list[int]) -> None:
+    a, b, c = base.copy(), base.copy(), base.copy()
+    want, ledger, hits = run_oracle(b, rules, engine, calls)
+    sa = Simulator(a, rules, engine)  # long calls
+    got = []
+    got_hits = []
+    for n in calls:
+        got.extend(sa.step(n).tolist())
+        got_hits.extend(sa.hits)
+    sc = Simulator(c, rules, engine)  # one tick per call
+    one = []
+    for _ in range(sum(calls)):
+        one.extend(sc.step(1).tolist())
+    assert got == want and one == want
+    assert a.same_cells(b) and c.same_cells(b)
+    assert np.array_equal(sa.ledger, ledger) and np.array_equal(sc.ledger, ledger)
+    assert sorted(got_hits) == sorted(hits)
+
+
+@pytest.mark.parametrize("layout", MATERIAL_LAYOUTS)
+@pytest.mark.parametrize("rules", RULES)
+def test_every_layout_sleeps_exactly(layout, rules):
+    world = material_world(7, layout, 41, 23, rules)
+    check_same(world, rules, "numba", [1, 7, 30, 2, 60])
+
+
+@pytest.mark.parametrize("rules", RULES)
+def test_living_cave_sleeps_exactly(rules):
+    check_same(cave_world(3), rules, "numba", [5, 1, 40, 1, 1, 80])
+
+
+@pytest.mark.parametrize("layout", ["mix", "burning", "lava", "sand_rain"])
+def test_python_engine_sleeps_exactly_too(layout):
+    world = material_world(11, layout, 14, 9)
+    check_same(world, "level", "python", [1, 4, 10])
+
+
+@settings(FAST, max_examples=40)
+@given(seed=st.integers(0, 2**16), layout=st.sampled_from(MATERIAL_LAYOUTS + ("cave",)),
+       rules=st.sampled_from(RULES),
+       edits=st.lists(st.tuples(st.integers(1, 25), st.integers(0, 10**6), st.integers(0, 9)),
+                      min_size=1, max_size=6))
+def test_random_reported_edits_match_the_always_awake_oracle(seed, layout, rules, edits):
+    """Calls of random lengths with random edits between them -- any material painted over a
+    small rectangle, or a whole-world invalidate -- reported to the sleeping simulator only;
+    tick by tick the same counts, worlds, ledgers and hits as the full scan."""
+    base = cave_world(seed % 8, 80, 24) if layout == "cave" else material_world(
+        seed, layout, 37, 21, rules)
+    a, b = base.copy(), base.copy()
+    sa, sb = Simulator(a, rules), Simulator(b, rules)
+    sb.always_awake = True
+    rng = np.random.default_rng(seed)
+    h, w = base.height, base.width
+    for ticks, where, kind in edits:
+        ca = sa.step(ticks)
+        ha = list(sa.hits)
+        cb, hb = [], []
+        for _ in range(ticks):
+            cb.extend(sb.step(1).tolist())
+            hb.extend(sb.hits)
+        assert ca.tolist() == cb and a.same_cells(b)
+        assert sorted(ha) == sorted(hb)
+        y, x = divmod(where % (h * w), w)
+        x0, x1, y0, y1 = max(0, x - kind), min(w, x + 2), max(0, y - 1), min(h, y + 1 + kind % 3)
+        state = rng.bit_generator.state
+        paint(a, rng, x0, y0, x1, y1)
+        rng.bit_generator.state = state
+        paint(b, rng, x0, y0, x1, y1)
+        if kind == 9:
+            sa.invalidate()
+        else:
+            sa.invalidate(x0, y0, x1, y1)
+    assert np.array_equal(sa.ledger, sb.ledger)
+
+
+def test_a_world_at_rest_skips_whole_ticks_and_wakes_on_an_edit():
+    """At rest the pipeline proves every row quiet and then skips whole ticks; a reported
+    edit wakes exactly what it must (the full scan agrees)."""
+    world = material_world(5, "quiet", 40, 20)
+    sim = Simulator(world, "level")
+    for _ in range(100):
+        if sim.step(40)[-1] == 0:
+            break
+    assert sim.step(1)[0] == 0
+    assert "granular" in sim._path  # the pipeline, not the water fast path
+    sim.step(1)
+    assert sim._rows.quiet
+    before = world.copy()
+    assert sim.step(50).max() == 0 and world.same_cells(before)
+    # sand painted over open air (reported): it falls on the next tick
+    ys, xs = np.nonzero((world.mat[:-1] == M.AIR) & (world.mat[1:] == M.AIR))
+    y, x = int(ys[0]), int(xs[0])
+    world.mat[y, x] = M.SAND
+    for f in range(M.NFLUID):
+        world.fluid(f)[y, x] = 0
+    world.flags[y, x] = 0
+    oracle = world.copy()
+    sim.invalidate(x, y, x + 1, y + 1)
+    want = Simulator(oracle, "level")
+    want.always_awake = True
+    assert sim.step(3).tolist() == [int(want.step(1)[0]) for _ in range(3)]
+    assert world.same_cells(oracle)
+    assert world.mat[y, x] != M.SAND  # it moved
+
+
+def test_unreported_edit_is_not_seen_at_rest():
+    """The contract is real: a sleeping pipeline does not look at rows nobody reported."""
+    world = material_world(5, "quiet", 40, 20)
+    sim = Simulator(world, "level")
+    for _ in range(100):
+        if sim.step(40)[-1] == 0:
+            break
+    sim.step(2)
+    ys, xs = np.nonzero((world.mat[:-1] == M.AIR) & (world.mat[1:] == M.AIR)
+                        & (world.liquid_total()[:-1] == 0) & (world.gas_total()[:-1] == 0))
+    y, x = int(ys[0]), int(xs[0])
+    world.mat[y, x] = M.SAND
+    assert sim.step(1).tolist() == [0] and world.mat[y, x] == M.SAND  # unreported: unseen
+    sim.invalidate(x, y, x + 1, y + 1)
+    assert sim.step(1)[0] > 0 and world.mat[y, x] != M.SAND
