@@ -110,9 +110,9 @@ def test_growth_is_buffered_one_ring_a_tick():
     grown = np.zeros(w.width * w.height, np.int64)
     rows = RowSleep(w.height)  # all awake
     seen = rows.seen_for("growth")
-    always(w.cells, 0, 0, grown, rows.wl, seen, rows.begin_pass(), rows.stats)
+    always(w.cells, 0, 0, grown, rows.wm, rows.wl, seen, rows.begin_pass(), rows.stats)
     assert (w.mat[1] == M.MOSS).nonzero()[0].tolist() == [3, 4, 5]
-    always(w.cells, 0, 1, grown, rows.wl, seen, rows.begin_pass(), rows.stats)
+    always(w.cells, 0, 1, grown, rows.wm, rows.wl, seen, rows.begin_pass(), rows.stats)
     assert (w.mat[1] == M.MOSS).nonzero()[0].tolist() == [2, 3, 4, 5, 6]
     assert not (w.mat[0] == M.MOSS).any()  # row 0 holds water: moss grows in dry air only
 

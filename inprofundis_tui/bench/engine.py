@@ -8,7 +8,9 @@ released -- the cave a player meets, unsettled -- and the same cave settled to r
 "flood" stress scene (``bench.scenes.flowing_cave``: water over the upper half of a cave, far
 wetter than any generated cave), and the generated cave with oil and lava
 (``bench.scenes.with_oil_and_lava``: the liquids pass's scene), and the same cave holding
-every material (``bench.scenes.with_every_material``: every pass on every tick).  "Cell-updates per second"
+every material (``bench.scenes.with_every_material``: every pass on every tick); last, issue
+9's pre-settled generated 4096x2048 cave at rest (``make_cave``: the tick pipeline), stepped
+one tick per call as the app steps it, and inside one call.  "Cell-updates per second"
 counts every cell of the grid once per tick (W x H x ticks / seconds), whether the kernel
 visited it or proved it asleep -- the figure a player feels.  Each row also gives the ratio to
 a memory-scan floor measured in the same run: numpy ``count_nonzero`` over the same number of
@@ -171,6 +173,49 @@ def engine_table(quick: bool) -> list[dict]:
                                 floor, world, numba_ms_same_ticks=nb.median * 1e3,
                                 numba_speedup=py.median / nb.median)
                     )
+    records.extend(rest_per_call_records(100 if quick else 300))
+    return records
+
+
+#: Issue 9's scene: the cave ``generate`` writes (make_cave, pre-settled: sand, boulders, wood,
+#: moss -- the tick pipeline), stepped as the app steps it, one tick per call.
+REST_SIZE = (4096, 2048)
+
+
+def rest_per_call_records(repeats: int = 200) -> list[dict]:
+    """A pre-settled generated 4096x2048 cave at rest: ms per ``step(1)`` call and per tick of
+    one ``step(100)`` call, against numpy ``count_nonzero`` over the same cells (same run).
+    Sleep lasts across calls (``simulation/rowsleep.py``), so at rest a tick proves itself
+    quiet from what was written since -- nothing -- and costs no scan at all."""
+    from inprofundis_tui.generation.settle import make_cave
+
+    width, height = REST_SIZE
+    cave = make_cave(1, width, height, depth=1, settle=True)
+    floor = memory_floor(width * height)
+    records = []
+    for rules in ("pressure", "level"):
+        w = cave.copy()
+        before = w.units()
+        sim = Simulator(w, rules=rules, engine="numba")
+        sim.step(2)  # the first ticks prove every row quiet (a full scan)
+        samples = []
+        changed = 0
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            changed |= int(sim.step(1)[0])
+            samples.append(time.perf_counter() - t0)
+        per_call = Timing.of(samples)
+        long = []
+        for _ in range(5):
+            t0 = time.perf_counter()
+            changed |= int(sim.step(100).max())
+            long.append((time.perf_counter() - t0) / 100)
+        in_call = Timing.of(long)
+        _check_ledger(before, w, sim)
+        for mode, t in (("one tick per call", per_call), ("inside one call", in_call)):
+            records.append(_record(f"cave at rest (generated), {mode}", width, height, "numba",
+                                   rules, 1 if mode.startswith("one") else 100, t, changed,
+                                   floor, w, passes=[p.name for p in sim.active_passes()]))
     return records
 
 

@@ -236,7 +236,7 @@ class Simulator:
                 wd.tick += 1
                 continue
             if counted:
-                sync(wd.cells, self._snap, rs.wl, rs.wg, rs.synced)
+                sync(wd.cells, self._snap, rs.wm, rs.wl, rs.wg, rs.synced, RS.GROUP_LAYERS)
                 rs.synced = rs.since()
             since = rs.since()
             rs.stats[:] = 0
@@ -245,7 +245,7 @@ class Simulator:
                 p.run(ctx)
             rs.quiet = rs.stats[0] == 0 and rs.stats[1] == 0
             if counted:
-                out[i] = diff(wd.cells, self._snap, rs.wl, rs.wg, since)
+                out[i] = diff(wd.cells, self._snap, rs.wm, rs.wl, rs.wg, since, RS.GROUP_LAYERS)
                 rs.synced = rs.since()
             else:
                 out[i] = -1

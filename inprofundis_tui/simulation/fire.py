@@ -97,13 +97,13 @@ BIT4 = 0x10 * bytescan.LOW
 
 
 def fire_tick(cells, solid, fuel, burn, flammable, seed, tick, plane, cand, facts, stack,
-              ledger, wl, wg, seen, base, stats):
+              ledger, wm, wl, wg, seen, base, stats):
     """One tick of fire and lava reactions, in place.  Returns the number of cells whose
     material or liquids it changed.
 
-    wl, wg, seen, base, stats: the lasting row sleep (``rowsleep``).  A row's *sources* (fire
-    and lava cells) make candidates in rows y-1..y+1 whose fate reads rows y-2..y+2, so the
-    row is skipped while seen[y] is newer than wl and wg of those rows.  A candidate that
+    wm, wl, wg, seen, base, stats: the lasting row sleep (``rowsleep``).  A row's *sources*
+    (fire and lava cells) make candidates in rows y-1..y+1 whose fate reads rows y-2..y+2, so
+    the row is skipped while seen[y] is newer than every stamp of those rows.  A candidate that
     changes or rolls (a chance to ignite that may succeed later) keeps the rows of every
     source that can reach it, y-1..y+1 around it, awake (seen -1).
     """
@@ -119,7 +119,7 @@ def fire_tick(cells, solid, fuel, burn, flammable, seed, tick, plane, cand, fact
         sy = seen[y]
         awake = False
         for r in range(y - 2, y + 3):
-            if 0 <= r < H and (sy <= wl[r] or sy <= wg[r]):
+            if 0 <= r < H and (sy <= wm[r] or sy <= wl[r] or sy <= wg[r]):
                 awake = True
                 break
         if not awake:
@@ -318,8 +318,8 @@ def fire_tick(cells, solid, fuel, burn, flammable, seed, tick, plane, cand, fact
                 cells[L_TIMER, y, x] = 0
                 cells[L_FLAGS, y, x] = 0
                 writes += 1
+                wm[y] = end
                 wl[y] = end
-                wg[y] = end
                 stats[0] += 1
                 continue
             lav -= 1
@@ -366,9 +366,13 @@ def fire_tick(cells, solid, fuel, burn, flammable, seed, tick, plane, cand, fact
             cells[L_FLAGS, y, x] = int(cells[L_FLAGS, y, x]) & DRY_KEEP
         if m != m0 or wat != wat0 or oil != oil0 or lav != lav0:
             writes += 1
-        if (m != m0 or wat != wat0 or oil != oil0 or lav != lav0 or stm != stm0 or gas != gas0
-                or tmr != tmr0):
+        if m != m0 or tmr != tmr0:
+            wm[y] = end
+            stats[0] += 1
+        if wat != wat0 or oil != oil0 or lav != lav0:
             wl[y] = end
+            stats[0] += 1
+        if stm != stm0 or gas != gas0:
             wg[y] = end
             stats[0] += 1
     return writes
@@ -405,5 +409,5 @@ def run(ctx) -> int:
     fn = fire_tick_jit if sim.engine == "numba" else _python_tick()
     rs = RS.rows_of(ctx)
     return int(fn(sim.world.cells, sim._solid, M.FUEL, M.BURN, M.FLAMMABLE, sim.seed32,
-                  ctx.tick, plane, cand, facts, stack, sim.ledger, rs.wl, rs.wg,
+                  ctx.tick, plane, cand, facts, stack, sim.ledger, rs.wm, rs.wl, rs.wg,
                   rs.seen_for("fire"), rs.begin_pass(), rs.stats))

@@ -71,17 +71,24 @@ PURPOSE_CONDENSE_MORE = 22  # steam units 4-7
 #: Chance in 256 per tick that one steam unit condenses (mean life 128 ticks where it can).
 CONDENSE_CHANCE = 2
 LOW_BITS = 0x0101010101010101
+# The branch-free roll count: four bytes of a 32-bit hash at a time.  Every value stays below
+# 2**33, so numba's int64 and Python's ints give the same bits.
+assert 0 < CONDENSE_CHANCE <= 128
+LOW4 = 0x01010101
+HIGH4 = 0x80808080
+MASK32 = 0xFFFFFFFF
+CHANCE4 = CONDENSE_CHANCE * LOW4
 
 
-def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger, wl, wg, seen,
-             base, stats):
+def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger, wm, wl, wg,
+             seen, base, stats):
     """Advance steam and gas by one tick, in place; returns the writes to liquid layers.
 
     mat, steam, gas, water, oil, lava: uint8 (H, W).  solid: uint8 per material id.
     mark: int64 (W,) scratch.  ledger: int64 (NFLUID, 2) (created, destroyed), added to.
-    wl, wg, seen, base, stats: the lasting row sleep (``rowsleep``).  Row y reads rows y-1 and
-    y (every layer but flags and timer), so it is skipped while seen[y] is newer than wl and
-    wg of both.  A row holding steam that rolled to condense is *pending* (seen -1): the roll
+    wm, wl, wg, seen, base, stats: the lasting row sleep (``rowsleep``).  Row y reads the rock
+    and gases of rows y-1 and y and the liquids of row y (room to condense), so it is skipped
+    while seen[y] is newer than those stamps.  A row holding steam that rolled to condense is *pending* (seen -1): the roll
     may succeed on a later tick.
     """
     H = steam.shape[0]
@@ -98,7 +105,8 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger,
         now = base + 1 + y  # this row's visit stamp (rows visited top-down)
         has_above = y > 0
         sy = seen[y]
-        if sy > wl[y] and sy > wg[y] and (not has_above or (sy > wl[y - 1] and sy > wg[y - 1])):
+        if sy > wm[y] and sy > wl[y] and sy > wg[y] and (
+                not has_above or (sy > wm[y - 1] and sy > wg[y - 1])):
             continue  # asleep: nothing it reads was written since it last did nothing
         seen[y] = now
         ya = y - 1 if has_above else y  # row views above alias row y on the top row,
@@ -164,20 +172,19 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger,
                     room = CAP - int(wr[x]) - int(orow[x]) - int(lr[x])
                     if room > 0:
                         rolled = True
+                        # Units 0-3 roll the bytes of one hash, units 4-7 those of another;
+                        # the rolls under the chance are counted branch-free, four bytes at a
+                        # time (bit 7 of a byte of ``lt`` is set iff that byte < the chance).
                         hc = hash_cell(key, x, y)
-                        h = hash_purpose(hc, PURPOSE_CONDENSE)
-                        c = 0
+                        lo = hash_purpose(hc, PURPOSE_CONDENSE)
+                        hi = hash_purpose(hc, PURPOSE_CONDENSE_MORE)
                         n = s if s < 4 else 4
-                        for i in range(n):
-                            if ((h >> (8 * i)) & 255) < CONDENSE_CHANCE:
-                                c += 1
-                        if s > 4:
-                            h = hash_purpose(hc, PURPOSE_CONDENSE_MORE)
-                            for i in range(s - 4):
-                                if ((h >> (8 * i)) & 255) < CONDENSE_CHANCE:
-                                    c += 1
-                        if c > room:
-                            c = room  # the rest waits for room
+                        lt = ~(((lo | HIGH4) - CHANCE4) | lo) & HIGH4 & ((1 << (8 * n)) - 1)
+                        c = (((lt >> 7) * LOW4) & MASK32) >> 24
+                        n = s - 4 if s > 4 else 0
+                        lt = ~(((hi | HIGH4) - CHANCE4) | hi) & HIGH4 & ((1 << (8 * n)) - 1)
+                        c += (((lt >> 7) * LOW4) & MASK32) >> 24
+                        c = c if c < room else room  # the rest waits for room
                         if c > 0:
                             s -= c
                             sr[x] = s
@@ -355,5 +362,5 @@ def run(ctx) -> int:
     fn = gas_tick_jit if sim.engine == "numba" else gas_tick_py
     rs = RS.rows_of(ctx)
     return int(fn(wd.mat, wd.steam, wd.gas, wd.water, wd.oil, wd.lava, sim._solid, sim.seed32,
-                  ctx.tick, mark, sim.ledger, rs.wl, rs.wg, rs.seen_for("gases"),
+                  ctx.tick, mark, sim.ledger, rs.wm, rs.wl, rs.wg, rs.seen_for("gases"),
                   rs.begin_pass(), rs.stats))

@@ -42,7 +42,7 @@ import numpy as np
 
 from inprofundis_tui.core import hashing
 from inprofundis_tui.core import materials as M
-from inprofundis_tui.core.world import FLUID_LAYERS, LAYER_INDEX
+from inprofundis_tui.core.world import FLUID_LAYERS, GAS_LAYERS, LAYER_INDEX, LIQUID_LAYERS
 from inprofundis_tui.simulation import rowsleep as RS
 from inprofundis_tui.simulation.hashjit import PY_HASH, hash_at, hash_key, leading_zeros, trailing_zeros
 from inprofundis_tui.simulation.jitconfig import kernel, rebind
@@ -52,9 +52,11 @@ BOULDER = M.BOULDER
 FALLS_SAND = M.FALLS_SAND
 FLAGS_LAYER = LAYER_INDEX["flags"]
 TIMER_LAYER = LAYER_INDEX["timer"]
-FLUID_LO = min(FLUID_LAYERS)
-FLUID_HI = max(FLUID_LAYERS) + 1
-assert tuple(FLUID_LAYERS) == tuple(range(FLUID_LO, FLUID_HI)), "fluid layers must be contiguous"
+LIQ_LO, LIQ_HI = min(LIQUID_LAYERS), max(LIQUID_LAYERS) + 1
+GAS_LO, GAS_HI = min(GAS_LAYERS), max(GAS_LAYERS) + 1
+assert tuple(LIQUID_LAYERS) == tuple(range(LIQ_LO, LIQ_HI)), "liquid layers must be contiguous"
+assert tuple(GAS_LAYERS) == tuple(range(GAS_LO, GAS_HI)), "gas layers must be contiguous"
+assert len(FLUID_LAYERS) == len(LIQUID_LAYERS) + len(GAS_LAYERS)
 assert {int(m) for m in np.nonzero(M.FALLS)[0]} == {M.SAND, M.BOULDER}, "word skip looks for these"
 
 FALLING = 4  # flags bit 2: moved this tick (granular owns it)
@@ -72,15 +74,16 @@ PAT_SAND = M.SAND * _LOW
 PAT_BOULDER = M.BOULDER * _LOW
 
 
-def granular_tick(cells, solid, falls, seed, tick, hits, out, wl, wg, seen, base, stats):
+def granular_tick(cells, solid, falls, seed, tick, hits, out, wm, wl, wg, seen, base, stats):
     """Advance sand and boulders by one tick, in place.
 
     cells: uint8 (L, H, W) every layer.  solid, falls: uint8 per material id.
     hits: int64 (>= H*W,) scratch; out: int64 (2,) scratch.  On return out[0] = number of
     impacts written to hits[:out[0]], each ((y * W + x) * 16 + material) of the cell hit.
-    wl, wg, seen, base, stats: the lasting row sleep (``rowsleep``): row y reads rows y and
-    y+1 (mat and flags), so it is skipped while seen[y] is newer than wl of both; the rows a
-    move writes get stamp base + 1 + (scan index), all of their layers.
+    wm, wl, wg, seen, base, stats: the lasting row sleep (``rowsleep``): row y reads only the
+    materials of rows y and y+1 and its solids' own flag bit, so it is skipped while seen[y]
+    is newer than wm of both (flowing liquid and gas around resting sand never wake it); a
+    move stamps wm of both rows, and wl / wg when the swap carried liquid / gas.
     Returns the number of writes to mat and the fluid layers.
     """
     mat = cells[0]
@@ -97,7 +100,7 @@ def granular_tick(cells, solid, falls, seed, tick, hits, out, wl, wg, seen, base
         now = base + H - y  # this row's visit stamp (rows visited bottom-up)
         has_below = y + 1 < H
         sy = seen[y]
-        if sy > wl[y] and (not has_below or sy > wl[y + 1]):
+        if sy > wm[y] and (not has_below or sy > wm[y + 1]):
             continue  # asleep: nothing it reads was written since it last did nothing
         seen[y] = now
         mr = mat[y]
@@ -113,7 +116,7 @@ def granular_tick(cells, solid, falls, seed, tick, hits, out, wl, wg, seen, base
             tailf |= falls[mr[xx]]
         if (acc & _BIT4) == 0 and tailf == 0:
             continue
-        wrote = 0  # bit 0: row y written, bit 1: row y + 1
+        wrote = 0  # bit 0: row y's solids, 1: both rows' solids, 2: liquids moved, 3: gases
         rtl = ((y + tick) & 1) == 1
         for wi in range(nwall):
             wj = nwall - 1 - wi if rtl else wi
@@ -173,9 +176,22 @@ def granular_tick(cells, solid, falls, seed, tick, hits, out, wl, wg, seen, base
                     continue
                 # 3. swap with the target: its fluids move up into the cell left behind.
                 ty = y + 1
-                for k in range(FLUID_LO, FLUID_HI):
-                    cells[k, y, x] = cells[k, ty, tx]
+                lq = 0
+                for k in range(LIQ_LO, LIQ_HI):
+                    v = cells[k, ty, tx]
+                    lq |= v
+                    cells[k, y, x] = v
                     cells[k, ty, tx] = 0
+                gq = 0
+                for k in range(GAS_LO, GAS_HI):
+                    v = cells[k, ty, tx]
+                    gq |= v
+                    cells[k, y, x] = v
+                    cells[k, ty, tx] = 0
+                if lq != 0:
+                    wrote |= 4
+                if gq != 0:
+                    wrote |= 8
                 mat[ty, tx] = m
                 mr[x] = AIR
                 fr[x] = int(flags[ty, tx]) & DIR_BITS
@@ -186,10 +202,14 @@ def granular_tick(cells, solid, falls, seed, tick, hits, out, wl, wg, seen, base
                 wrote |= 3
         if wrote != 0:
             stats[0] += 1
-            wl[y] = now
+            wm[y] = now
             if (wrote & 2) != 0:
+                wm[y + 1] = now
+            if (wrote & 4) != 0:  # the liquids of a target came up
+                wl[y] = now
                 wl[y + 1] = now
-                wg[y] = now  # the gases of the target came up
+            if (wrote & 8) != 0:
+                wg[y] = now
                 wg[y + 1] = now
     out[0] = nh
     return writes
@@ -215,8 +235,8 @@ def run(ctx) -> int:
     out = sim.scratch["granular.out"]
     fn = granular_tick_jit if sim.engine == "numba" else granular_tick_py
     rs = RS.rows_of(ctx)
-    writes = int(fn(wd.cells, sim._solid, M.FALLS, sim.seed32, ctx.tick, hits, out, rs.wl,
-                    rs.wg, rs.seen_for("granular"), rs.begin_pass(), rs.stats))
+    writes = int(fn(wd.cells, sim._solid, M.FALLS, sim.seed32, ctx.tick, hits, out, rs.wm,
+                    rs.wl, rs.wg, rs.seen_for("granular"), rs.begin_pass(), rs.stats))
     nh = int(out[0])
     if nh:
         h = hits[:nh]

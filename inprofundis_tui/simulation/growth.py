@@ -51,12 +51,12 @@ PURPOSE_GROW = 50
 GROW_CHANCE = 8  # in 1024 per tick: moss spreads slowly
 
 
-def growth_tick(cells, seed, tick, grown, wl, seen, base, stats):
+def growth_tick(cells, seed, tick, grown, wm, wl, seen, base, stats):
     """One tick of moss growth, in place.  Returns the number of cells that became moss.
 
-    wl, seen, base, stats: the lasting row sleep (``rowsleep``).  A row's moss reaches targets
-    in rows y-1..y+1 whose tests read rows y-2..y+2 (mat and liquids), so the row is skipped
-    while seen[y] is newer than wl of those rows.  A row whose moss rolled for a target is
+    wm, wl, seen, base, stats: the lasting row sleep (``rowsleep``).  A row's moss reaches
+    targets in rows y-1..y+1 whose tests read rows y-2..y+2 (mat and liquids), so the row is
+    skipped while seen[y] is newer than wm and wl of those rows; what grows gets wm.  A row whose moss rolled for a target is
     pending (seen -1): the roll may succeed on a later tick."""
     H = cells.shape[1]
     W = cells.shape[2]
@@ -69,7 +69,7 @@ def growth_tick(cells, seed, tick, grown, wl, seen, base, stats):
         sy = seen[y]
         awake = False
         for r in range(y - 2, y + 3):
-            if 0 <= r < H and sy <= wl[r]:
+            if 0 <= r < H and (sy <= wm[r] or sy <= wl[r]):
                 awake = True
                 break
         if not awake:
@@ -136,7 +136,7 @@ def growth_tick(cells, seed, tick, grown, wl, seen, base, stats):
         c = int(grown[i])
         y = c // W
         cells[L_MAT, y, c - y * W] = MOSS
-        wl[y] = end
+        wm[y] = end
         stats[0] += 1
     return n
 
@@ -161,5 +161,5 @@ def run(ctx) -> int:
         grown = sim.scratch["growth"] = np.zeros(wd.width * wd.height, np.int64)
     fn = growth_tick_jit if sim.engine == "numba" else _python_tick()
     rs = RS.rows_of(ctx)
-    return int(fn(wd.cells, sim.seed32, ctx.tick, grown, rs.wl, rs.seen_for("growth"),
+    return int(fn(wd.cells, sim.seed32, ctx.tick, grown, rs.wm, rs.wl, rs.seen_for("growth"),
                   rs.begin_pass(), rs.stats))

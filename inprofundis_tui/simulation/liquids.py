@@ -140,14 +140,14 @@ FULL8 = Wk.FULL8
 LOW_BITS = Wk.LOW_BITS
 
 
-def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wl, seen, base, stats):
+def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, base, stats):
     """Advance the water, oil and lava of one world by one tick, in place.
 
     mat, flags: uint8 (H, W).  liq: uint8 (3, H, W), the water, oil and lava layers (indexed by
     fluid id).  solid: uint8 per material id.  visc: int64 (4,) viscosity per liquid id + air.
-    mark: int64 (W,) scratch.  wl, seen, base, stats: the lasting row sleep (``rowsleep``):
-    row y reads rows y and y+1 (mat, liquids, flags), so it is skipped while seen[y] is newer
-    than wl of both.  Returns the number of moves made (writes to liquid layers).
+    mark: int64 (W,) scratch.  wm, wl, seen, base, stats: the lasting row sleep
+    (``rowsleep``): row y reads rows y and y+1 (mat, liquids, flags), so it is skipped while
+    seen[y] is newer than wm and wl of both; the rows it writes get wl.  Returns the number of moves made (writes to liquid layers).
     """
     H = liq.shape[1]
     W = liq.shape[2]
@@ -165,7 +165,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wl, seen, base,
         now = base + H - y  # this row's visit stamp (rows visited bottom-up)
         has_below = y + 1 < H
         sy = seen[y]
-        if sy > wl[y] and (not has_below or sy > wl[y + 1]):
+        if sy > wl[y] and sy > wm[y] and (not has_below or (sy > wl[y + 1] and sy > wm[y + 1])):
             continue  # asleep: nothing it reads was written since it last did nothing
         seen[y] = now
         yb = y + 1 if has_below else y  # aliases row y on the last row; has_below guards it
@@ -660,14 +660,14 @@ def run(ctx) -> int:
         quiet = sim.scratch.get("liquids.pressure_quiet")
         if quiet is None:
             quiet = sim.scratch["liquids.pressure_quiet"] = np.full(1, -1, np.int64)
-        if quiet[0] < 0 or int(rs.wl.max()) >= quiet[0]:
+        if quiet[0] < 0 or max(int(rs.wl.max()), int(rs.wm.max())) >= quiet[0]:
             pressured = int(_pressure_fn(sim.engine)(wd.mat, wd.water, wd.oil, wd.lava,
                                                      wd.flags, sim._solid, sim._segstate))
             absorb = RS.absorb_rows_jit if sim.engine == "numba" else RS.absorb_rows
             rs.stats[0] += absorb(sim._segstate, rs.rc_seen, rs.wl, base + 1)
             quiet[0] = base + 1 if pressured == 0 else -1
     return pressured + int(fn(wd.mat, liquid_layers(wd), wd.flags, sim._solid, VISC_TABLE,
-                              sim.seed32, ctx.tick, mark, rs.wl, rs.seen_for("liquids"),
+                              sim.seed32, ctx.tick, mark, rs.wm, rs.wl, rs.seen_for("liquids"),
                               rs.begin_pass(), rs.stats))
 
 

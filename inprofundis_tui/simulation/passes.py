@@ -58,8 +58,8 @@ def _water_pass(ctx: TickContext) -> int:
     rs = RS.rows_of(ctx)
     base = rs.begin_pass()
     numba = sim.engine == "numba"
-    (RS.wake_water_jit if numba else RS.wake_water)(sim._segstate, rs.wl, rs.water_clock,
-                                                    rs.rc_seen)
+    (RS.wake_water_jit if numba else RS.wake_water)(sim._segstate, rs.wm, rs.wl,
+                                                    rs.water_clock, rs.rc_seen)
     fn = W.tick_function(sim._rules_id, sim.engine)
     fn(wd.mat, wd.water, wd.flags, sim._solid, sim.seed32, ctx.tick, sim._mark, sim._touch,
        sim._tcnt, sim._segstate, ctx.tc)

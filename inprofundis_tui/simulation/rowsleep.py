@@ -10,10 +10,12 @@ The state (one ``RowSleep`` per Simulator):
 
 - a *clock*: every pass run takes a range of H + 2 stamps (``begin_pass``), so a stamp orders
   every row visit and every write of a tick; ``invalidate`` takes a stamp too;
-- ``wl[y]``: the stamp of the last write to row y's mat, liquids, flags or timer; ``wg[y]``: the
-  last write to its gases (steam, gas).  Every pass kernel stamps the rows it writes (the
-  water kernel and the pressure passes write ``segstate``'s row counters instead, absorbed
-  here by ``absorb_rows``);
+- three write stamps per row, one per group of layers, so that a pass wakes only for what it
+  reads: ``wm[y]`` the last write to row y's ``mat``, ``timer`` or a solid's flag bits (what
+  falling solids and reactions change), ``wl[y]`` to its liquids and their flags (flow
+  direction, viscosity wait), ``wg[y]`` to its gases.  Every pass kernel stamps the rows it
+  writes (the water kernel and the pressure pass write ``segstate``'s row counters instead,
+  absorbed here by ``absorb_rows``);
 - ``seen[p, y]``: the stamp at which pass p last visited row y and found nothing to do *and
   nothing pending* (-1: never, or something pending).  Pass p reads, for row y, a fixed set of
   rows (its *halo*: the liquids pass rows y and y+1, the gas pass y-1 and y, ...); it skips
@@ -32,9 +34,9 @@ rows, which wakes every pass that reads them, the snapshot row and the presence 
 water pass of the pipeline keeps its own segment sleep in ``segstate``; writes by other
 passes are fed to it as whole-row writes (``wake_water``), exactly as ``invalidate`` does.
 
-The changed count compares only rows stamped during the tick with a snapshot that is kept
-equal to the world row by row (``sync_rows``, ``diff_rows``); the presence of each layer and
-active material is kept per row (``row_bits``), recomputed for stamped rows only.  A tick in
+The changed count compares only the layer groups stamped during the tick with a snapshot that
+is kept equal to the world row by row (``sync_rows``, ``diff_rows``); the presence of each
+layer and active material is kept per row (``row_bits``), recomputed for stamped rows only.  A tick in
 which no pass wrote anything and nothing is pending is followed by identical ticks until
 something is written: the engine then skips whole ticks (``quiet``).
 """
@@ -43,10 +45,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from inprofundis_tui.simulation.jitconfig import kernel
+from inprofundis_tui.core.world import GAS_LAYERS, LAYER_INDEX, LAYER_NAMES, LIQUID_LAYERS
+from inprofundis_tui.simulation.jitconfig import kernel, rebind
 
 LOW8 = 0x0101010101010101
 HIGH8 = 0x8080808080808080
+#: The layers of each stamp group (bit 0: wm, bit 1: wl, bit 2: wg), as layer bit masks:
+#: GROUP_LAYERS[g] for a set g of stamped groups.
+_M = (1 << LAYER_INDEX["mat"]) | (1 << LAYER_INDEX["flags"]) | (1 << LAYER_INDEX["timer"])
+_L = sum(1 << k for k in LIQUID_LAYERS) | (1 << LAYER_INDEX["flags"])
+_G = sum(1 << k for k in GAS_LAYERS)
+GROUP_LAYERS = np.array([(_M if g & 1 else 0) | (_L if g & 2 else 0) | (_G if g & 4 else 0)
+                         for g in range(8)], np.int64)
+assert GROUP_LAYERS[7] == (1 << len(LAYER_NAMES)) - 1, "every layer belongs to a stamp group"
 
 
 class RowSleep:
@@ -54,6 +65,7 @@ class RowSleep:
 
     def __init__(self, height: int):
         self.height = height
+        self.wm = np.zeros(height, np.int64)
         self.wl = np.zeros(height, np.int64)
         self.wg = np.zeros(height, np.int64)
         self.seen: dict[str, np.ndarray] = {}  # pass name -> its verdict stamp per row
@@ -70,6 +82,7 @@ class RowSleep:
     def wake_all(self) -> None:
         """Every row written now and every verdict forgotten (a full scan follows)."""
         self.clock += 1
+        self.wm[:] = self.clock
         self.wl[:] = self.clock
         self.wg[:] = self.clock
         for v in self.seen.values():
@@ -86,6 +99,7 @@ class RowSleep:
     def mark_rows(self, y0: int, y1: int) -> None:
         """Rows [y0, y1) were written outside the kernels."""
         self.clock += 1
+        self.wm[y0:y1] = self.clock
         self.wl[y0:y1] = self.clock
         self.wg[y0:y1] = self.clock
         self.quiet = False
@@ -110,16 +124,16 @@ def rows_of(ctx) -> RowSleep:
 
 
 # ---------------------------------------------------------------- the water kernel's segments
-def wake_water(segstate, wl, since, rc_seen):
-    """Rows with wl[y] > since were written by other passes or outside: count one write in
-    every segment of each (as ``Simulator.invalidate`` does), so the water kernel's sleeping
-    segments that read them wake.  Returns the number of rows woken."""
+def wake_water(segstate, wm, wl, since, rc_seen):
+    """Rows whose rock or liquids were written after ``since`` (by other passes or outside):
+    count one write in every segment of each (as ``Simulator.invalidate`` does), so the water
+    kernel's sleeping segments that read them wake.  Returns the number of rows woken."""
     wcount = segstate[1]
     rcnt = segstate[5]
     nseg = wcount.shape[1]
     n = 0
     for y in range(wl.shape[0]):
-        if wl[y] > since:
+        if wl[y] > since or wm[y] > since:
             for g in range(nseg):
                 wcount[y, g] += 1
             rcnt[y, 0] += 1
@@ -143,20 +157,43 @@ def absorb_rows(segstate, rc_seen, wl, stamp):
 
 
 # ---------------------------------------------------------------- snapshot and changed count
-def sync_rows(cells, snap, wl, wg, since):
-    """snap = cells on every row stamped at or after ``since`` (nothing counted)."""
+def row_layers(wm, wl, wg, y, since, group_layers):
+    """Bit mask of the layers of row y in a group stamped at or after ``since``."""
+    g = 0
+    if wm[y] >= since:
+        g |= 1
+    if wl[y] >= since:
+        g |= 2
+    if wg[y] >= since:
+        g |= 4
+    return group_layers[g]
+
+
+def sync_rows(cells, snap, wm, wl, wg, since, group_layers):
+    """snap = cells on every layer group stamped at or after ``since`` (nothing counted)."""
     L = cells.shape[0]
     H = cells.shape[1]
+    W = cells.shape[2]
+    nw = W >> 3
     for y in range(H):
-        if wl[y] >= since or wg[y] >= since:
-            for k in range(L):
-                snap[k, y, :] = cells[k, y, :]
+        lm = row_layers(wm, wl, wg, y, since, group_layers)
+        if lm == 0:
+            continue
+        for k in range(L):
+            if (lm >> k) & 1 == 0:
+                continue
+            a = cells[k, y, : nw * 8].view(np.uint64)
+            b = snap[k, y, : nw * 8].view(np.uint64)
+            for j in range(nw):
+                b[j] = a[j]
+            for x in range(nw * 8, W):
+                snap[k, y, x] = cells[k, y, x]
 
 
-def diff_rows(cells, snap, wl, wg, since):
+def diff_rows(cells, snap, wm, wl, wg, since, group_layers):
     """The number of cells where any layer differs between the world and the snapshot, over
-    the rows stamped at or after ``since`` (the others are equal by construction); those rows
-    of the snapshot become the world's.
+    the layer groups stamped at or after ``since`` (the others are equal by construction);
+    those layers of the snapshot become the world's.
 
     A row is first tested for any change with a branch-free OR of XORs over its 8-cell words
     (vectorised); a row that changed gets each word's XORs over the layers gathered and the
@@ -168,32 +205,31 @@ def diff_rows(cells, snap, wl, wg, since):
     n = 0
     acc = np.zeros(nw + 1, np.uint64)
     for y in range(H):
-        if wl[y] < since and wg[y] < since:
+        lm = row_layers(wm, wl, wg, y, since, group_layers)
+        if lm == 0:
             continue
         any_ = np.uint64(0)
         for k in range(L):
+            if (lm >> k) & 1 == 0:
+                continue
             a = cells[k, y, : nw * 8].view(np.uint64)
             b = snap[k, y, : nw * 8].view(np.uint64)
             for j in range(nw):
                 any_ |= a[j] ^ b[j]
-        tail = 0
         for x in range(nw * 8, W):
+            d = 0
             for k in range(L):
-                if cells[k, y, x] != snap[k, y, x]:
-                    tail = 1
-        if tail != 0:
-            for x in range(nw * 8, W):
-                d = 0
-                for k in range(L):
-                    if cells[k, y, x] != snap[k, y, x]:
-                        d = 1
-                        snap[k, y, x] = cells[k, y, x]
-                n += d
+                if (lm >> k) & 1 != 0 and cells[k, y, x] != snap[k, y, x]:
+                    d = 1
+                    snap[k, y, x] = cells[k, y, x]
+            n += d
         if any_ == 0:
             continue
         for j in range(nw):
             acc[j] = 0
         for k in range(L):
+            if (lm >> k) & 1 == 0:
+                continue
             a = cells[k, y, : nw * 8].view(np.uint64)
             b = snap[k, y, : nw * 8].view(np.uint64)
             for j in range(nw):
@@ -211,46 +247,55 @@ def diff_rows(cells, snap, wl, wg, since):
     return n
 
 
-sync_rows_jit = kernel(sync_rows)
-diff_rows_jit = kernel(diff_rows)
+row_layers_jit = kernel(row_layers)
+sync_rows_jit = kernel(rebind(sync_rows, "sync_rows", row_layers=row_layers_jit))
+diff_rows_jit = kernel(rebind(diff_rows, "diff_rows", row_layers=row_layers_jit))
 wake_water_jit = kernel(wake_water)
 absorb_rows_jit = kernel(absorb_rows)
 
 
-def _stamped(wl, wg, since) -> np.ndarray:
-    return np.nonzero((wl >= since) | (wg >= since))[0]
+def _layer_masks(wm, wl, wg, since) -> np.ndarray:
+    g = (wm >= since).astype(np.int64) | ((wl >= since) << 1) | ((wg >= since) << 2)
+    return GROUP_LAYERS[g]
 
 
-def sync_rows_numpy(cells, snap, wl, wg, since) -> None:
+def sync_rows_numpy(cells, snap, wm, wl, wg, since, group_layers) -> None:
     """``sync_rows`` for the python engine (numpy bookkeeping; the rules are what it checks)."""
-    ys = _stamped(wl, wg, since)
-    snap[:, ys] = cells[:, ys]
+    lm = _layer_masks(wm, wl, wg, since)
+    for k in range(cells.shape[0]):
+        ys = np.nonzero((lm >> k) & 1)[0]
+        snap[k, ys] = cells[k, ys]
 
 
-def diff_rows_numpy(cells, snap, wl, wg, since) -> int:
-    ys = _stamped(wl, wg, since)
-    if len(ys) == 0:
-        return 0
-    cur = cells[:, ys]
-    n = int(np.count_nonzero((cur != snap[:, ys]).any(axis=0)))
-    snap[:, ys] = cur
-    return n
+def diff_rows_numpy(cells, snap, wm, wl, wg, since, group_layers) -> int:
+    lm = _layer_masks(wm, wl, wg, since)
+    diff = np.zeros(cells.shape[1:], bool)
+    for k in range(cells.shape[0]):
+        ys = np.nonzero((lm >> k) & 1)[0]
+        cur = cells[k, ys]
+        diff[ys] |= cur != snap[k, ys]
+        snap[k, ys] = cur
+    return int(np.count_nonzero(diff))
 
 
 # ---------------------------------------------------------------- presence, row by row
-def row_bits(cells, wl, wg, since, mats, rowbits):
+def row_bits(cells, wm, wl, wg, since, mats, rowbits, group_layers):
     """rowbits[y] for every row stamped at or after ``since``: bit k (1 <= k < L) set when
-    layer k holds anything in row y, bit 16 + i when material mats[i] occurs in it."""
+    layer k holds anything in row y, bit 16 + i when material mats[i] occurs in it (only the
+    stamped groups' bits are recomputed; the others stand)."""
     L = cells.shape[0]
     H = cells.shape[1]
     W = cells.shape[2]
     nw = W >> 3
     nm = mats.shape[0]
     for y in range(H):
-        if wl[y] < since and wg[y] < since:
+        lm = row_layers(wm, wl, wg, y, since, group_layers)
+        if lm == 0:
             continue
-        bits = 0
+        bits = rowbits[y]
         for k in range(1, L):
+            if (lm >> k) & 1 == 0:
+                continue
             a = cells[k, y, : nw * 8].view(np.uint64)
             acc = np.uint64(0)
             for j in range(nw):
@@ -260,33 +305,38 @@ def row_bits(cells, wl, wg, since, mats, rowbits):
                 t |= cells[k, y, x]
             if acc != 0 or t != 0:
                 bits |= 1 << k
-        m8 = cells[0, y, : nw * 8].view(np.uint64)
-        for i in range(nm):
-            pat = np.uint64(mats[i] * LOW8)
-            acc = np.uint64(0)
-            for j in range(nw):
-                v = m8[j] ^ pat  # bytes equal to the material become zero bytes
-                acc |= (v - np.uint64(LOW8)) & ~v & np.uint64(HIGH8)
-            found = acc != 0
-            for x in range(nw * 8, W):
-                if cells[0, y, x] == mats[i]:
-                    found = True
-            if found:
-                bits |= 1 << (16 + i)
+            else:
+                bits &= ~(1 << k)
+        if (lm & 1) != 0:
+            m8 = cells[0, y, : nw * 8].view(np.uint64)
+            for i in range(nm):
+                pat = np.uint64(mats[i] * LOW8)
+                acc = np.uint64(0)
+                for j in range(nw):
+                    v = m8[j] ^ pat  # bytes equal to the material become zero bytes
+                    acc |= (v - np.uint64(LOW8)) & ~v & np.uint64(HIGH8)
+                found = acc != 0
+                for x in range(nw * 8, W):
+                    if cells[0, y, x] == mats[i]:
+                        found = True
+                if found:
+                    bits |= 1 << (16 + i)
+                else:
+                    bits &= ~(1 << (16 + i))
         rowbits[y] = bits
 
 
-row_bits_jit = kernel(row_bits)
+row_bits_jit = kernel(rebind(row_bits, "row_bits", row_layers=row_layers_jit))
 
 
-def row_bits_numpy(cells, wl, wg, since, mats, rowbits) -> None:
-    ys = _stamped(wl, wg, since)
-    if len(ys) == 0:
-        return
-    sub = cells[:, ys]
-    bits = np.zeros(len(ys), np.int64)
+def row_bits_numpy(cells, wm, wl, wg, since, mats, rowbits, group_layers) -> None:
+    lm = _layer_masks(wm, wl, wg, since)
     for k in range(1, cells.shape[0]):
-        bits |= np.where(sub[k].any(axis=1), 1 << k, 0)
+        ys = np.nonzero((lm >> k) & 1)[0]
+        here = cells[k, ys].any(axis=1)
+        rowbits[ys] = np.where(here, rowbits[ys] | (1 << k), rowbits[ys] & ~(1 << k))
+    ys = np.nonzero(lm & 1)[0]
     for i, m in enumerate(mats):
-        bits |= np.where((sub[0] == m).any(axis=1), 1 << (16 + i), 0)
-    rowbits[ys] = bits
+        here = (cells[0, ys] == m).any(axis=1)
+        bit = 1 << (16 + i)
+        rowbits[ys] = np.where(here, rowbits[ys] | bit, rowbits[ys] & ~bit)
