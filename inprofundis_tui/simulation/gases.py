@@ -346,7 +346,9 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger,
     return writes
 
 
-gas_tick_jit = kernel(gas_tick)
+#: ``int`` is int64 in the compiled loop: numba's int() of a uint8 is a uint64, which mixed with
+#: int64 arithmetic becomes float64 (small values: the same numbers either way).
+gas_tick_jit = kernel(rebind(gas_tick, "gas_tick_i64", int=np.int64))
 #: The python engine: the same source, its hash bound to the plain-Python twin.
 gas_tick_py = rebind(gas_tick, "gas_tick_py", **PY_HASH,
                      leading_zeros=hashing.leading_zeros64, trailing_zeros=hashing.trailing_zeros64)

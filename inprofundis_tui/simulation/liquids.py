@@ -611,9 +611,13 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
     return writes
 
 
-# One source, one compiled loop per ruleset (RULES is folded into a constant).
-liquids_tick_classic = kernel(rebind(liquids_tick, "liquids_tick_classic", RULES=RULES_CLASSIC))
-liquids_tick_level = kernel(rebind(liquids_tick, "liquids_tick_level", RULES=RULES_LEVEL))
+# One source, one compiled loop per ruleset (RULES is folded into a constant).  ``int`` is
+# bound to int64 in the compiled loops: numba's int() of a uint8 is a uint64, and uint64 mixed
+# with int64 arithmetic is float64 there (the values are small: the same numbers either way).
+liquids_tick_classic = kernel(rebind(liquids_tick, "liquids_tick_classic", RULES=RULES_CLASSIC,
+                                     int=np.int64))
+liquids_tick_level = kernel(rebind(liquids_tick, "liquids_tick_level", RULES=RULES_LEVEL,
+                                   int=np.int64))
 
 _PY_TICK = {}
 
