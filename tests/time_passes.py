@@ -1,8 +1,8 @@
 """Time each tick pass on a generated cave sprinkled with sand, boulders, gas and steam:
 ``python tests/time_passes.py [--width 1024 --height 512 --ticks 60 --python-ticks 2]``.
 
-Prints one line per pass: median ms/tick under numba over ``--ticks`` ticks (after one warm
-tick), and the ratio of the python engine's median to numba's over the same first
+Prints one line per pass (and the changed count): median ms/tick under numba over ``--ticks``
+ticks (after one warm tick), run with the engine's lasting row sleep, and the ratio of the python engine's median to numba's over the same first
 ``--python-ticks`` ticks of the scene.  Not a test (no timed assertions): speed targets belong to ``inprofundis bench``.
 """
 
@@ -38,25 +38,34 @@ def scene(width: int, height: int, seed: int = 1):
     return w
 
 
-def time_engine(world, engine: str, ticks: int) -> dict[str, list[float]]:
-    """ms of each pass for each of ``ticks`` ticks (after one warm tick), by pass name."""
+def time_engine(world, engine: str, ticks: int, rules: str = "pressure") -> dict[str, list[float]]:
+    """ms of each pass for each of ``ticks`` ticks (after one warm tick), by pass name, run as
+    the engine's pipeline runs them (the same lasting row sleep, ``simulation/rowsleep.py``),
+    plus "changed count": the row diff against the snapshot the engine keeps."""
     from inprofundis_tui.simulation import passes as P
+    from inprofundis_tui.simulation import rowsleep as RS
     from inprofundis_tui.simulation.engine import Simulator
 
-    sim = Simulator(world, engine=engine)
+    sim = Simulator(world, rules=rules, engine=engine)
     chosen = sim.active_passes()
     times: dict[str, list[float]] = {p.name: [] for p in chosen}
-    sim._segstate[...] = 0
+    times["changed count"] = []
+    rs = sim._rows
+    snap = world.cells.copy()
+    diff = RS.diff_rows_jit if engine == "numba" else RS.diff_rows_numpy
     for i in range(ticks + 1):  # tick 0 warms up (numba: loads or compiles the kernels)
-        ctx = P.TickContext(sim, world.tick, i + 1)
+        since = rs.since()
+        ctx = P.TickContext(sim, world.tick, i + 1, rs)
         for p in chosen:
             t0 = time.perf_counter()
-            foreign = p.run(ctx)
+            p.run(ctx)
             dt = time.perf_counter() - t0
-            if foreign and p.name != "water":
-                sim._segstate[...] = 0  # as the engine's pipeline does
             if i > 0:
                 times[p.name].append(dt)
+        t0 = time.perf_counter()
+        diff(world.cells, snap, rs.wm, rs.wl, rs.wg, since, RS.GROUP_LAYERS)
+        if i > 0:
+            times["changed count"].append(time.perf_counter() - t0)
         world.tick += 1
     return {name: [1000 * t for t in v] for name, v in times.items()}
 
@@ -67,6 +76,7 @@ def main() -> int:
     ap.add_argument("--height", type=int, default=512)
     ap.add_argument("--ticks", type=int, default=60)
     ap.add_argument("--python-ticks", type=int, default=2)
+    ap.add_argument("--rules", default="pressure", help="ruleset (default: pressure)")
     ap.add_argument("--living", action="store_true",
                     help="the bench's cave with every material (bench.scenes.with_every_material)")
     a = ap.parse_args()
@@ -77,8 +87,8 @@ def main() -> int:
         base = with_every_material(generate_cave(1, a.width, a.height), seed=1)
     else:
         base = scene(a.width, a.height)
-    nb = time_engine(base.copy(), "numba", a.ticks)
-    py = time_engine(base.copy(), "python", a.python_ticks) if a.python_ticks else {}
+    nb = time_engine(base.copy(), "numba", a.ticks, a.rules)
+    py = time_engine(base.copy(), "python", a.python_ticks, a.rules) if a.python_ticks else {}
     k = a.python_ticks
     print(f"{a.width}x{a.height} cave, numba median of {a.ticks} ticks; the ratio compares "
           f"the medians of the same first {k} ticks")
@@ -87,7 +97,7 @@ def main() -> int:
         if name in py:
             p, n = float(np.median(py[name])), float(np.median(v[:k]))
             extra = f"  first {k}: numba {n:7.3f} python {p:9.1f} ms  ratio {p / n:5.0f}x"
-        print(f"{name:10s} numba {float(np.median(v)):7.3f} ms/tick{extra}")
+        print(f"{name:14s} numba {float(np.median(v)):7.3f} ms/tick{extra}")
     return 0
 
 

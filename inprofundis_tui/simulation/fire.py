@@ -40,8 +40,13 @@ direction k = 0 self, 1 up, 2 right, 3 down, 4 left):
 - Priority within one cell: rock > (boiling, then fire or ignition).
 
 Every unit made or used up goes into ``ledger[fluid] = (created, destroyed)`` here and only
-here.  The pass does no sleeping of its own: it finds its sources afresh every tick, so a
-failed roll never lets work go to sleep (same result as a full scan by construction).
+here.  Rows of sources sleep (``simulation/rowsleep.py``): a row whose sources' candidates
+changed nothing and rolled nothing, and none of whose inputs (rows y-2..y+2) was written since,
+is skipped across ticks and calls.  A candidate that rolls -- a chance to ignite, which may
+succeed on a later tick -- keeps every source row that reaches it awake, so a failed roll never
+lets pending work go to sleep (the always-awake oracle tests compare).  The gas chain needs no
+care: it starts only from cells that burn gas this tick (writes), and a cell it floods is a
+write too.
 """
 
 from __future__ import annotations

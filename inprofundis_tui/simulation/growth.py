@@ -16,8 +16,10 @@ nor dirt, and the cell it marks was air, which is none of moss, rock or dirt eit
 test above reads the same for a marked cell as for the start state -- except "T is air", which
 only keeps the same T from being chosen twice.  The scan order therefore never matters.
 
-The moss cells are found afresh every tick (no sleeping), so a failed roll never puts pending
-growth to sleep.
+Rows of moss sleep (``simulation/rowsleep.py``): a row whose moss had no target to roll for,
+and none of whose inputs (rows y-2..y+2: their rock and liquids) was written since, is skipped
+across ticks and calls; a row that rolled stays awake (a failed roll may succeed later), so
+pending growth never sleeps.
 """
 
 from __future__ import annotations

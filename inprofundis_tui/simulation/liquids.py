@@ -10,11 +10,13 @@ taking arrays costs 8-10x in numba); values are read with ``int(...)``.
 SPEC 5 style, as in the water kernel: one tick visits the grid in place, rows from the bottom
 up, each row left-to-right or right-to-left by the parity of (row + tick); a cell that received
 liquid this tick is *nocalc* (``mark`` holds the row stamp); each cell carries one flow flag
-(flags bits 0-1, shared by the cell's liquids).  No segment sleeping: every row is scanned, and
-only aligned 8-cell words holding no liquid at all are skipped (exact: a cell that was empty when
-the scan reached its word and then got liquid was marked nocalc, so a full scan would not
-process it either).  Without sleeping nothing outside the world carries over between ticks, so
-``step(n)`` == n x ``step(1)`` by construction.
+(flags bits 0-1, shared by the cell's liquids).  Rows sleep (``simulation/rowsleep.py``): a row
+that did nothing and none of whose inputs (its rock, liquids and flags, and the row below's)
+was written since is skipped, across ticks and calls; a row that declined an exchange because
+the cell below received liquid this tick (a decision made on this tick's marks) stays awake.
+In a row that runs, only aligned 8-cell words holding no liquid at all are skipped (exact: a
+cell that was empty when the scan reached its word and then got liquid was marked nocalc, so a
+full scan would not process it either).
 
 The model (choices written down so they stay stable):
 

@@ -7,9 +7,10 @@ call when any layer or cell material it acts on is present (``wakes``), or when 
 is on can create one (``makes``) -- so a scene pays only for what it holds.
 
 ``run(ctx)`` advances its phenomenon by one tick and returns how many writes it made to the
-``mat`` layer or a liquid layer (a non-zero count wakes the water kernel's sleeping
-segments).  It adds reaction amounts to ``ctx.sim.ledger`` (created, destroyed per fluid) and
-appends impacts to ``ctx.sim.hits``.
+``mat`` layer or a liquid layer.  It stamps the rows it writes and keeps its own per-row quiet
+verdicts in ``ctx.rows`` (``simulation/rowsleep.py``: sleep that lasts across ticks and calls,
+exact), adds reaction amounts to ``ctx.sim.ledger`` (created, destroyed per fluid) and appends
+impacts to ``ctx.sim.hits``.  Called by itself (``ctx.rows`` None) a pass runs every row.
 
 To add a phenomenon: a module with its kernel and a ``run(ctx)``, and one ``Pass`` line below.
 A pass that ``replaces`` another does that pass's work as well and runs in its place whenever
