@@ -221,7 +221,8 @@ def test_ledger_invariant_holds_through_simulation_and_edits(seed, with_sim):
     rng = np.random.Generator(np.random.PCG64(seed))
     w = box()
     sim = Simulator(w)
-    sb = Sandbox(w, reactions=sim.ledger)
+    # (edits are reported, as the app's clock does: the simulator's sleep lasts across calls)
+    sb = Sandbox(w, reactions=sim.ledger, on_write=sim.invalidate_cells)
     valid = True
     for _ in range(40):
         x, y = int(rng.integers(0, w.width)), int(rng.integers(0, w.height))
