@@ -193,3 +193,30 @@ def test_unreported_edit_is_not_seen_at_rest():
     assert sim.step(1).tolist() == [0] and world.mat[y, x] == M.SAND  # unreported: unseen
     sim.invalidate(x, y, x + 1, y + 1)
     assert sim.step(1)[0] > 0 and world.mat[y, x] != M.SAND
+
+
+def test_presence_is_kept_row_by_row_through_reported_edits():
+    """What a world holds is rescanned only on reported (or written) rows, and still switches
+    passes on and off exactly: sand removed -> the water fast path; oil poured -> liquids."""
+    from inprofundis_tui.core.levelfile import parse_level
+
+    world = parse_level("#" * 12 + "\n" + "#  s       #\n" + "#          #\n"
+                        + "#~~~~~~~~~~#\n" + "#" * 12 + "\n")
+    sim = Simulator(world, "level")
+    sim.step(5)
+    assert [p.name for p in sim.active_passes()] == ["water", "granular"]
+    ys, xs = np.nonzero(world.mat == M.SAND)
+    world.mat[ys, xs] = M.AIR
+    sim.invalidate_cells(ys, xs)
+    assert [p.name for p in sim.active_passes()] == ["water"]
+    sim.step(3)
+    assert sim._path == "fast"
+    world.water[3, 4] = 0
+    world.oil[3, 4] = 8
+    sim.invalidate(4, 3, 5, 4)
+    assert [p.name for p in sim.active_passes()] == ["liquids"]
+    oracle = world.copy()
+    truth = Simulator(oracle, "level")
+    truth.always_awake = True
+    assert sim.step(20).tolist() == [int(truth.step(1)[0]) for _ in range(20)]
+    assert world.same_cells(oracle)

@@ -130,3 +130,10 @@ def compile_all() -> None:
         sim = Simulator(tiny, engine="numba")
         sim.force_pipeline = True
         p.run(TickContext(sim, 0, 1))
+    # the pipeline's own bookkeeping (row sleep, snapshot rows, the water pass's wake-ups)
+    for rules in ("classic", "level", "pressure"):
+        tiny = World.empty(16, 5)
+        tiny.water[1, 3] = 4
+        sim = Simulator(tiny, rules=rules, engine="numba")
+        sim.force_pipeline = True
+        sim.step(2)
