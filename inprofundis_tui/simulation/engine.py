@@ -34,7 +34,6 @@ from inprofundis_tui.simulation import presence
 from inprofundis_tui.simulation import rowsleep as RS
 from inprofundis_tui.simulation import water as W
 from inprofundis_tui.simulation.rowsleep import RowSleep
-from inprofundis_tui.simulation.jitconfig import kernel
 
 ENGINES = ("numba", "python")
 RULESETS = tuple(W.RULESET_NAMES)
