@@ -22,6 +22,8 @@ from inprofundis_tui.simulation.engine import Simulator
 
 FAST = settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
 RULES = ("classic", "level")
+#: Every ruleset: the default ``pressure`` adds pressure for every liquid (pressure_liquids.py).
+ALL_RULES = ("classic", "level", "pressure")
 LIQ = (M.WATER, M.OIL, M.LAVA)
 
 
@@ -166,10 +168,11 @@ def test_lava_spreads_slower_than_oil_slower_than_water():
 
 def test_viscosity_is_a_visible_wait():
     """A lava cell that could spread waits three ticks (its counter counts: those ticks change
-    the cell), then moves: a slow liquid is never mistaken for one at rest."""
+    the cell), then moves: a slow liquid is never mistaken for one at rest.  (The ``level``
+    rules: under ``pressure`` a full cell also pushes by pressure, ``pressure_liquids.py``.)"""
     w = World.empty(3, 1)
     w.lava[0, 1] = 8
-    sim = Simulator(w)  # (lava alone: the fire pass runs too, and finds nothing to do)
+    sim = Simulator(w, rules="level")  # (lava alone: the fire pass runs too, finds nothing)
     counts = sim.step(4)
     assert counts.tolist() == [1, 1, 1, 3]  # three ticks of waiting, then it spreads
     assert sorted(w.lava[0].tolist()) == [2, 3, 3]  # floor(d/2) a side, as water
@@ -177,7 +180,7 @@ def test_viscosity_is_a_visible_wait():
     w2 = World.empty(3, 1)
     w2.water[0, 1] = 6
     w2.oil[0, 1] = 2  # oil on top moves first, after one tick of waiting
-    c2 = Simulator(w2).step(2)
+    c2 = Simulator(w2, rules="level").step(2)
     assert c2.tolist() == [1, 3] and w2.oil[0].tolist() == [1, 0, 1]
 
 
@@ -244,7 +247,7 @@ def worlds(draw, max_w: int = 10, max_h: int = 8, rock=True):
     return world
 
 
-rules_st = st.sampled_from(RULES)
+rules_st = st.sampled_from(ALL_RULES)
 
 
 @settings(FAST, max_examples=250)
@@ -316,7 +319,7 @@ def test_on_water_only_worlds_the_pass_equals_the_water_kernel(world, engine, ti
     so the engine may swap one for the other at any tick (oil poured in, oil burnt away)."""
     world.oil[...] = 0
     world.lava[...] = 0
-    for rules in RULES:
+    for rules in ALL_RULES:  # pressure: pressure_liquids moves what the water pass moves
         a, b = world.copy(), world.copy()
         Simulator(a, rules=rules, engine=engine).step(ticks)  # the water-only fast path
         sim = Simulator(b, rules=rules, engine=engine)
@@ -327,9 +330,10 @@ def test_on_water_only_worlds_the_pass_equals_the_water_kernel(world, engine, ti
 
 
 @settings(FAST, max_examples=200)
-@given(worlds(max_w=8, max_h=6))
-def test_level_rules_never_raise_the_potential_and_come_to_rest(world):
-    sim = LiquidsOnly(world, rules="level")
+@given(worlds(max_w=8, max_h=6), st.sampled_from(["level", "pressure"]))
+def test_level_rules_never_raise_the_potential_and_come_to_rest(world, rules):
+    """Pressure moves lower the potential too (pressure_liquids.py's argument)."""
+    sim = LiquidsOnly(world, rules=rules)
     pe = potential(world)
     for _ in range(4000):
         changed = sim.step(1)[0]
@@ -344,11 +348,11 @@ def test_level_rules_never_raise_the_potential_and_come_to_rest(world):
 
 
 @settings(FAST, max_examples=150)
-@given(worlds(max_w=8, max_h=6, rock=False))
-def test_a_closed_vessel_at_rest_is_layered_every_unit(world):
+@given(worlds(max_w=8, max_h=6, rock=False), st.sampled_from(["level", "pressure"]))
+def test_a_closed_vessel_at_rest_is_layered_every_unit(world, rules):
     """No rock inside (the world's border is the vessel): at rest every oil unit is above every
     water unit, every water unit above every lava unit."""
-    assert run_to_rest(world, budget=4000) > 0
+    assert run_to_rest(world, rules=rules, budget=4000) > 0
     assert layered(world) == []
 
 
@@ -382,8 +386,8 @@ def test_levels_without_oil_or_lava_never_run_the_pass(level_paths):
 
 def test_pressure_never_pushes_water_into_a_cell_holding_oil():
     """Regression (found by ``inprofundis stress``): under the pressure rules the liquids pass
-    runs the pressure pass on water first; a partly filled cell holding oil must be neither its
-    source nor its target, or the cell's liquids exceed 8."""
+    runs a pressure pass first; water pushed into a cell holding oil must lift the oil (its
+    column) rather than overfill the cell (pressure_liquids.py checks the column's room)."""
     from inprofundis_tui.simulation import stress as S
     from inprofundis_tui.simulation.stress_materials import make_material_world
 

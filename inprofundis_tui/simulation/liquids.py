@@ -57,8 +57,9 @@ The model (choices written down so they stay stable):
   tick that changes nothing really means nothing wants to move, and "at rest" (one more tick
   changes no cell) stays honest.  Falling and the density exchange are not slowed.
 - Rulesets: ``classic`` = the article's rule per surface (flaws kept: restless units at the top
-  and at interfaces, no pressure); every other ruleset name (``level``, and any ruleset added
-  on top of it, such as pressure for water) runs the ``level`` rules here.
+  and at interfaces, no pressure); every other ruleset name runs the ``level`` rules here, and
+  ``pressure`` runs ``simulation/pressure_liquids.py`` (pressure for every liquid, by density;
+  its moves lower the potential below too) before them.
 - This pass only moves liquid: it never creates or destroys a unit, never changes ``mat`` and
   ignores the gas layers (gases have their own capacity and pass).  Reactions are the fire
   pass's, later in the same tick: lava that sinks into a pool's cell meets the water there and
@@ -101,6 +102,7 @@ import numpy as np
 
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import FLUID_LAYERS
+from inprofundis_tui.simulation import pressure_liquids
 from inprofundis_tui.simulation import water as Wk
 from inprofundis_tui.simulation.hashjit import hash5, leading_zeros, trailing_zeros
 from inprofundis_tui.simulation.jitconfig import kernel, rebind
@@ -619,28 +621,10 @@ def run(ctx) -> int:
     fn = tick_function(sim.classic, sim.engine)
     pressured = 0
     if sim.rules == "pressure":
-        # Pressure acts on the water first, as the water pass's pressure tick does, with the
-        # cells holding oil or lava closed to it (simulation/pressure.py).
-        pressured = int(_pressure_fn(sim.engine)(wd.mat, wd.water, wd.oil, wd.lava, wd.flags,
-                                                 sim._solid, sim._segstate))
+        # Pressure for every liquid, weighed by density, before the ordinary rules, as the
+        # water pass's pressure tick does for water (simulation/pressure_liquids.py).
+        pressured = pressure_liquids.run(sim)
     return pressured + int(fn(wd.mat, liquid_layers(wd), wd.flags, sim._solid, VISC_TABLE,
                               sim.seed32, ctx.tick, mark))
 
 
-_PRESSURE_PY = []
-
-
-def _pressure_fn(engine):
-    from inprofundis_tui.simulation import pressure as PR
-
-    if engine == "numba":
-        return PR.pressure_among_liquids_jit
-    if not _PRESSURE_PY:
-        from inprofundis_tui.core import hashing
-
-        pass_py = rebind(PR.pressure_pass, "pressure_pass_py",
-                         trailing_zeros=hashing.trailing_zeros64)
-        _PRESSURE_PY.append(rebind(
-            PR.pressure_among_liquids, "pressure_among_liquids_py",
-            pass_fresh=rebind(PR.pass_fresh, "pass_fresh_py", pressure_pass=pass_py)))
-    return _PRESSURE_PY[0]

@@ -63,10 +63,9 @@ Changed count: the pass logs each cell's state before its first write (``plog``)
 pass; once the ordinary tick is done, ``changed_correction`` turns the ordinary kernel's count
 (which started from the post-pressure state) into the exact count from the tick's start.
 
-Other liquids (later, by density): the pass takes one liquid's amount array; run it once per
-liquid with "full" meaning full of *that* liquid and, as targets, cells holding nothing or that
-liquid; a denser liquid under a lighter one is a displacement move of the ordinary rules, not a
-pressure move.  Potential energy then weighs units by density, and the same argument holds.
+Other liquids: with oil or lava present the liquids pass runs ``simulation/pressure_liquids.py``
+instead, the same per-body pass once per liquid with every head weighed by density (on a
+water-only world it moves exactly what this pass moves).
 """
 
 from __future__ import annotations
@@ -474,35 +473,3 @@ def pass_fresh(opn, water, flags, segstate, plog, pmark):
 
 
 pass_fresh_jit = kernel(rebind(pass_fresh, "pass_fresh_jit", pressure_pass=pressure_pass_jit))
-
-
-def pressure_among_liquids(mat, water, oil, lava, flags, solid, segstate):
-    """The pressure pass on the water of a world that also holds oil or lava (the liquids
-    pass runs it first under the ``pressure`` rules).  A cell holding oil or lava is closed to
-    it -- neither part of a body, nor a source, nor a target: its water is set aside for the
-    pass (and put back after), so the pass neither reads nor writes it and no cell ever
-    exceeds its capacity.  On a world without oil and lava this is exactly the pressure tick's
-    pass, so which kernel runs a tick (liquids or water) never changes the result.  Returns
-    the cells it wrote."""
-    H = water.shape[0]
-    W = water.shape[1]
-    opn = np.empty((H, W), np.uint8)
-    aside = np.zeros((H, W), np.uint8)
-    for y in range(H):
-        for x in range(W):
-            closed = oil[y, x] != 0 or lava[y, x] != 0
-            opn[y, x] = 1 if (solid[mat[y, x]] == 0 and not closed) else 0
-            if closed:
-                aside[y, x] = water[y, x]
-                water[y, x] = 0
-    nlog, plog = pass_fresh(opn, water, flags, segstate, np.empty((5, 2), np.int64),
-                            np.zeros((H, W), np.uint8))
-    for y in range(H):
-        for x in range(W):
-            if aside[y, x] != 0:
-                water[y, x] = aside[y, x]  # the pass never wrote a closed cell
-    return nlog
-
-
-pressure_among_liquids_jit = kernel(rebind(pressure_among_liquids, "pressure_among_liquids_jit",
-                                           pass_fresh=pass_fresh_jit))
