@@ -461,6 +461,9 @@ class Layers:
     def mat(self, x: int, y: int) -> int:
         return self.cells[L_MAT][y][x]
 
+    def inside(self, x: int, y: int) -> bool:
+        return 0 <= x < self.width and 0 <= y < self.height
+
     def is_open(self, x: int, y: int) -> bool:
         """Inside the world and not a solid material (air, moss, fire)."""
         return (0 <= x < self.width and 0 <= y < self.height
@@ -664,3 +667,592 @@ def gas_tick(g: Layers, ledger) -> None:
             if gas_total(g, x, y) > 0:
                 gas_cell(g, x, y, nocalc, ledger)
     g.tick += 1
+
+
+# ------------------------------------------------ materials: water, oil and lava (liquids.py)
+# Written from simulation/liquids.py's module docstring (and SPEC 5): a cell's liquids are a
+# stack, lava at the bottom, then water, then oil; every cell is visited every tick, bottom row
+# first; nocalc and "received this tick" are a set of (x, y).
+L_OIL = _WL.FLUID_LAYERS[_M.OIL]
+L_LAVA = _WL.FLUID_LAYERS[_M.LAVA]
+LIQ_LAYER = {_M.WATER: L_WATER, _M.OIL: L_OIL, _M.LAVA: L_LAVA}
+#: The stack from the bottom: heaviest first.
+STACK = tuple(sorted((_M.WATER, _M.OIL, _M.LAVA), key=lambda f: -int(_M.DENSITY[f])))
+AIR_LIQ = -1  # "no liquid": the air above a cell's liquids, as a swap partner
+WAIT_SHIFT = 6  # flags bits 6-7: the viscosity wait counter
+WAIT_BITS = 3 << WAIT_SHIFT
+LIQ_PURPOSE_TIE = 1  # top surface ties: the water kernel's purpose
+LIQ_PURPOSE_IFACE = 10  # + 0 (the lava surface) or + 1 (the water surface)
+
+
+def dens(f: int) -> int:
+    return int(_M.DENSITY[f])
+
+
+def visc(f: int) -> int:
+    return 1 if f == AIR_LIQ else int(_M.VISCOSITY[f])
+
+
+def liq(g: Layers, f: int, x: int, y: int) -> int:
+    return g.cells[LIQ_LAYER[f]][y][x]
+
+
+def add_liq(g: Layers, f: int, x: int, y: int, n: int) -> None:
+    g.cells[LIQ_LAYER[f]][y][x] += n
+    assert 0 <= g.cells[LIQ_LAYER[f]][y][x] <= FULL
+
+
+def liq_total(g: Layers, x: int, y: int) -> int:
+    return sum(liq(g, f, x, y) for f in STACK)
+
+
+def surface(g: Layers, f: int, x: int, y: int) -> int:
+    """The height in its cell of the top of liquid f's layer: the units of f and of every
+    heavier liquid (f = oil: the cell's total, the *top* surface)."""
+    return sum(liq(g, e, x, y) for e in STACK if dens(e) >= dens(f))
+
+
+def just_under(g: Layers, f: int, x: int, y: int) -> int:
+    """The liquid of the unit just under surface f here: the lightest one present among f and
+    the heavier ones."""
+    present = [e for e in STACK if dens(e) >= dens(f) and liq(g, e, x, y) > 0]
+    return present[-1]
+
+
+def just_above(g: Layers, f: int, x: int, y: int) -> int:
+    """The liquid of the unit just above surface f in a cell: the heaviest one present that is
+    lighter than f, or the cell's air."""
+    present = [e for e in STACK if dens(e) < dens(f) and liq(g, e, x, y) > 0]
+    return present[0] if present else AIR_LIQ
+
+
+def liquid_prefers_right(g: Layers, x: int, y: int, purpose: int) -> bool:
+    f = g.cells[L_FLAGS][y][x]
+    if f & 1:
+        return bool(f & 2)
+    return hash5(g.seed, g.tick, x, y, purpose) & 1 == 1
+
+
+def viscous_wait(g: Layers, x: int, y: int, slowest: int) -> bool:
+    """A move of viscosity n waits n-1 turns: True (and the counter counts) while waiting."""
+    if slowest <= 1:
+        return False
+    f = g.cells[L_FLAGS][y][x]
+    wait = (f >> WAIT_SHIFT) & 3
+    if wait < slowest - 1:
+        g.cells[L_FLAGS][y][x] = (f & ~WAIT_BITS) | ((wait + 1) << WAIT_SHIFT)
+        return True
+    return False
+
+
+def liquid_plateau_hole(g: Layers, f: int, x: int, y: int, step: int, received: set):
+    """The level rules' plateau walk for surface f (water's, generalised): from the neighbour,
+    which must be at v-1, across cells at v-1 to a hole -- a cell at <= v-2, or one at v-1
+    that *drains* (the cell below is open and its surface f is under 8: it has room or holds
+    a lighter liquid).  Stops at rock or the border, a higher cell, a cell that received
+    liquid this tick."""
+    v = surface(g, f, x, y)
+    k = x + step
+    if not g.is_open(k, y) or surface(g, f, k, y) != v - 1:
+        return None
+    while g.is_open(k, y):
+        here = surface(g, f, k, y)
+        if here <= v - 2:
+            return k
+        if here != v - 1 or (k, y) in received:
+            return None
+        if g.is_open(k, y + 1) and surface(g, f, k, y + 1) < FULL:
+            return k
+        k += step
+    return None
+
+
+def swap_one(g: Layers, f: int, x: int, y: int, h: int, go_right: bool, received: set) -> None:
+    """One unit of surface f goes from (x, y) to (h, y): the unit just under the surface here
+    trades places with the unit just above it there (or its air), after the viscosity wait of
+    the slower of the two."""
+    cu = just_under(g, f, x, y)
+    cp = just_above(g, f, h, y)
+    if viscous_wait(g, x, y, max(visc(cu), visc(cp))):
+        return
+    t = liq_total(g, x, y)
+    add_liq(g, cu, x, y, -1)
+    add_liq(g, cu, h, y, 1)
+    if cp != AIR_LIQ:
+        add_liq(g, cp, h, y, -1)
+        add_liq(g, cp, x, y, 1)
+    flag = FLOW_RIGHT if go_right else FLOW_LEFT
+    g.cells[L_FLAGS][y][x] = flag if (cp != AIR_LIQ or t > 1) else NO_FLAG
+    g.cells[L_FLAGS][y][h] = flag
+    received.add((h, y))
+
+
+def spread_top(g: Layers, x: int, y: int, left, right, need: int, received: set) -> None:
+    """The top surface's gradient move: water.py's step 3 with the cell's total as its level,
+    moving only the top (lightest) liquid, at most all of it."""
+    cu = just_under(g, _M.OIL, x, y)
+    slow = visc(cu)
+    if viscous_wait(g, x, y, slow):
+        return
+    f0 = g.cells[L_FLAGS][y][x]
+    if slow > 1:
+        f0 &= ~WAIT_BITS  # the wait is over
+    amt = liq(g, cu, x, y)
+    v = liq_total(g, x, y)
+    can_l = left is not None and v - left >= need
+    can_r = right is not None and v - right >= need
+    gl = gr = 0
+    if can_l != can_r:
+        d = v - (left if can_l else right)
+        n = min((d + 1) // 2 if need == 1 else d // 2, amt)
+        if can_l:
+            gl = n
+        else:
+            gr = n
+    else:
+        while gl + gr < amt:
+            here, lv, rv = v - gl - gr, left + gl, right + gr
+            ok_l, ok_r = here - lv >= need, here - rv >= need
+            if ok_l and ok_r:
+                if lv == rv:
+                    ok_l = not liquid_prefers_right(g, x, y, LIQ_PURPOSE_TIE)
+                else:
+                    ok_l = lv < rv
+                ok_r = not ok_l
+            if ok_l:
+                gl += 1
+            elif ok_r:
+                gr += 1
+            else:
+                break
+    add_liq(g, cu, x, y, -(gl + gr))
+    if gl:
+        add_liq(g, cu, x - 1, y, gl)
+        g.cells[L_FLAGS][y][x - 1] = FLOW_LEFT
+        received.add((x - 1, y))
+    if gr:
+        add_liq(g, cu, x + 1, y, gr)
+        g.cells[L_FLAGS][y][x + 1] = FLOW_RIGHT
+        received.add((x + 1, y))
+    if liq_total(g, x, y) == 0:
+        g.cells[L_FLAGS][y][x] = NO_FLAG
+    elif gl and not gr:
+        g.cells[L_FLAGS][y][x] = FLOW_LEFT
+    elif gr and not gl:
+        g.cells[L_FLAGS][y][x] = FLOW_RIGHT
+    elif slow > 1:
+        g.cells[L_FLAGS][y][x] = f0
+
+
+def liquid_cell(g: Layers, x: int, y: int, classic: bool, received: set) -> None:
+    """One cell's turn (liquids.py's model, in its order): fall or pour heaviest first into
+    room below; else (below full) the density exchange; else the surfaces sideways, the top
+    first, then the water surface, then the lava surface -- the first that moves or waits ends
+    the turn."""
+    c = g.cells
+    below_open = g.is_open(x, y + 1)
+    if below_open and liq_total(g, x, y + 1) < FULL:
+        room = FULL - liq_total(g, x, y + 1)
+        if liq_total(g, x, y) <= room:
+            if liq_total(g, x, y + 1) == 0:
+                c[L_FLAGS][y + 1][x] = c[L_FLAGS][y][x]  # a falling body keeps its direction
+            for f in STACK:
+                n = liq(g, f, x, y)
+                add_liq(g, f, x, y + 1, n)
+                add_liq(g, f, x, y, -n)
+            c[L_FLAGS][y][x] = NO_FLAG
+            return
+        for f in STACK:  # heaviest first, as much as fits
+            n = min(liq(g, f, x, y), room)
+            add_liq(g, f, x, y + 1, n)
+            add_liq(g, f, x, y, -n)
+            room -= n
+    if below_open and liq_total(g, x, y + 1) == FULL and (x, y + 1) not in received:
+        heavy = [f for f in STACK if liq(g, f, x, y) > 0][0]  # the bottom of this stack
+        light = [f for f in STACK if liq(g, f, x, y + 1) > 0][-1]  # the top of the one below
+        if dens(heavy) > dens(light):
+            k = min(liq(g, heavy, x, y), liq(g, light, x, y + 1))
+            add_liq(g, heavy, x, y, -k)
+            add_liq(g, light, x, y, k)
+            add_liq(g, light, x, y + 1, -k)
+            add_liq(g, heavy, x, y + 1, k)
+            received.add((x, y))  # risen units: the row above leaves them this tick
+            return
+    need = 1 if classic else 2
+    for f, purpose in ((_M.OIL, LIQ_PURPOSE_TIE), (_M.WATER, LIQ_PURPOSE_IFACE + 1),
+                       (_M.LAVA, LIQ_PURPOSE_IFACE)):
+        v = surface(g, f, x, y)
+        if v == 0:
+            return
+        left = surface(g, f, x - 1, y) if g.is_open(x - 1, y) else None
+        right = surface(g, f, x + 1, y) if g.is_open(x + 1, y) else None
+        can_l = left is not None and v - left >= need
+        can_r = right is not None and v - right >= need
+        if not can_l and not can_r:
+            if classic:
+                continue
+            hole_l = liquid_plateau_hole(g, f, x, y, -1, received)
+            hole_r = liquid_plateau_hole(g, f, x, y, 1, received)
+            if hole_l is None and hole_r is None:
+                continue
+            if hole_l is not None and hole_r is not None:
+                go_right = liquid_prefers_right(g, x, y, purpose)
+            else:
+                go_right = hole_r is not None
+            swap_one(g, f, x, y, hole_r if go_right else hole_l, go_right, received)
+            return
+        if f == _M.OIL:
+            spread_top(g, x, y, left, right, need, received)
+            return
+        if can_l and can_r:  # an interface: one unit pair to the lower side
+            go_right = right < left if left != right else liquid_prefers_right(g, x, y, purpose)
+        else:
+            go_right = can_r
+        swap_one(g, f, x, y, x + 1 if go_right else x - 1, go_right, received)
+        return
+
+
+# ------------------------------------- pressure for every liquid (pressure_liquids.py)
+def heavier_units(g: Layers, f: int, x: int, y: int) -> int:
+    return sum(liq(g, e, x, y) for e in STACK if dens(e) > dens(f))
+
+
+def lighter_only(g: Layers, f: int, x: int, y: int) -> bool:
+    return all(liq(g, e, x, y) == 0 for e in STACK if dens(e) >= dens(f))
+
+
+def head(g: Layers, f: int, x: int, y: int):
+    """(P, column cells top row, room at the column's top) of liquid f's surface in (x, y):
+    P = d_f * S + W (pressure_liquids.py): S the surface's height in units above the floor,
+    W the density-weighted units lighter than f stacked above it in its column."""
+    S = FULL * (g.height - 1 - y) + heavier_units(g, f, x, y) + liq(g, f, x, y)
+    W = 0
+    yy = y
+    while True:
+        W += sum(dens(e) * liq(g, e, x, yy) for e in STACK if dens(e) < dens(f))
+        if liq_total(g, x, yy) < FULL:
+            return dens(f) * S + W, yy, FULL - liq_total(g, x, yy)
+        if not g.is_open(x, yy - 1) or not lighter_only(g, f, x, yy - 1):
+            return dens(f) * S + W, yy, 0
+        yy -= 1
+
+
+def resettle(g: Layers, f: int, x: int, y0: int, ytop: int, new_amount: int) -> None:
+    """Cell (x, y0) gets ``new_amount`` of f; the units lighter than f in cells y0..ytop keep
+    their order and are packed back from the new surface up (8 a cell).  A cell that held
+    liquid and has none left loses its flags."""
+    had = {yy: liq_total(g, x, yy) for yy in range(ytop, y0 + 1)}
+    seq = []
+    for yy in range(y0, ytop - 1, -1):
+        for e in STACK:
+            if dens(e) < dens(f):
+                seq.extend([e] * liq(g, e, x, yy))
+                g.cells[LIQ_LAYER[e]][yy][x] = 0
+    g.cells[LIQ_LAYER[f]][y0][x] = new_amount
+    yy = y0
+    room = FULL - liq_total(g, x, y0)
+    for e in seq:
+        if room == 0:
+            yy -= 1
+            room = FULL
+        add_liq(g, e, x, yy, 1)
+        room -= 1
+    for yy, before in had.items():
+        if before > 0 and liq_total(g, x, yy) == 0:
+            g.cells[L_FLAGS][yy][x] = NO_FLAG
+
+
+def pressure_liquids_pass(g: Layers) -> None:
+    """The pressure ruleset's pass for every liquid (simulation/pressure_liquids.py), lava
+    first, then water, then oil.  For liquid f: bodies are 4-connected cells full of f, in
+    order of their first cell (row-major); a body with an open cell under it that has room or
+    holds a lighter liquid is skipped.  Runs in row-major order; for each run, the cells above
+    it in x order (above a body cell: the cell over it if it holds 1..7 of f -- source and
+    target -- else the body cell is the source, with the column of the cell above unless that
+    holds a heavier liquid, and the cell above, if open, a target), then the cells left and
+    right of the run (targets).  A target needs room for f under its lighter liquids and room
+    at its column's top.  Source: first highest P; target: first lowest P.  Then, body by body,
+    re-read: D = P_s - P_t > d_f moves m = max(1, D // (2 d_f v_f)) units (at most the source's
+    f, the target's room, 8), the columns settling and rising with them, unless they share a
+    cell."""
+    h, w = g.height, g.width
+    for f in STACK:
+        d = dens(f)
+        full = lambda x, y: g.inside(x, y) and liq(g, f, x, y) == FULL  # noqa: E731
+        seen = set()
+        bodies = []
+        for y0 in range(h):
+            for x0 in range(w):
+                if not full(x0, y0) or (x0, y0) in seen:
+                    continue
+                seen.add((x0, y0))
+                cells, queue = [], deque([(x0, y0)])
+                while queue:
+                    x, y = queue.popleft()
+                    cells.append((x, y))
+                    for nx, ny in ((x - 1, y), (x + 1, y), (x, y - 1), (x, y + 1)):
+                        if full(nx, ny) and (nx, ny) not in seen:
+                            seen.add((nx, ny))
+                            queue.append((nx, ny))
+                bodies.append(set(cells))
+        plans = []
+        for cellset in bodies:
+            runs = []
+            for x, y in sorted(cellset, key=lambda c: (c[1], c[0])):
+                if (x - 1, y) not in cellset:
+                    x1 = x
+                    while (x1 + 1, y) in cellset:
+                        x1 += 1
+                    runs.append((y, x, x1))
+            if any(g.is_open(x, y + 1) and (liq_total(g, x, y + 1) < FULL or any(
+                    liq(g, e, x, y + 1) > 0 for e in STACK if dens(e) < d))
+                   for (y, x0, x1) in runs for x in range(x0, x1 + 1)):
+                continue  # falling, or about to exchange with a lighter liquid below
+            src = tgt = None  # (P, (x, y))
+            for y, x0, x1 in runs:
+                for x in range(x0, x1 + 1):
+                    if not g.is_open(x, y - 1):
+                        cand = (d * (FULL * (h - 1 - y) + FULL), (x, y))
+                        if src is None or cand[0] > src[0]:
+                            src = cand
+                        continue
+                    if liq(g, f, x, y - 1) == FULL:
+                        continue
+                    p_above, _, room = head(g, f, x, y - 1)
+                    if liq(g, f, x, y - 1) > 0:
+                        cand = (p_above, (x, y - 1))
+                    elif heavier_units(g, f, x, y - 1) == 0:
+                        cand = (p_above, (x, y))  # this cell's top, under the column above
+                    else:
+                        cand = (d * (FULL * (h - 1 - y) + FULL), (x, y))
+                    if src is None or cand[0] > src[0]:
+                        src = cand
+                    fits = heavier_units(g, f, x, y - 1) + liq(g, f, x, y - 1) < FULL
+                    if fits and room > 0 and (tgt is None or p_above < tgt[0]):
+                        tgt = (p_above, (x, y - 1))
+                for xs in (x0 - 1, x1 + 1):
+                    if not g.is_open(xs, y):
+                        continue
+                    if heavier_units(g, f, xs, y) + liq(g, f, xs, y) >= FULL:
+                        continue
+                    p_side, _, room = head(g, f, xs, y)
+                    if room > 0 and (tgt is None or p_side < tgt[0]):
+                        tgt = (p_side, (xs, y))
+            if src is not None and tgt is not None and src[0] - tgt[0] > d:
+                plans.append((src[1], tgt[1]))
+        for (sx, sy), (tx, ty) in plans:
+            ls, lt = liq(g, f, sx, sy), liq(g, f, tx, ty)
+            ht = heavier_units(g, f, tx, ty)
+            if ls == 0 or ht + lt >= FULL:
+                continue
+            ps, stop, _ = head(g, f, sx, sy)
+            pt, ttop, troom = head(g, f, tx, ty)
+            if troom == 0 or (sx == tx and stop <= ty and ttop <= sy):
+                continue
+            D = ps - pt
+            if D <= d:
+                continue
+            m = min(max(1, D // (2 * d * visc(f))), ls, FULL - ht - lt, troom, FULL)
+            resettle(g, f, sx, sy, stop, ls - m)
+            resettle(g, f, tx, ty, ttop, lt + m)
+
+
+def liquids_tick(g: Layers, rules: str) -> None:
+    """One liquids tick in place (the pressure pass first under ``pressure``): rows bottom-up,
+    each left-to-right when (row + tick) is even, else right-to-left; every cell holding liquid
+    that has not received any this tick in its own row gets its turn."""
+    if rules == "pressure":
+        pressure_liquids_pass(g)
+    received: set = set()
+    for y in range(g.height - 1, -1, -1):
+        xs = range(g.width)
+        if (y + g.tick) % 2 == 1:
+            xs = reversed(xs)
+        for x in xs:
+            if liq_total(g, x, y) > 0 and (x, y) not in received:
+                liquid_cell(g, x, y, rules == "classic", received)
+    g.tick += 1
+
+
+# ------------------------------------------------------- fire and lava (simulation/fire.py)
+# Buffered: every decision reads the world as it was at the start of the pass (a deep copy
+# here), then each cell is rewritten from its own start values and those decisions.
+FIRE_PURPOSE_IGNITE = 40  # + direction: 0 the cell itself, 1 up, 2 right, 3 down, 4 left
+FLUID_BURN = 1  # timer of a fire lit on oil or gas alone
+DRY_KEEP = 0xFF & ~(3 | WAIT_BITS)  # flags a cell keeps when its last liquid is gone
+
+
+def fire_tick(g: Layers, ledger) -> None:
+    """One tick of fire and lava in place (rules in simulation/fire.py's docstring):
+
+    "touches X" = X in the cell itself or in an open 4-neighbour.  For each cell C (start state):
+    - lava + water: C holds lava and touches water: C holds only lava (no water, oil, steam,
+      gas) -> ROCK, its lava destroyed, timer and flags 0; else one lava unit is destroyed;
+    - boiling: C holds water, touches lava or a fire water puts out (C burning, or a 4-neighbour
+      fire holding no oil and no gas), and its gases total < 8: one water unit -> one steam;
+    - fire: C is FIRE: out (air, timer 0) if it holds water, or holds no oil and no gas and
+      touches water; else it eats a unit of gas (first) or oil, its timer counts down (held at 1
+      on a tick it ate), out at 0; a timer of 0 (a torch) never counts down;
+    - ignition: C (not FIRE, no water) is wood or moss or holds oil or gas: chance = the largest
+      of FUEL[mat], FLAMMABLE[oil] (if oil), FLAMMABLE[gas] (if gas); one roll per source
+      touching it (lava in C: k = 0; an open 4-neighbour in direction k holding lava or burning);
+      any roll < chance -> FIRE, timer BURN[mat] or FLUID_BURN;
+    - gas chain: open cells holding gas and no water, connected through such cells to one
+      burning gas this tick (a fire holding gas, or an ignited cell holding gas) ignite too.
+    Priority: rock, else boiling and then fire or ignition.
+    """
+    start = [[row[:] for row in layer] for layer in g.cells]
+    h, w = g.height, g.width
+    S = lambda k, x, y: start[k][y][x]  # noqa: E731
+    solid = lambda x, y: bool(_M.MATERIALS["solid"][start[L_MAT][y][x]])  # noqa: E731
+    dirs = [(0, 0), (0, -1), (1, 0), (0, 1), (-1, 0)]  # k = 0 self, 1 up, 2 right, 3 down, 4 left
+
+    def touching(x, y):
+        """(k, nx, ny): the cell itself and its open 4-neighbours."""
+        out = []
+        for k, (dx, dy) in enumerate(dirs):
+            nx, ny = x + dx, y + dy
+            if 0 <= nx < w and 0 <= ny < h and (k == 0 or not solid(nx, ny)):
+                out.append((k, nx, ny))
+        return out
+
+    def touches(x, y, layer):
+        return any(S(layer, nx, ny) > 0 for _, nx, ny in touching(x, y))
+
+    ignite = [[False] * w for _ in range(h)]
+    for y in range(h):
+        for x in range(w):
+            m = S(L_MAT, x, y)
+            if m == _M.FIRE or S(L_WATER, x, y) > 0:
+                continue
+            chance = int(_M.FUEL[m])
+            if S(L_OIL, x, y) > 0:
+                chance = max(chance, int(_M.FLAMMABLE[_M.OIL]))
+            if S(L_GAS, x, y) > 0:
+                chance = max(chance, int(_M.FLAMMABLE[_M.GAS]))
+            if chance == 0:
+                continue
+            for k, nx, ny in touching(x, y):
+                source = S(L_LAVA, nx, ny) > 0 or (k > 0 and S(L_MAT, nx, ny) == _M.FIRE)
+                roll = hash5(g.seed, g.tick, x, y, FIRE_PURPOSE_IGNITE + k) & 255
+                if source and roll < chance:
+                    ignite[y][x] = True
+    # the gas chain: a flood over the start state
+    chain = lambda x, y: (not solid(x, y) and S(L_GAS, x, y) > 0  # noqa: E731
+                          and S(L_WATER, x, y) == 0)
+    queue = deque((x, y) for y in range(h) for x in range(w)
+                  if chain(x, y) and (S(L_MAT, x, y) == _M.FIRE or ignite[y][x]))
+    reached = set(queue)
+    while queue:
+        x, y = queue.popleft()
+        for k, nx, ny in touching(x, y):
+            if k > 0 and chain(nx, ny) and (nx, ny) not in reached:
+                reached.add((nx, ny))
+                queue.append((nx, ny))
+    for x, y in reached:
+        if S(L_MAT, x, y) != _M.FIRE:
+            ignite[y][x] = True
+    c = g.cells
+    for y in range(h):
+        for x in range(w):
+            m = S(L_MAT, x, y)
+            wat, oil, lav = S(L_WATER, x, y), S(L_OIL, x, y), S(L_LAVA, x, y)
+            stm, gas, tmr = S(L_STEAM, x, y), S(L_GAS, x, y), S(L_TIMER, x, y)
+            t_water = touches(x, y, L_WATER)
+            t_lava = touches(x, y, L_LAVA)
+            douse = m == _M.FIRE or any(
+                S(L_MAT, nx, ny) == _M.FIRE and S(L_OIL, nx, ny) == 0 and S(L_GAS, nx, ny) == 0
+                for k, nx, ny in touching(x, y) if k > 0)
+            wat0, oil0, lav0 = wat, oil, lav
+            if lav > 0 and t_water:
+                if wat == 0 and oil == 0 and stm == 0 and gas == 0:
+                    ledger[_M.LAVA][1] += lav
+                    c[L_LAVA][y][x] = 0
+                    c[L_MAT][y][x] = _M.ROCK
+                    c[L_TIMER][y][x] = 0
+                    c[L_FLAGS][y][x] = 0
+                    continue
+                lav -= 1
+                ledger[_M.LAVA][1] += 1
+            if wat > 0 and (t_lava or douse) and stm + gas < FULL:
+                wat -= 1
+                stm += 1
+                ledger[_M.WATER][1] += 1
+                ledger[_M.STEAM][0] += 1
+            if m == _M.FIRE:
+                if wat0 > 0 or (oil == 0 and gas == 0 and t_water):
+                    m, tmr = _M.AIR, 0
+                else:
+                    ate = False
+                    if gas > 0:
+                        gas -= 1
+                        ledger[_M.GAS][1] += 1
+                        ate = True
+                    elif oil > 0:
+                        oil -= 1
+                        ledger[_M.OIL][1] += 1
+                        ate = True
+                    if tmr > 0:
+                        tmr -= 1
+                        if ate and tmr == 0:
+                            tmr = 1
+                        if tmr == 0:
+                            m = _M.AIR
+            elif ignite[y][x]:
+                tmr = int(_M.BURN[m]) or FLUID_BURN
+                m = _M.FIRE
+            c[L_MAT][y][x] = m
+            c[L_WATER][y][x], c[L_OIL][y][x], c[L_LAVA][y][x] = wat, oil, lav
+            c[L_STEAM][y][x], c[L_GAS][y][x], c[L_TIMER][y][x] = stm, gas, tmr
+            if wat + oil + lav == 0 and wat0 + oil0 + lav0 > 0:
+                c[L_FLAGS][y][x] &= DRY_KEEP
+
+
+# ------------------------------------------------------------- growth (simulation/growth.py)
+GROW_PURPOSE = 50
+GROW_CHANCE = 8  # in 1024
+
+
+def growth_tick(g: Layers) -> None:
+    """One tick of moss in place: a cell T becomes moss when, at the start of the tick, it is
+    air holding no liquid, a 4-neighbour is rock or dirt, a cell of the 3x3 block around it
+    holds water, one of its 8 neighbours is moss, and hash5(seed, tick, x, y, 50) & 1023 < 8."""
+    h, w = g.height, g.width
+    m0 = [row[:] for row in g.cells[L_MAT]]
+    wet = [row[:] for row in g.cells[L_WATER]]
+    inside = lambda x, y: 0 <= x < w and 0 <= y < h  # noqa: E731
+    grow = []
+    for y in range(h):
+        for x in range(w):
+            if m0[y][x] != _M.AIR or liq_total(g, x, y) > 0:
+                continue
+            four = [(x - 1, y), (x + 1, y), (x, y - 1), (x, y + 1)]
+            eight = [(x + dx, y + dy) for dy in (-1, 0, 1) for dx in (-1, 0, 1) if dx or dy]
+            if not any(inside(a, b) and m0[b][a] in (_M.ROCK, _M.DIRT) for a, b in four):
+                continue
+            if not any(inside(a, b) and wet[b][a] > 0 for a, b in eight):
+                continue
+            if not any(inside(a, b) and m0[b][a] == _M.MOSS for a, b in eight):
+                continue
+            if hash5(g.seed, g.tick, x, y, GROW_PURPOSE) & 1023 < GROW_CHANCE:
+                grow.append((x, y))
+    for x, y in grow:
+        g.cells[L_MAT][y][x] = _M.MOSS
+
+
+# --------------------------------------------------------------- the whole tick (passes.py)
+def pipeline_tick(g: Layers, rules: str, ledger) -> None:
+    """Every phenomenon in the pipeline's order, all at the world's tick: liquids (water, oil
+    and lava: on a world of water alone these are the water rules), gases, falling solids, fire
+    and lava, growth.  Every pass runs every tick -- a pass with nothing to act on changes
+    nothing, which is what lets the engine switch passes off."""
+    t = g.tick
+    liquids_tick(g, rules)
+    g.tick = t
+    gas_tick(g, ledger)
+    g.tick = t
+    granular_tick(g)
+    g.tick = t
+    fire_tick(g, ledger)
+    growth_tick(g)
+    g.tick = t + 1
