@@ -962,6 +962,75 @@ def resettle(g: Layers, f: int, x: int, y0: int, ytop: int, new_amount: int) -> 
             g.cells[L_FLAGS][yy][x] = NO_FLAG
 
 
+def pressure_candidates(g: Layers, f: int) -> list:
+    """For each body of liquid f that is not falling, in order of its first cell: (best
+    source, best target), each (P, (x, y)) or None -- see ``pressure_liquids_pass``."""
+    h, w = g.height, g.width
+    d = dens(f)
+    full = lambda x, y: g.inside(x, y) and liq(g, f, x, y) == FULL  # noqa: E731
+    seen = set()
+    bodies = []
+    for y0 in range(h):
+        for x0 in range(w):
+            if not full(x0, y0) or (x0, y0) in seen:
+                continue
+            seen.add((x0, y0))
+            cells, queue = [], deque([(x0, y0)])
+            while queue:
+                x, y = queue.popleft()
+                cells.append((x, y))
+                for nx, ny in ((x - 1, y), (x + 1, y), (x, y - 1), (x, y + 1)):
+                    if full(nx, ny) and (nx, ny) not in seen:
+                        seen.add((nx, ny))
+                        queue.append((nx, ny))
+            bodies.append(set(cells))
+    out = []
+    for cellset in bodies:
+        runs = []
+        for x, y in sorted(cellset, key=lambda c: (c[1], c[0])):
+            if (x - 1, y) not in cellset:
+                x1 = x
+                while (x1 + 1, y) in cellset:
+                    x1 += 1
+                runs.append((y, x, x1))
+        if any(g.is_open(x, y + 1) and (liq_total(g, x, y + 1) < FULL or any(
+                liq(g, e, x, y + 1) > 0 for e in STACK if dens(e) < d))
+               for (y, x0, x1) in runs for x in range(x0, x1 + 1)):
+            continue  # falling, or about to exchange with a lighter liquid below
+        src = tgt = None  # (P, (x, y))
+        for y, x0, x1 in runs:
+            for x in range(x0, x1 + 1):
+                if not g.is_open(x, y - 1):
+                    cand = (d * (FULL * (h - 1 - y) + FULL), (x, y))
+                    if src is None or cand[0] > src[0]:
+                        src = cand
+                    continue
+                if liq(g, f, x, y - 1) == FULL:
+                    continue
+                p_above, _, room = head(g, f, x, y - 1)
+                if liq(g, f, x, y - 1) > 0:
+                    cand = (p_above, (x, y - 1))
+                elif heavier_units(g, f, x, y - 1) == 0:
+                    cand = (p_above, (x, y))  # this cell's top, under the column above
+                else:
+                    cand = (d * (FULL * (h - 1 - y) + FULL), (x, y))
+                if src is None or cand[0] > src[0]:
+                    src = cand
+                fits = heavier_units(g, f, x, y - 1) + liq(g, f, x, y - 1) < FULL
+                if fits and room > 0 and (tgt is None or p_above < tgt[0]):
+                    tgt = (p_above, (x, y - 1))
+            for xs in (x0 - 1, x1 + 1):
+                if not g.is_open(xs, y):
+                    continue
+                if heavier_units(g, f, xs, y) + liq(g, f, xs, y) >= FULL:
+                    continue
+                p_side, _, room = head(g, f, xs, y)
+                if room > 0 and (tgt is None or p_side < tgt[0]):
+                    tgt = (p_side, (xs, y))
+        out.append((src, tgt))
+    return out
+
+
 def pressure_liquids_pass(g: Layers) -> None:
     """The pressure ruleset's pass for every liquid (simulation/pressure_liquids.py), lava
     first, then water, then oil.  For liquid f: bodies are 4-connected cells full of f, in
@@ -975,71 +1044,10 @@ def pressure_liquids_pass(g: Layers) -> None:
     re-read: D = P_s - P_t > d_f moves m = max(1, D // (2 d_f v_f)) units (at most the source's
     f, the target's room, 8), the columns settling and rising with them, unless they share a
     cell."""
-    h, w = g.height, g.width
     for f in STACK:
         d = dens(f)
-        full = lambda x, y: g.inside(x, y) and liq(g, f, x, y) == FULL  # noqa: E731
-        seen = set()
-        bodies = []
-        for y0 in range(h):
-            for x0 in range(w):
-                if not full(x0, y0) or (x0, y0) in seen:
-                    continue
-                seen.add((x0, y0))
-                cells, queue = [], deque([(x0, y0)])
-                while queue:
-                    x, y = queue.popleft()
-                    cells.append((x, y))
-                    for nx, ny in ((x - 1, y), (x + 1, y), (x, y - 1), (x, y + 1)):
-                        if full(nx, ny) and (nx, ny) not in seen:
-                            seen.add((nx, ny))
-                            queue.append((nx, ny))
-                bodies.append(set(cells))
-        plans = []
-        for cellset in bodies:
-            runs = []
-            for x, y in sorted(cellset, key=lambda c: (c[1], c[0])):
-                if (x - 1, y) not in cellset:
-                    x1 = x
-                    while (x1 + 1, y) in cellset:
-                        x1 += 1
-                    runs.append((y, x, x1))
-            if any(g.is_open(x, y + 1) and (liq_total(g, x, y + 1) < FULL or any(
-                    liq(g, e, x, y + 1) > 0 for e in STACK if dens(e) < d))
-                   for (y, x0, x1) in runs for x in range(x0, x1 + 1)):
-                continue  # falling, or about to exchange with a lighter liquid below
-            src = tgt = None  # (P, (x, y))
-            for y, x0, x1 in runs:
-                for x in range(x0, x1 + 1):
-                    if not g.is_open(x, y - 1):
-                        cand = (d * (FULL * (h - 1 - y) + FULL), (x, y))
-                        if src is None or cand[0] > src[0]:
-                            src = cand
-                        continue
-                    if liq(g, f, x, y - 1) == FULL:
-                        continue
-                    p_above, _, room = head(g, f, x, y - 1)
-                    if liq(g, f, x, y - 1) > 0:
-                        cand = (p_above, (x, y - 1))
-                    elif heavier_units(g, f, x, y - 1) == 0:
-                        cand = (p_above, (x, y))  # this cell's top, under the column above
-                    else:
-                        cand = (d * (FULL * (h - 1 - y) + FULL), (x, y))
-                    if src is None or cand[0] > src[0]:
-                        src = cand
-                    fits = heavier_units(g, f, x, y - 1) + liq(g, f, x, y - 1) < FULL
-                    if fits and room > 0 and (tgt is None or p_above < tgt[0]):
-                        tgt = (p_above, (x, y - 1))
-                for xs in (x0 - 1, x1 + 1):
-                    if not g.is_open(xs, y):
-                        continue
-                    if heavier_units(g, f, xs, y) + liq(g, f, xs, y) >= FULL:
-                        continue
-                    p_side, _, room = head(g, f, xs, y)
-                    if room > 0 and (tgt is None or p_side < tgt[0]):
-                        tgt = (p_side, (xs, y))
-            if src is not None and tgt is not None and src[0] - tgt[0] > d:
-                plans.append((src[1], tgt[1]))
+        plans = [(src[1], tgt[1]) for src, tgt in pressure_candidates(g, f)
+                 if src is not None and tgt is not None and src[0] - tgt[0] > d]
         for (sx, sy), (tx, ty) in plans:
             ls, lt = liq(g, f, sx, sy), liq(g, f, tx, ty)
             ht = heavier_units(g, f, tx, ty)

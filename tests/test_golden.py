@@ -72,4 +72,8 @@ def test_golden_records_say_something():
     for name, by_rules in GOLDEN["levels"].items():
         if name == "sealed_reservoir.txt":
             continue  # sealed: the same end state under both rulesets by design
+        if name == "oil_over_water_u_tube.txt":
+            # at rest from the start without pressure: only the oil's weight moves it
+            assert by_rules["level"]["hash"] != by_rules["pressure"]["hash"], name
+            continue
         assert by_rules["classic"]["hash"] != by_rules["level"]["hash"], name
