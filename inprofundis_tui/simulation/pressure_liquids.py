@@ -70,16 +70,22 @@ is empty (W = 0), every P is ``1000 * S``, the candidates and their order are th
 ``pressure.pressure_pass``, so on a water-only world this pass moves exactly what the water
 pass moves (the tests compare the two): which kernel runs a tick never changes the result.
 
-The pass reads nothing but the liquids, the rock and (for flags of emptied cells) writes
-flags; no hash, no tick: deterministic, and the python engine runs the same source.  Like the
-liquids pass it keeps nothing between ticks (no sleeping), so ``step(n)`` == n x ``step(1)``.
+The pass reads nothing but the liquids and the materials (it writes flags only of cells it
+empties); no hash, no tick: deterministic, and the python engine runs the same source.  It
+keeps one thing between ticks, a quiet certificate (``run``): a copy of what it read when it
+last moved nothing, so a world at rest pays one memory compare a tick, not a pass; anything
+written since (by any pass or editor) differs from the copy, so the skip is exact and
+``step(n)`` == n x ``step(1)``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from inprofundis_tui.core import hashing
 from inprofundis_tui.core import materials as M
+from inprofundis_tui.core.world import LAYER_INDEX
+from inprofundis_tui.simulation.hashjit import trailing_zeros
 from inprofundis_tui.simulation.jitconfig import kernel, rebind
 
 CAP = M.CAPACITY
@@ -102,6 +108,9 @@ DENS = np.array([int(M.DENSITY[f]) for f in range(3)], np.int64)
 #: A viscous liquid's pressure flow is slower: a move carries 1/VISC of the half-difference.
 VISC = np.array([int(M.VISCOSITY[f]) for f in range(3)], np.int64)
 assert (WATER, OIL, LAVA) == (0, 1, 2) and len(set(DENS.tolist())) == 3
+#: The layers the pass reads (consecutive in ``World.cells``): its quiet certificate's copy.
+QUIET_LAYERS = tuple(LAYER_INDEX[n] for n in ("mat", "water", "oil", "lava"))
+assert QUIET_LAYERS == tuple(range(QUIET_LAYERS[0], QUIET_LAYERS[0] + 4))
 #: Rows of ``runs``: y, x0, x1, parent.  ``best``: P source, source pos, P target, target pos,
 #: falling (0 resting, 1 falling).
 RUN_ROWS = 4
@@ -210,6 +219,7 @@ def layer_pass(mat, liq, flags, solid, L, units, rank, runs, best, seq):
     rx1 = runs[2]
     parent = runs[3]
     nwords = W >> 3
+    ntail = W - nwords * 8
     # -- 1. Runs of cells full of L, row by row; each joined to the overlapping runs above.
     nr = 0
     prev_lo = 0
@@ -226,19 +236,44 @@ def layer_pass(mat, liq, flags, solid, L, units, rank, runs, best, seq):
             prev_lo = nr
             prev_hi = nr
             continue
-        x = 0
-        while x < W:
-            if liq[L, y, x] != CAP:
-                x += 1
-                continue
-            x0 = x
-            while x < W and liq[L, y, x] == CAP:
-                x += 1
+        start = -1  # the open run's first x, if any
+        for k in range(nwords + (1 if ntail > 0 else 0)):
+            if k < nwords:
+                wv = lw[k]
+            else:  # the row's last, partial word
+                wv = 0
+                for i in range(ntail):
+                    wv |= int(liq[L, y, 8 * k + i]) << (8 * i)
+            fm = (wv >> 3) & LOW_BITS  # bit 0 of byte i: cell 8k+i is full (amounts <= 8)
+            if (start < 0 and fm == 0) or (start >= 0 and fm == LOW_BITS):
+                continue  # no run starts or ends in these 8 cells
+            i = 0  # the scan's bit position in the word (a multiple of 8)
+            while True:
+                if start < 0:
+                    rest = fm >> i
+                    if rest == 0:
+                        break
+                    i += trailing_zeros(rest)
+                    start = 8 * k + (i >> 3)
+                else:
+                    rest = ((~fm) & LOW_BITS) >> i
+                    if rest == 0:
+                        break
+                    i += trailing_zeros(rest)
+                    if nr >= cap:
+                        return -1
+                    ry[nr] = y
+                    rx0[nr] = start
+                    rx1[nr] = 8 * k + (i >> 3) - 1
+                    parent[nr] = nr
+                    nr += 1
+                    start = -1
+        if start >= 0:
             if nr >= cap:
                 return -1
             ry[nr] = y
-            rx0[nr] = x0
-            rx1[nr] = x - 1
+            rx0[nr] = start
+            rx1[nr] = W - 1
             parent[nr] = nr
             nr += 1
         a = prev_lo
@@ -399,7 +434,7 @@ def layer_pass(mat, liq, flags, solid, L, units, rank, runs, best, seq):
 
 layer_pass_jit = kernel(rebind(layer_pass, "layer_pass_jit", column=column_jit,
                                heavier=heavier_jit, restack=restack_jit))
-_layer_pass_py = rebind(layer_pass, "layer_pass_py")
+_layer_pass_py = rebind(layer_pass, "layer_pass_py", trailing_zeros=hashing.trailing_zeros64)
 
 
 class Scratch:
@@ -411,6 +446,8 @@ class Scratch:
         self.runs = np.empty((RUN_ROWS, self.cap), np.int64)
         self.best = np.empty((BEST_ROWS, self.cap), np.int64)
         self.seq = np.empty((3, 2 * height + 2), np.int64)
+        #: mat, water, oil and lava as the last pass that moved nothing saw them (or None)
+        self.quiet: np.ndarray | None = None
 
     def grow(self) -> None:
         self.cap *= 2
@@ -439,12 +476,27 @@ def pressure_liquids(mat, liq, flags, solid, engine: str = "numba", scratch: Scr
 
 
 def run(sim) -> int:
-    """The pass on a Simulator's world (the liquids pass calls it under the pressure rules)."""
+    """The pass on a Simulator's world (the liquids pass calls it under the pressure rules).
+
+    Skipped exactly at rest: the pass reads only the materials and the liquids, so when they
+    equal, word for word, those of a pass that moved nothing, it would move nothing again
+    (a *quiet certificate*, as ``pressure.py`` keeps for water; the copy lives in
+    ``sim.scratch``, so a new Simulator starts without one)."""
     from inprofundis_tui.simulation import liquids
+    from inprofundis_tui.simulation.pressure import same_bytes_jit
 
     wd = sim.world
     s = sim.scratch.get("pressure_liquids")
     if s is None or s.shape != (wd.height, wd.width):
         s = sim.scratch["pressure_liquids"] = Scratch(wd.height, wd.width)
-    return pressure_liquids(wd.mat, liquids.liquid_layers(wd), wd.flags, sim._solid, sim.engine,
-                            s)
+    a = QUIET_LAYERS[0]
+    now = wd.cells[a : a + len(QUIET_LAYERS)].reshape(-1, wd.width)
+    if s.quiet is not None:
+        same = (same_bytes_jit(s.quiet, now) if sim.engine == "numba"
+                else bool(np.array_equal(s.quiet, now)))
+        if same:
+            return 0
+    n = pressure_liquids(wd.mat, liquids.liquid_layers(wd), wd.flags, sim._solid, sim.engine,
+                         s)
+    s.quiet = now.copy() if n == 0 else None
+    return n
