@@ -405,7 +405,7 @@ def test_shipped_levels_are_documented_and_playable(level_paths):
         w = read_level(p)
         w.validate()
         assert w.start is not None and w.exit is not None and w.start != w.exit, p.name
-        assert w.total_water() > 0, p.name
+        assert w.liquid_total().sum() > 0, p.name  # some liquid to move (water, oil or lava)
     for ch in ["#", "%", "space", "`.`", "`~`", "`@`", "`>`", "`1` … `8`", "`;"]:
         assert ch in readme, ch
     assert f"{MAX_WIDTH} columns × {MAX_HEIGHT} rows" in readme
