@@ -42,7 +42,7 @@ The model (choices written down so they stay stable):
   * Interfaces (S_water, then S_lava): the same gradient and plateau rules applied to the
     surface, but a move is a *swap* of one unit pair: the unit just under the surface here (the
     lightest liquid at least as heavy as the surface's liquid) with the unit just above the
-    surface in the other cell (the lightest liquid there lighter than it, or its air).  This is
+    surface in the other cell (the heaviest liquid there lighter than it, or its air).  This is
     how water slides under a neighbouring cell of oil and how an oil/water interface levels.
     One unit pair per turn.  "Draining" for an interface: the cell below holds something
     lighter than the surface's liquid, or has room (S of the cell below < 8).
@@ -463,7 +463,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                     if h >= 0:
                         # A one-unit move of surface s from here to cell h: the unit just under
                         # the surface here (cu) changes places with the unit just above it there
-                        # (cp: its lightest liquid lighter than cu's surface, or its air).
+                        # (cp: its heaviest liquid lighter than cu's surface, or its air).
                         hw = int(liq[WATER, y, h])
                         ho = int(liq[OIL, y, h])
                         hla = int(liq[LAVA, y, h])
