@@ -44,7 +44,7 @@ The model (choices written down so they stay stable):
   * Interfaces (S_water, then S_lava): the same gradient and plateau rules applied to the
     surface, but a move is a *swap* of one unit pair: the unit just under the surface here (the
     lightest liquid at least as heavy as the surface's liquid) with the unit just above the
-    surface in the other cell (the lightest liquid there lighter than it, or its air).  This is
+    surface in the other cell (the heaviest liquid there lighter than it, or its air).  This is
     how water slides under a neighbouring cell of oil and how an oil/water interface levels.
     One unit pair per turn.  "Draining" for an interface: the cell below holds something
     lighter than the surface's liquid, or has room (S of the cell below < 8).
@@ -59,8 +59,9 @@ The model (choices written down so they stay stable):
   tick that changes nothing really means nothing wants to move, and "at rest" (one more tick
   changes no cell) stays honest.  Falling and the density exchange are not slowed.
 - Rulesets: ``classic`` = the article's rule per surface (flaws kept: restless units at the top
-  and at interfaces, no pressure); every other ruleset name (``level``, and any ruleset added
-  on top of it, such as pressure for water) runs the ``level`` rules here.
+  and at interfaces, no pressure); every other ruleset name runs the ``level`` rules here, and
+  ``pressure`` runs ``simulation/pressure_liquids.py`` (pressure for every liquid, by density;
+  its moves lower the potential below too) before them.
 - This pass only moves liquid: it never creates or destroys a unit, never changes ``mat`` and
   ignores the gas layers (gases have their own capacity and pass).  Reactions are the fire
   pass's, later in the same tick: lava that sinks into a pool's cell meets the water there and
@@ -103,6 +104,7 @@ import numpy as np
 
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import FLUID_LAYERS
+from inprofundis_tui.simulation import pressure_liquids
 from inprofundis_tui.simulation import water as Wk
 from inprofundis_tui.simulation import rowsleep as RS
 from inprofundis_tui.simulation.hashjit import PY_HASH, hash_at, hash_key, leading_zeros, trailing_zeros
@@ -482,7 +484,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                     if h >= 0:
                         # A one-unit move of surface s from here to cell h: the unit just under
                         # the surface here (cu) changes places with the unit just above it there
-                        # (cp: its lightest liquid lighter than cu's surface, or its air).
+                        # (cp: its heaviest liquid lighter than cu's surface, or its air).
                         hw = int(liq[WATER, y, h])
                         ho = int(liq[OIL, y, h])
                         hla = int(liq[LAVA, y, h])
@@ -657,40 +659,24 @@ def run(ctx) -> int:
     rs = RS.rows_of(ctx)
     pressured = 0
     if sim.rules == "pressure":
-        # Pressure acts on the water first, as the water pass's pressure tick does, with the
-        # cells holding oil or lava closed to it (simulation/pressure.py).  It reads only the
-        # rock and the liquids and never the tick: after a pass that moved nothing, it is
-        # skipped (exactly) until some row is written.  The rows it writes are stamped from
-        # ``segstate``'s row counters, which it bumps.
+        # Pressure for every liquid, weighed by density, before the ordinary rules, as the
+        # water pass's pressure tick does for water (simulation/pressure_liquids.py).  It reads
+        # only the rock and the liquids and never the tick: after a pass that moved nothing it
+        # is skipped (exactly) until some row is written.  It does not log the rows it writes,
+        # so a pass that moved anything stamps every row's liquids (exact, and a moving body
+        # keeps the liquids pass awake anyway).
         base = rs.begin_pass()
         quiet = sim.scratch.get("liquids.pressure_quiet")
         if quiet is None:
             quiet = sim.scratch["liquids.pressure_quiet"] = np.full(1, -1, np.int64)
         if quiet[0] < 0 or max(int(rs.wl.max()), int(rs.wm.max())) >= quiet[0]:
-            pressured = int(_pressure_fn(sim.engine)(wd.mat, wd.water, wd.oil, wd.lava,
-                                                     wd.flags, sim._solid, sim._segstate))
-            absorb = RS.absorb_rows_jit if sim.engine == "numba" else RS.absorb_rows
-            rs.stats[0] += absorb(sim._segstate, rs.rc_seen, rs.wl, base + 1)
+            pressured = pressure_liquids.run(sim)
+            if pressured:
+                rs.wl[:] = base + 1
+                rs.stats[0] += wd.height
             quiet[0] = base + 1 if pressured == 0 else -1
     return pressured + int(fn(wd.mat, liquid_layers(wd), wd.flags, sim._solid, VISC_TABLE,
                               sim.seed32, ctx.tick, mark, rs.wm, rs.wl, rs.seen_for("liquids"),
                               rs.begin_pass(), rs.stats))
 
 
-_PRESSURE_PY = []
-
-
-def _pressure_fn(engine):
-    from inprofundis_tui.simulation import pressure as PR
-
-    if engine == "numba":
-        return PR.pressure_among_liquids_jit
-    if not _PRESSURE_PY:
-        from inprofundis_tui.core import hashing
-
-        pass_py = rebind(PR.pressure_pass, "pressure_pass_py",
-                         trailing_zeros=hashing.trailing_zeros64)
-        _PRESSURE_PY.append(rebind(
-            PR.pressure_among_liquids, "pressure_among_liquids_py",
-            pass_fresh=rebind(PR.pass_fresh, "pass_fresh_py", pressure_pass=pass_py)))
-    return _PRESSURE_PY[0]
