@@ -236,9 +236,9 @@ def test_scratch_grows_when_the_runs_do_not_fit():
 
 @pytest.mark.parametrize("engine", ["numba", "python"])
 def test_quiet_certificate_skips_at_rest_and_sees_every_edit(engine):
-    """At rest the pass is skipped (its quiet copy matches); an edit made behind the
-    simulator's back (no invalidate) differs from the copy, so the next tick is exactly what a
-    fresh simulator computes."""
+    """At rest the pass is skipped (its quiet copy matches); an edit, reported as every writer
+    outside the kernels must (``invalidate``: sleep lasts across calls), makes the next ticks
+    exactly what a fresh simulator computes."""
     world = read_level(LEVELS / "oil_u_tube.txt")
     sim = Simulator(world, engine=engine)
     sim.step(200 if engine == "numba" else 60)
@@ -247,6 +247,7 @@ def test_quiet_certificate_skips_at_rest_and_sees_every_edit(engine):
         assert sim.scratch["pressure_liquids"].quiet is not None
     for x, y in ((14, 3), (4, 12), (15, 8)):
         world.oil[y, x] = 8 - int(world.liquid_total()[y, x]) + int(world.oil[y, x])
+        sim.invalidate(x, y, x + 1, y + 1)
         fresh = world.copy()
         a = sim.step(3)
         b = Simulator(fresh, engine=engine).step(3)

@@ -666,9 +666,9 @@ def run(ctx) -> int:
         # so a pass that moved anything stamps every row's liquids (exact, and a moving body
         # keeps the liquids pass awake anyway).
         base = rs.begin_pass()
-        quiet = sim.scratch.get("liquids.pressure_quiet")
-        if quiet is None:
-            quiet = sim.scratch["liquids.pressure_quiet"] = np.full(1, -1, np.int64)
+        # The verdict lives with the row clock it is stamped in (a pass run by itself gets a
+        # throwaway clock, and with it no verdict).
+        quiet = rs.seen_for("liquids.pressure")  # [0]: stamp of a pass that moved nothing
         if quiet[0] < 0 or max(int(rs.wl.max()), int(rs.wm.max())) >= quiet[0]:
             pressured = pressure_liquids.run(sim)
             if pressured:
