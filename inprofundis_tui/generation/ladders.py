@@ -273,7 +273,7 @@ def _way_blocks(open_, safe, free, start, target, first=None):
         way = _unwind(parent, kind, target, W)
         used = {start}
         for frm, a, fix, to in way:
-            used.update(wk.move_cells(open_, frm, wk.ACTIONS[a], to) if fix == FIX_NONE else [to])
+            used.update(wk.move_cells(frm, wk.ACTIONS[a], to) if fix == FIX_NONE else [to])
         blocks = []
         clash = []
         for frm, a, fix, to in way:
@@ -315,8 +315,8 @@ def place_exit(world, settled, far: np.ndarray, rank: np.ndarray):
 
     The exit is the far cell the cheapest way reaches (moves + BLOCK_COST per new block; ties
     by the lowest ``rank``); wood is added along that way, then checked and repaired as
-    ``repair`` does.  ``world`` and ``settled``: the same cave, its water unsettled and settled; both get
-    the wood and the markers.  Returns the number of wood cells added, or None (no far cell
+    ``repair`` does.  ``world`` and ``settled``: the same cave, its water unsettled and settled;
+    both get the wood and the markers.  Returns the number of wood cells added, or None (no far cell
     can be reached even with wood, or the repair failed: reject the attempt)."""
     sx, sy = world.start
     open_ = wk.open_mask(settled)

@@ -62,15 +62,3 @@ def far_floor(passable, stand, start, min_distance):
     if far < min_distance:
         return None, dist
     return reach & (dist.astype(np.int64) * 100 >= far * FAR_SHARE), dist
-
-
-def place_markers(passable, solid, main, key, min_distance):
-    """Return ``(start, exit, distance)`` or None when this cave has no good pair."""
-    start, stand, rank = place_start(passable, solid, main, key)
-    if start is None:
-        return None
-    far, dist = far_floor(passable, stand, start, min_distance)
-    if far is None:
-        return None
-    exit_ = _pick(far, rank)
-    return start, exit_, int(dist[exit_[1], exit_[0]])

@@ -44,6 +44,10 @@ from inprofundis_tui.generation.movement import (  # noqa: F401 (re-exported)
     GAS_CHOKE, HEAD_WET, SAFE_FALL, SWIM_LEVEL, TICKS_PER_TURN)
 from inprofundis_tui.simulation.jitconfig import JIT_OPTIONS, kernel
 
+# Water over the head deep enough to stop breathing is deep enough to swim in, so keeping
+# SWIM_LEVEL out of every neighbour keeps HEAD_WET out of the cell above too.
+assert HEAD_WET >= SWIM_LEVEL
+
 #: Scalar helpers inlined into the searches (numba IR inlining).  Measured on a 1024x512 cave:
 #: a numba call to a helper taking arrays costs ~30 ns; inlining the move rules made the
 #: repair search (``generation.ladders``) 3x faster (0.16 s -> 0.056 s a search).
@@ -246,17 +250,6 @@ def grow4(mask: np.ndarray) -> np.ndarray:
     return out
 
 
-def walk_distance(world, open_=None, safe=None) -> np.ndarray:
-    """int32 (H, W): walker moves from ``world.start`` to each position (-1: unreachable)."""
-    if open_ is None:
-        open_ = open_mask(world)
-    if safe is None:
-        safe = dry_safe(world, open_)
-    x, y = world.start
-    goal = np.zeros(open_.shape, np.uint8)
-    return walk_search(open_, safe, x, y, goal, 0)[0]
-
-
 def walk_route(world, open_=None, safe=None):
     """One shortest walk from ``world.start`` to ``world.exit``: [(action, (x, y)), ...]
     (None: there is none; [] when the start is the exit)."""
@@ -288,7 +281,7 @@ def unwind(parent, action, found, width):
     return plan[::-1]
 
 
-def move_cells(open_, start, action, end) -> list[tuple[int, int]]:
+def move_cells(start, action, end) -> list[tuple[int, int]]:
     """Every cell the player occupies during one move from ``start`` to ``end`` (falls and the
     step's cell above the player included)."""
     x, y = start
@@ -314,7 +307,7 @@ def route_cells(world, route=None, open_=None) -> np.ndarray | None:
     pos = world.start
     out[pos[1], pos[0]] = True
     for action, to in route:
-        for cx, cy in move_cells(open_, pos, action, to):
+        for cx, cy in move_cells(pos, action, to):
             out[cy, cx] = True
         pos = to
     return out
