@@ -132,9 +132,18 @@ def run(args, mode: str = "game") -> int:
     if not web:
         os.environ.pop("COLUMNS", None)
         os.environ.pop("LINES", None)
-    from inprofundis_tui.game.worldsource import start_warmup
+    from inprofundis_tui.game.worldsource import Job, start_warmup
 
-    start_warmup()  # JIT work overlaps the UI's imports and start-up
+    job = None
+    if opts.start == "play" and opts.world is None and opts.replay is None:
+        # A generated cave: pick the seed now and start generating it at once, in the
+        # warm-up thread, while Textual imports and starts (the app claims the world).
+        if opts.seed is None:
+            import secrets
+
+            opts.seed = secrets.randbelow(1_000_000)
+        job = Job(seed=opts.seed, size=opts.cave_size, title=f"cave {opts.seed}")
+    start_warmup(job)  # JIT work overlaps the UI's imports and start-up
     from inprofundis_tui.tui.app import InProfundisApp
 
     app = InProfundisApp(opts)

@@ -5,6 +5,15 @@ messages: it first makes sure the numba kernels are compiled (the first start wi
 cache takes seconds -- this is why the loading screen exists), then loads or generates the
 world.  Textual-free; the engine is imported here, lazily, so the first frame does not wait for
 numba to import.
+
+Warm start (``play --seed S``, JIT cache warm, <= 1 s to the game's first frame): the numba
+work is Python-heavy and holds the GIL (measured: a thread loading the cached kernels gets
+~5% of the interpreter while another thread runs Python), so overlapping it with Textual's
+start-up saves little; what counts is doing less before the first frame.  ``start_warmup(job)``
+therefore starts generating the first cave at once, in a thread started before Textual is even
+imported, loading only the kernels generation needs (numba loads each on its first call); the
+rest of ``compile_kernels`` (the other rulesets, passes the cave did not use yet) waits until
+the UI says its first frame is up (``ui_ready``), so it does not compete with that frame.
 """
 
 from __future__ import annotations
@@ -14,21 +23,32 @@ from dataclasses import dataclass
 
 _warm: tuple[threading.Event, list] | None = None
 _warm_lock = threading.Lock()
+_prefetch: "Prefetch | None" = None
+_ui_ready = threading.Event()
+#: The rest of the kernels wait at most this long for the UI's first frame.
+UI_READY_WAIT = 3.0
 
 
-def start_warmup() -> tuple[threading.Event, list]:
+def start_warmup(job: "Job | None" = None) -> tuple[threading.Event, list]:
     """Start importing numba and loading/compiling the kernels in a thread (once).
 
     ``cli/play.py`` calls this before it even imports Textual, so the JIT work overlaps the
-    UI's start-up instead of following it (warm start to the first frame <= 1 s).
+    UI's start-up instead of following it.  With ``job`` (a generated cave: ``world`` None) the
+    thread first prepares that job's world (``claim_prefetch(job)`` hands it over), then waits for
+    ``ui_ready()`` before compiling the remaining kernels.
     """
-    global _warm
+    global _warm, _prefetch
     with _warm_lock:
         if _warm is None:
             done, errors = threading.Event(), []
+            pf = Prefetch(job) if job is not None and job.world is None else None
+            _prefetch = pf
 
             def run() -> None:
                 try:
+                    if pf is not None:
+                        pf.run()
+                        _ui_ready.wait(UI_READY_WAIT)
                     from inprofundis_tui.simulation.engine import compile_kernels
 
                     compile_kernels()
@@ -49,12 +69,69 @@ def wait_warmup() -> None:
         raise errors[0]
 
 
+def ui_ready() -> None:
+    """The UI's first frame is up: the warm-up thread may load the remaining kernels now."""
+    _ui_ready.set()
+
+
+class Prefetch:
+    """The first job's world, generated in the warm-up thread from the process's start.
+
+    ``latest`` is the last progress report (stage, fraction, text) for a loading screen to
+    show; ``done`` is set when ``world`` (or ``error``) is there.
+    """
+
+    def __init__(self, job: "Job") -> None:
+        self.job = job
+        self.done = threading.Event()
+        self.world = None
+        self.error: BaseException | None = None
+        self.latest = ("kernels", None, "Preparing the simulation kernels...")
+
+    def report(self, stage, fraction, text) -> None:
+        self.latest = (stage, fraction, text)  # one tuple store: atomic under the GIL
+
+    def run(self) -> None:
+        try:
+            self.world = _generate(self.job, self.report)
+        except Exception as e:  # handed to whoever takes the world
+            self.error = e
+        finally:
+            self.done.set()
+
+    def take(self, report=None, poll: float = 0.1):
+        """Wait for the world (relaying progress to ``report``) and return it, or raise."""
+        shown = None
+        while not self.done.wait(poll):
+            if report is not None and self.latest != shown:
+                shown = self.latest
+                report(*shown)
+        if self.error is not None:
+            raise self.error
+        return self.world
+
+
+def claim_prefetch(job: "Job") -> Prefetch | None:
+    """The prefetch preparing exactly ``job``'s world, if ``start_warmup`` was given it; once
+    only (a later game on the same seed must not get the world the first one played on)."""
+    global _prefetch
+    with _warm_lock:
+        pf = _prefetch
+        if pf is None or job.world is not None:
+            return None
+        if (pf.job.seed, tuple(pf.job.size)) != (job.seed, tuple(job.size)):
+            return None
+        _prefetch = None
+        return pf
+
+
 @dataclass
 class Job:
     world: object = None  # an already-loaded World
     title: str = ""
     seed: int = 0
     size: tuple[int, int] = (160, 60)
+    prefetch: object = None  # a claimed Prefetch making this job's world
 
 
 def generate_cave(seed: int, width: int, height: int, progress=None):
@@ -75,10 +152,17 @@ def _fmt_eta(eta) -> str:
 
 def prepare(job: Job, report):
     """Compile kernels, then load or generate; ``report(stage, fraction|None, text)``."""
+    if job.prefetch is not None:  # started with the process: wait for it
+        return job.prefetch.take(report), job.title or f"cave {job.seed}"
     report("kernels", None, "Preparing the simulation kernels (compiled on the first start, then cached)...")
     wait_warmup()
     if job.world is not None:
         return job.world, job.title
+    return _generate(job, report), job.title or f"cave {job.seed}"
+
+
+def _generate(job: Job, report):
+    """``job``'s generated cave, with progress reports (kernels load on their first call)."""
     w, h = job.size
     report("generate", None, f"Generating a {w}x{h} cave from seed {job.seed}...")
 
@@ -103,5 +187,4 @@ def prepare(job: Job, report):
             text = f"Settling the water: tick {ticks}{moving}{_fmt_eta(eta)}"
         report(phase, frac, text)
 
-    world = generate_cave(job.seed, w, h, progress=on_progress)
-    return world, job.title or f"cave {job.seed}"
+    return generate_cave(job.seed, w, h, progress=on_progress)

@@ -1,14 +1,18 @@
 """The Textual app: screens, glyph set, keymap, command palette entries.
 
-Start-up order (so the terminal never looks frozen): the title screen or the loading screen
-shows first; the loading screen compiles the kernels and loads/generates the world in a worker
-thread; then the cave screen replaces it.  The explorer game (a later issue) slots in as
-another screen fed the same World and SimRunner.
+Start-up order (so the terminal never looks frozen, and a warm start is quick): the title
+screen, or the world.  A generated cave has been generating since the process started
+(``cli/play.py`` -> ``worldsource.start_warmup(job)``); the app waits up to LOADING_GRACE for
+it with nothing but a blank screen, then shows the game (or cave) screen directly, else the
+loading screen, which shows the progress of the same work.  A level file or a title-screen
+choice goes through the loading screen, which compiles the kernels and loads/generates the
+world in a worker thread; then the cave or game screen replaces it.
 """
 
 from __future__ import annotations
 
 import secrets
+import time
 from pathlib import Path
 
 from textual.app import App, SystemCommand
@@ -17,6 +21,9 @@ from inprofundis_tui.tui import keymap
 from inprofundis_tui.tui.options import Options
 from inprofundis_tui.game.sandbox import TOOLS
 from inprofundis_tui.game.worldsource import Job
+
+#: A world generating since start-up gets this many seconds before the loading screen shows.
+LOADING_GRACE = 0.5
 
 #: Command palette entries on the cave screen: (title, help, action on the screen).
 CAVE_COMMANDS = (
@@ -46,6 +53,9 @@ def startup_done() -> None:
     gc.collect()
     gc.freeze()
     gc.enable()
+    from inprofundis_tui.game.worldsource import ui_ready
+
+    ui_ready()  # the warm-up thread may load the kernels the first frame did not need
 
 
 class InProfundisApp(App, inherit_bindings=False):
@@ -60,6 +70,7 @@ class InProfundisApp(App, inherit_bindings=False):
         super().__init__(**kwargs)
         self.options = options or Options()
         self.glyphs = self.options.glyphs
+        self._after_display: list = []
         self.effective_keys = keymap.effective_keys(self.options.keymap)
         seed = self.options.seed
         self.title_seed = seed if seed is not None else (
@@ -88,6 +99,17 @@ class InProfundisApp(App, inherit_bindings=False):
 
             renderable = SpanUpdate.of(renderable)
         super()._display(screen, renderable)
+        if self._after_display and renderable is not None:
+            pending, self._after_display = self._after_display, []
+            for callback in pending:
+                self.call_later(callback)
+
+    def after_next_display(self, callback) -> None:
+        """Run ``callback`` once the next update has been written to the terminal.
+
+        (``call_after_refresh`` may run before the widgets' own repaint reaches the screen:
+        start-up's garbage collection would delay the first frame it is meant to follow.)"""
+        self._after_display.append(callback)
 
     # ------------------------------------------------------------ start-up
     def on_mount(self) -> None:
@@ -118,9 +140,37 @@ class InProfundisApp(App, inherit_bindings=False):
         return TitleScreen()
 
     def _load(self, job: Job, source: str | None = None) -> None:
-        from inprofundis_tui.tui.screens.loading import LoadingScreen
+        from inprofundis_tui.game.worldsource import claim_prefetch
 
         self._source = source
+        pf = claim_prefetch(job)
+        if pf is None:
+            self._show_loading(job)
+            return
+        # The world has been generating since the process started (cli/play.py): on a warm
+        # start it is ready in well under a second, so the game screen is the first screen;
+        # only a slow one (a cold JIT cache, a huge cave) gets the loading screen.
+        job.prefetch = pf
+        t0 = time.monotonic()
+
+        def check() -> None:
+            if pf.done.is_set():
+                timer.stop()
+                if pf.error is not None:
+                    self.loading_failed(f"{type(pf.error).__name__}: {pf.error}")
+                else:
+                    self.show_cave(pf.world, job.title or f"cave {job.seed}")
+            elif time.monotonic() - t0 > LOADING_GRACE:
+                timer.stop()
+                self._show_loading(job)
+
+        timer = self.set_interval(0.01, check)
+        if getattr(self, "_mode", "") == "game":
+            import inprofundis_tui.tui.screens.game  # noqa: F401 (while the world generates)
+
+    def _show_loading(self, job: Job) -> None:
+        from inprofundis_tui.tui.screens.loading import LoadingScreen
+
         screen = LoadingScreen(job)
         if len(self.screen_stack) > 1:
             self.switch_screen(screen)
@@ -223,7 +273,11 @@ class InProfundisApp(App, inherit_bindings=False):
         if getattr(self, "_mode", "sandbox") == "game":
             self.show_game(world, title)
             return
-        self.switch_screen(CaveScreen(world, title, getattr(self, "_source", None)))
+        screen = CaveScreen(world, title, getattr(self, "_source", None))
+        if len(self.screen_stack) > 1:
+            self.switch_screen(screen)
+        else:
+            self.push_screen(screen)
 
     def loading_failed(self, message: str) -> None:
         self.notify(message, title="Could not prepare the cave", severity="error", timeout=10)

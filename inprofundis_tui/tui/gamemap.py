@@ -16,6 +16,7 @@ from rich.style import Style
 
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.tui import palette as P
+from inprofundis_tui.tui.cosmetics import Cosmetics
 from inprofundis_tui.tui.mapview import MapView
 
 TREASURE_GLYPH = "$"
@@ -53,12 +54,22 @@ class GameMap(MapView):
         self.in_sight = None  # bool (H, W): cells in sight (None: everything)
         self.treasure: dict = {}
         self._memory = None
+        #: Cosmetic effects (``tui/cosmetics.py``): drawn after everything else, from their
+        #: own hash stream; ``phase`` is the animation step the screen's timer advances.
+        self.cosmetics_on = False
+        self.cosmetic_seed = 0
+        self.phase = 0
+        self._box_of = None  # the in_sight array _box was computed from
+        self._box = None
         super().__init__(host, glyphs, **kwargs)
         self.mode = "play"  # "play" | "look" (examine cursor)
 
     def set_glyphs(self, glyphs: str, refresh: bool = True) -> None:
         super().set_glyphs(glyphs, refresh=False)
-        self.palette, self.treasure_code, self.dim0 = extend_palette(self.palette)
+        ext, self.treasure_code, self.dim0 = extend_palette(self.palette)
+        self.cosmetics = Cosmetics(ext, self.treasure_code, glyphs)
+        c = self.cosmetics
+        self.palette = dataclasses.replace(ext, cps=c.cps, style_id=c.style_id, styles=c.styles)
         if refresh:
             self.refresh()
 
@@ -121,4 +132,21 @@ class GameMap(MapView):
                 c = int(canvas[cy, cx])
                 normal = c if c < pal.n else (c - self.dim0 if c >= self.dim0 else pal.exit_code)
                 canvas[cy, cx] = min(normal, pal.n - 1) + pal.n * P.LAYER_LOOK
+        if self.cosmetics_on:  # last: only cells in sight can show an effect
+            self.cosmetics.apply(canvas, ox, oy, wd, self.cosmetic_seed, self.phase,
+                                 self._sight_box())
         return canvas
+
+    def _sight_box(self):
+        """World (x0, y0, x1, y1) around the cells in sight (None: all in sight), computed once
+        per ``in_sight`` array (a redraw's), not per animation frame."""
+        seen = self.in_sight
+        if seen is None:
+            return None
+        if self._box_of is not seen:
+            rows = np.flatnonzero(seen.any(axis=1))
+            cols = np.flatnonzero(seen.any(axis=0))
+            self._box = ((int(cols[0]), int(rows[0]), int(cols[-1]) + 1, int(rows[-1]) + 1)
+                         if len(rows) else (0, 0, 0, 0))
+            self._box_of = seen
+        return self._box

@@ -45,6 +45,13 @@ class Options:
     #: a turn's worth of ticks at ``rate`` ticks per second (0: turn-based, the default).
     realtime: bool = False
     replay: dict | None = None  # a loaded recording to view (``replay FILE --view``)
+    #: The game map's cosmetic effects (``tui/cosmetics.py``); None: on, except under
+    #: ``deterministic`` (snapshots stay what they were; a test may still turn them on).
+    cosmetics: bool | None = None
+
+    @property
+    def cosmetics_on(self) -> bool:
+        return (not self.deterministic) if self.cosmetics is None else bool(self.cosmetics)
 
 
 def default_glyphs(environ=None) -> str:

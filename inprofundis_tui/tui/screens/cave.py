@@ -124,7 +124,8 @@ class CaveScreen(Screen):
         self.frame(force_panel=True)
         from inprofundis_tui.tui.app import startup_done
 
-        startup_done()
+        # After this frame is on screen: the collection takes ~50 ms at start-up.
+        self.app.after_next_display(startup_done)
 
     def on_unmount(self) -> None:
         self.runner.stop()

@@ -88,10 +88,18 @@ class GameScreen(Screen):
         return self.query_one("#map", GameMap)
 
     def on_mount(self) -> None:
-        self.map.focus()
+        m = self.map
+        m.focus()
         self._layout_for(self.app.size.width, self.app.size.height)
         self.call_after_refresh(self._first_frame)
         opts = self.app.options
+        if opts.cosmetics_on:
+            from inprofundis_tui.tui.cosmetics import PHASES_PER_SECOND, cosmetic_seed
+
+            m.cosmetics_on = True
+            m.cosmetic_seed = cosmetic_seed(self.game.seed)
+            if not opts.deterministic:  # tests step the phase themselves
+                self.set_interval(1 / PHASES_PER_SECOND, self.animate)
         if opts.realtime:
             from inprofundis_tui.game.explorer import TICKS_PER_TURN
 
@@ -109,11 +117,21 @@ class GameScreen(Screen):
             self._last_input = now
             self.action_move("wait")
 
+    def animate(self) -> None:
+        """The cosmetic timer: the next animation phase, redrawn (changed spans only).  The
+        game is not touched: the same turns and the same world with or without it."""
+        if self.app.screen is not self or self.finished:
+            return
+        m = self.map
+        m.phase += 1
+        m.sync()
+
     def _first_frame(self) -> None:
         self.redraw()
         from inprofundis_tui.tui.app import startup_done
 
-        startup_done()
+        # After this frame is on screen: the collection takes ~50 ms at start-up.
+        self.app.after_next_display(startup_done)
 
     def on_resize(self, event: events.Resize) -> None:
         self._layout_for(event.size.width, event.size.height)
