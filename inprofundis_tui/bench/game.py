@@ -1,10 +1,18 @@
-"""Game benchmarks: a turn's cost, the warm start of a game, a 1000-turn replay.
+"""Game benchmarks: a turn's cost, held keys, the warm start of a game, a 1000-turn replay.
 
 ``game_table(quick)`` returns records for ``inprofundis bench`` (table "game"):
 
 - ``game.turn_ms``: one turn on the generated 160x60 cave of seed 1 at 120x40, headless: the
   action with its world ticks (``Game.act``), the screen's redraw (``GameScreen.redraw``: sight,
   map strips, panel) and the compositor's update rendered to terminal bytes in 256 colours.
+  Cosmetics on (the player's default).
+- ``game.key_flood_ms``: ``.`` (a wait turn) "held" and repeating every 4 ms -- faster than
+  turns complete -- from a thread posting Key events as the terminal driver's input thread
+  does, on the same cave and screen (headless): key-to-screen latency (pressed -> the first
+  update after its turn), the queue wait of every key, the turns dropped as repeats
+  (``tui/keyrepeat.py``) and the turns still running after the key is let go.
+  ``game.key_flood_unfiltered_ms``: the same without the repeat filter (every key a turn), to
+  show the pile-up it prevents.
 - ``game.warm_start_s``: from spawning ``inprofundis play --seed 1`` (JIT cache warm) on a pty
   at 120x40 to the game's status bar on screen (generation of the cave included).
 - ``game.replay_s``: ``inprofundis replay`` of a 1000-turn recording as a whole process, and
@@ -77,7 +85,7 @@ async def _turn_cost(turns: int) -> dict:
     from inprofundis_tui.tui.options import Options
 
     app = InProfundisApp(Options(start="play", mode="game", seed=1, cave_size=CAVE,
-                                 deterministic=True))
+                                 deterministic=True, cosmetics=True))
     console = Console(color_system="256", force_terminal=True, file=open(os.devnull, "w"),
                       width=SCREEN[0], height=SCREEN[1])
     written = []
@@ -128,6 +136,90 @@ async def _turn_cost(turns: int) -> dict:
                     turns_played=game.turn, outcome=game.outcome)
 
 
+async def _key_flood(seconds: float, interval: float, use_filter: bool) -> dict:
+    """A held key pressed faster than turns complete: ``.`` (wait, a full turn) every
+    ``interval`` s for ``seconds`` from a thread posting Key events to the app the way the
+    terminal driver's input thread does (each stamped when "read").  Per key: the time it
+    waited in the queue (pressed -> handled), and for keys that ran a turn the key-to-screen
+    latency (pressed -> the next update written after the turn).  ``use_filter=False`` runs
+    every key as a turn, to show what the filter prevents."""
+    import threading
+
+    from textual import events
+
+    from inprofundis_tui.tui.app import InProfundisApp
+    from inprofundis_tui.tui.options import Options
+
+    app = InProfundisApp(Options(start="play", mode="game", seed=1, cave_size=CAVE,
+                                 deterministic=True, cosmetics=True))
+    shown: list[float] = []
+
+    def display(screen, renderable) -> None:  # headless: nothing is written; note the time
+        if renderable is not None:
+            shown.append(app.now())
+
+    async with app.run_test(size=SCREEN) as pilot:
+        for _ in range(600):
+            await pilot.pause()
+            s = app.screen
+            if type(s).__name__ == "GameScreen" and s.query("#map") and s.map.frames:
+                break
+            await asyncio.sleep(0.02)
+        screen = app.screen
+        screen.key_trace = trace = []
+        if not use_filter:
+            screen.repeats.admit = lambda action, pressed: True
+        app._display = display
+        n = int(seconds / interval)
+        sent: list[float] = []
+
+        def press() -> None:
+            # The keys due by now, at once: a terminal buffers the repeats while the app's
+            # input thread waits for the interpreter, then the thread reads them together,
+            # each stamped when read (as Textual's driver does).
+            t0 = time.monotonic()
+            while len(sent) < n:
+                due = min(n, int((time.monotonic() - t0) / interval) + 1)
+                while len(sent) < due:
+                    ev = events.Key("full_stop", ".")
+                    ev.set_sender(app)
+                    sent.append(ev.time)
+                    app._driver.send_message(ev)
+                time.sleep(interval / 2)
+
+        th = threading.Thread(target=press, name="key-flood")
+        th.start()
+        while th.is_alive():
+            await asyncio.sleep(0.01)
+        released = app.now()
+        end = released + 120
+        while len(trace) < n and app.now() < end and screen.game.alive:
+            await asyncio.sleep(0.01)
+        await asyncio.sleep(0.1)
+        turns = [(p, h) for p, h, ran in trace if ran]
+    waits = [(h - p) * 1000 for p, h, _ in trace]
+    import bisect
+
+    latency = []
+    for p, h in turns:
+        i = bisect.bisect_left(shown, h)
+        if i < len(shown):
+            latency.append((shown[i] - p) * 1000)
+    after = sum(1 for _, h in turns if h > released)  # turns still running after the last key
+    last_turn = max((h for _, h in turns), default=released)
+    return _summary("key_flood_ms" if use_filter else "key_flood_unfiltered_ms", "ms",
+                    latency or [float("inf")],
+                    "key-to-screen bounded (~1 turn), no pile-up" if use_filter else
+                    "informative: without the repeat filter", None if not use_filter else
+                    bool(latency) and max(latency) < 100 and max(waits) < 100,
+                    keys_sent=n, key_interval_ms=interval * 1000, keys_handled=len(trace),
+                    turns_run=len(turns), dropped=len(trace) - len(turns),
+                    queue_wait_median=round(statistics.median(waits), 2) if waits else None,
+                    queue_wait_max=round(max(waits), 2) if waits else None,
+                    turns_after_release=after,
+                    drain_after_release_ms=round(max(0.0, last_turn - released) * 1000, 1))
+
+
 def _warm_start(runs: int) -> dict:
     from inprofundis_tui.bench.app import pty_run
     from inprofundis_tui.simulation.engine import compile_kernels
@@ -166,8 +258,11 @@ def _replay(runs: int) -> dict:
 
 
 def game_table(quick: bool = False) -> list[dict]:
-    return [asyncio.run(_turn_cost(200 if quick else 1000)), _warm_start(3 if quick else 6),
-            _replay(2 if quick else 4)]
+    flood = 1.0 if quick else 3.0
+    return [asyncio.run(_turn_cost(200 if quick else 1000)),
+            asyncio.run(_key_flood(flood, 0.004, True)),
+            asyncio.run(_key_flood(min(flood, 1.0), 0.004, False)),
+            _warm_start(3 if quick else 6), _replay(2 if quick else 4)]
 
 
 def format_game(records: list[dict]) -> str:

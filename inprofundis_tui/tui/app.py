@@ -71,6 +71,7 @@ class InProfundisApp(App, inherit_bindings=False):
         self.options = options or Options()
         self.glyphs = self.options.glyphs
         self._after_display: list = []
+        self._key_time: float | None = None
         self.effective_keys = keymap.effective_keys(self.options.keymap)
         seed = self.options.seed
         self.title_seed = seed if seed is not None else (
@@ -103,6 +104,28 @@ class InProfundisApp(App, inherit_bindings=False):
             pending, self._after_display = self._after_display, []
             for callback in pending:
                 self.call_later(callback)
+
+    def _on_key(self, event) -> None:
+        # The key's own time stamp (set when the driver read it), for the actions its binding
+        # runs: the game drops held-key repeats that queued up during a turn
+        # (``tui/keyrepeat.py``).  Textual calls every class's ``_on_key`` along the MRO, this
+        # one first; App's then runs the bindings; the stamp is cleared after this message.
+        self._key_time = event.time
+        self.call_next(self._clear_key_time)
+
+    def _clear_key_time(self) -> None:
+        self._key_time = None
+
+    def key_pressed_at(self) -> float | None:
+        """When the key whose binding is running now was pressed (None: not from a key)."""
+        return self._key_time
+
+    @staticmethod
+    def now() -> float:
+        """The clock of the key events' time stamps."""
+        from textual import _time
+
+        return _time.get_time()
 
     def after_next_display(self, callback) -> None:
         """Run ``callback`` once the next update has been written to the terminal.

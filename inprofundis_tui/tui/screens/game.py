@@ -25,6 +25,7 @@ from inprofundis_tui.game.player import MAX_BREATH, MAX_HP
 from inprofundis_tui.game.record import Recorder
 from inprofundis_tui.tui import keymap
 from inprofundis_tui.tui.gamemap import GameHost, GameMap
+from inprofundis_tui.tui.keyrepeat import RepeatFilter
 from inprofundis_tui.tui.options import MIN_SIZE, PANEL_MIN_WIDTH
 from inprofundis_tui.tui.widgets import Quiet, StatusBar, TooSmall
 
@@ -66,6 +67,9 @@ class GameScreen(Screen):
         self._turn_before = 0  # the turn the last action started on (its messages are bold)
         self.known = None  # bool (H, W): cells seen on this depth (travel and explore use it)
         self._known_depth = 0
+        self.repeats = RepeatFilter()  # held keys never queue up (tui/keyrepeat.py)
+        #: (pressed, handled, ran a turn) per turn key, when a benchmark asks (a list)
+        self.key_trace: list | None = None
 
     # ------------------------------------------------------------ layout
     def compose(self) -> ComposeResult:
@@ -234,6 +238,10 @@ class GameScreen(Screen):
             m.sync()
             self.refresh_info(m.in_sight)
             return
+        if not self.repeats.admit(name, self.app.key_pressed_at()):
+            if self.key_trace is not None:
+                self.key_trace.append((self.app.key_pressed_at(), self.app.now(), False))
+            return  # a held key's repeat that queued during the last turn
         t0 = time.perf_counter()
         self._last_input = time.monotonic()
         self._turn_before = g.turn
@@ -247,6 +255,9 @@ class GameScreen(Screen):
             self.question = q
         self.redraw()
         self.turn_ms.append((time.perf_counter() - t0) * 1000)
+        self.repeats.done(name.rstrip("!"), self.app.now())
+        if self.key_trace is not None:
+            self.key_trace.append((self.app.key_pressed_at(), self.app.now(), True))
         if g.over:
             self.game_over()
 
