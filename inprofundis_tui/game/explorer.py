@@ -129,10 +129,20 @@ class Game:
         self.treasure = depths.place_treasure(world, self.seed, self.depth, avoid)
         self._invalidate()
 
-    def _invalidate(self) -> None:
+    def _invalidate(self, x0: int = 0, y0: int = 0, x1: int | None = None,
+                    y1: int | None = None) -> None:
+        """Tell the simulator which cells the game wrote outside its kernels, [x0, x1) x
+        [y0, y1) (no arguments: the whole world), so sleeping water near them wakes and the
+        rest keeps sleeping (``Simulator.invalidate``; tests compare with its always-awake
+        oracle)."""
         inv = getattr(self.sim, "invalidate", None)
         if inv is not None:
-            inv()
+            inv(x0, y0, x1, y1)
+
+    def _invalidate_cells(self, *cells: tuple[int, int]) -> None:
+        xs = [c[0] for c in cells]
+        ys = [c[1] for c in cells]
+        self._invalidate(min(xs), min(ys), max(xs) + 1, max(ys) + 1)
 
     # ------------------------------------------------------------------ facts
     @property
@@ -361,9 +371,11 @@ class Game:
             if m == M.MOSS:
                 p.take("moss")
                 self.world.mat[ty, tx] = M.AIR
+                self._invalidate_cells((tx, ty))
             elif m == M.FIRE:
                 self.world.mat[ty, tx] = M.AIR
                 self.world.timer[ty, tx] = 0
+                self._invalidate_cells((tx, ty))
                 self._ignite()
             self._swap_to(tx, ty)
             if dx and not self.swimming() and self.drop(tx, ty) > SAFE_FALL \
@@ -386,6 +398,7 @@ class Game:
         if m == M.BOULDER and dy == 0 and self.cell(tx + dx, ty) == M.AIR \
                 and self.liquid(tx + dx, ty) == 0:
             _swap_cells(self.world, (tx, ty), (tx + dx, ty))
+            self._invalidate_cells((tx, ty), (tx + dx, ty))
             self._swap_to(tx, ty)
             self.say("You push the boulder.")
             self._turns(1)
@@ -408,7 +421,7 @@ class Game:
             return
         self.world.mat[ty, tx] = M.AIR
         self.world.timer[ty, tx] = 0
-        self._invalidate()
+        self._invalidate_cells((tx, ty))
         p.take(MAT_NAMES[m])
         self.say(f"You dig the {MAT_NAMES[m]}.")
         self._turns(1)
@@ -455,8 +468,8 @@ class Game:
     def _swap_to(self, tx: int, ty: int) -> None:
         p = self.player
         _swap_cells(self.world, (p.x, p.y), (tx, ty))
+        self._invalidate_cells((p.x, p.y), (tx, ty))
         p.x, p.y = tx, ty
-        self._invalidate()
         self._pick_up()
 
     def _pick_up(self) -> None:
