@@ -93,7 +93,7 @@ class Prefetch:
 
     def run(self) -> None:
         try:
-            self.world = _generate(self.job, self.report)
+            self.world = _generate(self.job, self.report, compiles=True)
         except Exception as e:  # handed to whoever takes the world
             self.error = e
         finally:
@@ -161,10 +161,13 @@ def prepare(job: Job, report):
     return _generate(job, report), job.title or f"cave {job.seed}"
 
 
-def _generate(job: Job, report):
-    """``job``'s generated cave, with progress reports (kernels load on their first call)."""
+def _generate(job: Job, report, compiles: bool = False):
+    """``job``'s generated cave, with progress reports (kernels load on their first call:
+    ``compiles`` says the kernels may not be ready yet, so the text warns of the wait)."""
     w, h = job.size
-    report("generate", None, f"Generating a {w}x{h} cave from seed {job.seed}...")
+    first = " (the first start compiles the kernels: a minute or two, then cached)" if compiles \
+        else ""
+    report("generate", None, f"Generating a {w}x{h} cave from seed {job.seed}{first}...")
 
     def on_progress(p) -> None:  # generation.progress.Progress
         phase = str(getattr(p, "phase", "settling"))
