@@ -37,6 +37,8 @@ def add_parser(sub, help_text: str) -> None:
     add_common(p)
     p.add_argument("--record", default=None, metavar="FILE",
                    help="write the game's recording (inputs, seed, version, hashes) to FILE")
+    p.add_argument("--no-cosmetics", action="store_true",
+                   help="no cosmetic effects (water glints, flicker, drips); the game is the same")
     p.add_argument("--realtime", action="store_true",
                    help="real-time: the world runs at --rate ticks per second without waiting")
 
@@ -96,6 +98,7 @@ def build_options(args, environ=None, mode: str = "game"):
         mode=mode,
         record=getattr(args, "record", None),
         realtime=bool(getattr(args, "realtime", False)),
+        cosmetics=False if getattr(args, "no_cosmetics", False) else None,
     )
     if opts.record is not None:
         from pathlib import Path

@@ -60,3 +60,14 @@ def test_defaults_follow_the_terminal(monkeypatch):
     assert default_glyphs({"TERM": "linux"}) == "ascii"
     assert default_glyphs({"TERM": "xterm-256color"}) == "unicode"
     assert default_fps({"SSH_CONNECTION": "1 2 3 4"}) < default_fps({})
+
+
+def test_no_cosmetics_reaches_the_options():
+    from inprofundis_tui.cli.main import build_parser
+    from inprofundis_tui.cli.play import build_options
+
+    args = build_parser("play").parse_args(["play", "--no-cosmetics"])
+    assert build_options(args).cosmetics_on is False
+    args = build_parser("play").parse_args(["play"])
+    opts = build_options(args)
+    assert opts.cosmetics is None and opts.cosmetics_on is True
