@@ -29,6 +29,29 @@ _ui_ready = threading.Event()
 UI_READY_WAIT = 3.0
 
 
+def _hide_coverage_from_numba() -> bool:
+    """numba imports ``coverage`` whenever it is installed (to extend a coverage run to jitted
+    code): measured here, that made ``import numba`` 40-60 ms slower (more under load) in the
+    project's test environment, for nothing unless a coverage run is active.  When none is
+    (coverage not imported, no COVERAGE_* variable) and numba is not imported yet, hide it until
+    numba has been imported (the caller restores it: ``_show_coverage``)."""
+    import os
+    import sys
+
+    if "coverage" in sys.modules or "numba" in sys.modules or any(
+            k.startswith("COVERAGE_") for k in os.environ):
+        return False
+    sys.modules["coverage"] = None  # `import coverage` raises ImportError meanwhile
+    return True
+
+
+def _show_coverage() -> None:
+    import sys
+
+    if "coverage" in sys.modules and sys.modules["coverage"] is None:
+        del sys.modules["coverage"]
+
+
 def start_warmup(job: "Job | None" = None) -> tuple[threading.Event, list]:
     """Start importing numba and loading/compiling the kernels in a thread (once).
 
@@ -43,9 +66,15 @@ def start_warmup(job: "Job | None" = None) -> tuple[threading.Event, list]:
             done, errors = threading.Event(), []
             pf = Prefetch(job) if job is not None and job.world is None else None
             _prefetch = pf
+            hidden = _hide_coverage_from_numba()
 
             def run() -> None:
                 try:
+                    if hidden:
+                        try:
+                            import numba  # noqa: F401
+                        finally:
+                            _show_coverage()
                     if pf is not None:
                         pf.run()
                         _ui_ready.wait(UI_READY_WAIT)

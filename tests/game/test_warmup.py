@@ -1,0 +1,54 @@
+"""The warm-up thread imports numba with ``coverage`` hidden (numba's import-time coverage hook
+cost 40-60 ms here) when no coverage run is active, and shows it again afterwards."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+PROBE = """
+import sys
+from inprofundis_tui.game.worldsource import start_warmup, wait_warmup
+start_warmup(); wait_warmup()
+import numba.misc.coverage_support as c
+hidden_left = 'coverage' in sys.modules and sys.modules['coverage'] is None
+try:
+    import coverage  # noqa: F401 (installed in the test environment)
+    importable = True
+except ImportError:
+    importable = False
+print(c.coverage_available, hidden_left, importable)
+"""
+
+
+def _run(env):
+    r = subprocess.run([sys.executable, "-c", PROBE], capture_output=True, text=True, cwd=ROOT,
+                       env=env, timeout=300)
+    assert r.returncode == 0, r.stderr
+    return r.stdout.split()
+
+
+def test_numba_is_imported_without_the_coverage_hook_and_coverage_comes_back():
+    env = {k: v for k, v in os.environ.items() if not k.startswith("COVERAGE_")}
+    env["PYTHONPATH"] = str(ROOT)
+    available, hidden_left, importable = _run(env)
+    assert available == "False" and hidden_left == "False"
+    try:
+        import coverage  # noqa: F401
+    except ImportError:
+        return  # not installed here: nothing more to check
+    assert importable == "True"
+
+
+def test_an_active_coverage_run_keeps_the_hook():
+    try:
+        import coverage  # noqa: F401
+    except ImportError:
+        return
+    env = dict(os.environ, COVERAGE_PROCESS_START="/nonexistent.coveragerc",
+               PYTHONPATH=str(ROOT))
+    available, _, _ = _run(env)
+    assert available == "True"
