@@ -60,6 +60,7 @@ class GameMap(MapView):
         self.cosmetic_seed = 0
         self.phase = 0
         self._box_of = None  # the in_sight array _box was computed from
+        self.when_sized = None  # called once, on the first Resize that gives the map a size
         self._box = None
         super().__init__(host, glyphs, **kwargs)
         self.mode = "play"  # "play" | "look" (examine cursor)
@@ -72,6 +73,12 @@ class GameMap(MapView):
         self.palette = dataclasses.replace(ext, cps=c.cps, style_id=c.style_id, styles=c.styles)
         if refresh:
             self.refresh()
+
+    def on_resize(self, event) -> None:
+        super().on_resize(event)
+        if self.when_sized is not None and self.size.width > 0 and self.size.height > 0:
+            callback, self.when_sized = self.when_sized, None
+            callback()
 
     def set_world(self, world) -> None:
         """A new depth: a new world, nothing of it remembered."""

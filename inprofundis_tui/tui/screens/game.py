@@ -65,6 +65,7 @@ class GameScreen(Screen):
         self.morgue_path = None
         self.turn_ms: list[float] = []  # action + redraw, for the benchmark
         self._turn_before = 0  # the turn the last action started on (its messages are bold)
+        self._drawn = False  # the first frame's redraw has run
         self.known = None  # bool (H, W): cells seen on this depth (travel and explore use it)
         self._known_depth = 0
         self.repeats = RepeatFilter()  # held keys never queue up (tui/keyrepeat.py)
@@ -95,6 +96,10 @@ class GameScreen(Screen):
         m = self.map
         m.focus()
         self._layout_for(self.app.size.width, self.app.size.height)
+        # The first redraw as soon as the map knows its size (its first Resize, from the first
+        # layout), so the game's first frame joins the layouts Textual does anyway on a new
+        # screen instead of following them (measured: ~30 ms sooner); else after a refresh.
+        m.when_sized = self._first_frame
         self.call_after_refresh(self._first_frame)
         opts = self.app.options
         if opts.cosmetics_on:
@@ -131,6 +136,9 @@ class GameScreen(Screen):
         m.sync()
 
     def _first_frame(self) -> None:
+        if self._drawn:
+            return
+        self._drawn = True
         self.redraw()
         from inprofundis_tui.tui.app import startup_done
 
