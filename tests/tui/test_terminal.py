@@ -271,9 +271,11 @@ def _play_save_and_check(t, rec, data):
     try:
         t.wait_for("turn 0")
         assert "@" in t.screen()
-        for key in ("l", "l", "."):
+        # One key per turn, as a person plays: a key sent while the last turn still runs
+        # would be a held key's repeat, dropped on purpose (tui/keyrepeat.py).
+        for turn, key in enumerate(("l", "l", "."), start=1):
             t("send-keys", "-t", "t", key)
-        t.wait_for("turn 3")
+            t.wait_for(f"turn {turn} ")
         t("send-keys", "-t", "t", "q")
         t.wait_for("save and quit")
         t("send-keys", "-t", "t", "s")

@@ -251,6 +251,7 @@ class GameScreen(Screen):
                 self.key_trace.append((self.app.key_pressed_at(), self.app.now(), False))
             return  # a held key's repeat that queued during the last turn
         t0 = time.perf_counter()
+        started = self.app.now()
         self._last_input = time.monotonic()
         self._turn_before = g.turn
         if self.pending is not None and name == self.pending:
@@ -263,7 +264,7 @@ class GameScreen(Screen):
             self.question = q
         self.redraw()
         self.turn_ms.append((time.perf_counter() - t0) * 1000)
-        self.repeats.done(name.rstrip("!"), self.app.now())
+        self.repeats.done(name.rstrip("!"), started, self.app.now())
         if self.key_trace is not None:
             self.key_trace.append((self.app.key_pressed_at(), self.app.now(), True))
         if g.over:
