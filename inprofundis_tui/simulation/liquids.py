@@ -10,11 +10,13 @@ taking arrays costs 8-10x in numba); values are read with ``int(...)``.
 SPEC 5 style, as in the water kernel: one tick visits the grid in place, rows from the bottom
 up, each row left-to-right or right-to-left by the parity of (row + tick); a cell that received
 liquid this tick is *nocalc* (``mark`` holds the row stamp); each cell carries one flow flag
-(flags bits 0-1, shared by the cell's liquids).  No segment sleeping: every row is scanned, and
-only aligned 8-cell words holding no liquid at all are skipped (exact: a cell that was empty when
-the scan reached its word and then got liquid was marked nocalc, so a full scan would not
-process it either).  Without sleeping nothing outside the world carries over between ticks, so
-``step(n)`` == n x ``step(1)`` by construction.
+(flags bits 0-1, shared by the cell's liquids).  Rows sleep (``simulation/rowsleep.py``): a row
+that did nothing and none of whose inputs (its rock, liquids and flags, and the row below's)
+was written since is skipped, across ticks and calls; a row that declined an exchange because
+the cell below received liquid this tick (a decision made on this tick's marks) stays awake.
+In a row that runs, only aligned 8-cell words holding no liquid at all are skipped (exact: a
+cell that was empty when the scan reached its word and then got liquid was marked nocalc, so a
+full scan would not process it either).
 
 The model (choices written down so they stay stable):
 
@@ -42,7 +44,7 @@ The model (choices written down so they stay stable):
   * Interfaces (S_water, then S_lava): the same gradient and plateau rules applied to the
     surface, but a move is a *swap* of one unit pair: the unit just under the surface here (the
     lightest liquid at least as heavy as the surface's liquid) with the unit just above the
-    surface in the other cell (the lightest liquid there lighter than it, or its air).  This is
+    surface in the other cell (the heaviest liquid there lighter than it, or its air).  This is
     how water slides under a neighbouring cell of oil and how an oil/water interface levels.
     One unit pair per turn.  "Draining" for an interface: the cell below holds something
     lighter than the surface's liquid, or has room (S of the cell below < 8).
@@ -57,8 +59,9 @@ The model (choices written down so they stay stable):
   tick that changes nothing really means nothing wants to move, and "at rest" (one more tick
   changes no cell) stays honest.  Falling and the density exchange are not slowed.
 - Rulesets: ``classic`` = the article's rule per surface (flaws kept: restless units at the top
-  and at interfaces, no pressure); every other ruleset name (``level``, and any ruleset added
-  on top of it, such as pressure for water) runs the ``level`` rules here.
+  and at interfaces, no pressure); every other ruleset name runs the ``level`` rules here, and
+  ``pressure`` runs ``simulation/pressure_liquids.py`` (pressure for every liquid, by density;
+  its moves lower the potential below too) before them.
 - This pass only moves liquid: it never creates or destroys a unit, never changes ``mat`` and
   ignores the gas layers (gases have their own capacity and pass).  Reactions are the fire
   pass's, later in the same tick: lava that sinks into a pool's cell meets the water there and
@@ -101,8 +104,10 @@ import numpy as np
 
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import FLUID_LAYERS
+from inprofundis_tui.simulation import pressure_liquids
 from inprofundis_tui.simulation import water as Wk
-from inprofundis_tui.simulation.hashjit import hash5, leading_zeros, trailing_zeros
+from inprofundis_tui.simulation import rowsleep as RS
+from inprofundis_tui.simulation.hashjit import PY_HASH, hash_at, hash_key, leading_zeros, trailing_zeros
 from inprofundis_tui.simulation.jitconfig import kernel, rebind
 
 RULES_CLASSIC = Wk.RULES_CLASSIC
@@ -139,12 +144,14 @@ FULL8 = Wk.FULL8
 LOW_BITS = Wk.LOW_BITS
 
 
-def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
+def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, base, stats):
     """Advance the water, oil and lava of one world by one tick, in place.
 
     mat, flags: uint8 (H, W).  liq: uint8 (3, H, W), the water, oil and lava layers (indexed by
     fluid id).  solid: uint8 per material id.  visc: int64 (4,) viscosity per liquid id + air.
-    mark: int64 (W,) scratch.  Returns the number of moves made (writes to liquid layers).
+    mark: int64 (W,) scratch.  wm, wl, seen, base, stats: the lasting row sleep
+    (``rowsleep``): row y reads rows y and y+1 (mat, liquids, flags), so it is skipped while
+    seen[y] is newer than wm and wl of both; the rows it writes get wl.  Returns the number of moves made (writes to liquid layers).
     """
     H = liq.shape[1]
     W = liq.shape[2]
@@ -156,9 +163,15 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
     for i in range(W):
         mark[i] = 0
     stamp = 0
+    key = hash_key(seed, tick)
     for y in range(H - 1, -1, -1):
         stamp += 1
+        now = base + H - y  # this row's visit stamp (rows visited bottom-up)
         has_below = y + 1 < H
+        sy = seen[y]
+        if sy > wl[y] and sy > wm[y] and (not has_below or (sy > wl[y + 1] and sy > wm[y + 1])):
+            continue  # asleep: nothing it reads was written since it last did nothing
+        seen[y] = now
         yb = y + 1 if has_below else y  # aliases row y on the last row; has_below guards it
         ww = liq[WATER, y, : nwords * 8].view(np.int64)
         ow = liq[OIL, y, : nwords * 8].view(np.int64)
@@ -172,16 +185,20 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
         # (water over water or lava), and no move can bring oil or lava in: the interfaces
         # would find exactly what the top surface found, so only the top is evaluated -- the
         # water kernel's work, no more.
+        # (Branch-free, vectorised; the same loop finds a row holding no liquid at all.  On the
+        # last row the "below" views alias row y, whose oil counts anyway.)
         other = 0
+        anyl = 0
         for k in range(nwords):
-            other |= ow[k] | lw[k]
-            if has_below:
-                other |= bow[k]
+            other |= ow[k] | lw[k] | bow[k]
+            anyl |= ww[k] | ow[k] | lw[k]
         for xx in range(nwords * 8, W):
-            other |= liq[OIL, y, xx] | liq[LAVA, y, xx]
-            if has_below:
-                other |= liq[OIL, yb, xx]
+            other |= liq[OIL, y, xx] | liq[LAVA, y, xx] | liq[OIL, yb, xx]
+            anyl |= liq[WATER, y, xx] | liq[OIL, y, xx] | liq[LAVA, y, xx]
+        if anyl == 0:
+            continue  # no liquid in the row: nothing to do
         s_low = 2 if other == 0 else 0  # the lowest surface evaluated
+        wrote = 0  # bit 0: row y written, bit 1: row y + 1, bit 2: decided on a mark
         rtl = ((y + tick) & 1) == 1
         for wi in range(nw):
             wj = nw - 1 - wi if rtl else wi
@@ -257,6 +274,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                     if bt < CAP and (bt > 0 or solid[mat[yb, x]] == 0):
                         room = CAP - bt
                         writes += 1
+                        wrote |= 3
                         if t <= room:
                             liq[WATER, yb, x] = bw + cw
                             liq[OIL, yb, x] = bo + co
@@ -285,7 +303,11 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                         liq[OIL, y, x] = co
                         liq[LAVA, y, x] = cl
                         bt = CAP
-                    if bt == CAP and mark[x] != stamp - 1:
+                    if bt == CAP and mark[x] == stamp - 1:
+                        # No exchange with a cell that received liquid this tick: a decision
+                        # made on this tick's marks, so the row must be visited again.
+                        wrote |= 4
+                    elif bt == CAP:
                         # heaviest here (bottom of this stack), lightest there (its top)
                         if cl > 0:
                             hc = LAVA
@@ -321,6 +343,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                             liq[hc, yb, x] = there_h + k
                             mark[x] = stamp  # received risen units: the row above leaves them
                             writes += 1
+                            wrote |= 3
                             continue
 
                 # -- step 3: below is solid or full.  The neighbours' amounts, read once.
@@ -432,7 +455,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                             if (f & HAS_DIR) != 0:
                                 go_right = (f & DIR_RIGHT) != 0
                             else:
-                                go_right = (hash5(seed, tick, x, y, purpose) & 1) == 1
+                                go_right = (hash_at(key, x, y, purpose) & 1) == 1
                         else:
                             go_right = hr >= 0
                         h = hr if go_right else hl
@@ -453,7 +476,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                             elif (f & HAS_DIR) != 0:
                                 go_right = (f & DIR_RIGHT) != 0
                             else:
-                                go_right = (hash5(seed, tick, x, y, purpose) & 1) == 1
+                                go_right = (hash_at(key, x, y, purpose) & 1) == 1
                         else:
                             go_right = okr
                         h = x + 1 if go_right else x - 1
@@ -461,7 +484,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                     if h >= 0:
                         # A one-unit move of surface s from here to cell h: the unit just under
                         # the surface here (cu) changes places with the unit just above it there
-                        # (cp: its lightest liquid lighter than cu's surface, or its air).
+                        # (cp: its heaviest liquid lighter than cu's surface, or its air).
                         hw = int(liq[WATER, y, h])
                         ho = int(liq[OIL, y, h])
                         hla = int(liq[LAVA, y, h])
@@ -476,9 +499,11 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                             wait = (f >> WAIT_SHIFT) & 3
                             if wait < vv - 1:
                                 flags[y, x] = (f & KEEP_NOT_WAIT) | ((wait + 1) << WAIT_SHIFT)
+                                wrote |= 1
                                 break  # viscous: this turn is spent waiting
                         dflag = HAS_DIR | DIR_RIGHT if go_right else HAS_DIR
                         writes += 1
+                        wrote |= 1
                         if cu == WATER:
                             liq[WATER, y, x] = cw - 1
                             liq[WATER, y, h] = hw + 1
@@ -507,6 +532,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                         wait = (f >> WAIT_SHIFT) & 3
                         if wait < vv - 1:
                             flags[y, x] = (f & KEEP_NOT_WAIT) | ((wait + 1) << WAIT_SHIFT)
+                            wrote |= 1
                             break
                         f = f & KEEP_NOT_WAIT
                     amt = co if cu == OIL else (cw if cu == WATER else cl)
@@ -541,7 +567,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                                             pref_right = (f & DIR_RIGHT) != 0
                                         else:
                                             pref_right = (
-                                                hash5(seed, tick, x, y, PURPOSE_TIE) & 1
+                                                hash_at(key, x, y, PURPOSE_TIE) & 1
                                             ) == 1
                                         pref_known = True
                                     if pref_right:
@@ -559,6 +585,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                             else:
                                 break
                     writes += 1
+                    wrote |= 1
                     liq[cu, y, x] = amt - gl - gr
                     if gl > 0:
                         liq[cu, y, x - 1] = int(liq[cu, y, x - 1]) + gl
@@ -577,12 +604,24 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark):
                     elif vv > 1:
                         flags[y, x] = f  # a fork keeps the cell's flag, minus the wait
                     break
+        if (wrote & 3) != 0:
+            stats[0] += 1
+            wl[y] = now
+            if (wrote & 2) != 0:
+                wl[y + 1] = now
+        if (wrote & 4) != 0:
+            seen[y] = -1
+            stats[1] += 1
     return writes
 
 
-# One source, one compiled loop per ruleset (RULES is folded into a constant).
-liquids_tick_classic = kernel(rebind(liquids_tick, "liquids_tick_classic", RULES=RULES_CLASSIC))
-liquids_tick_level = kernel(rebind(liquids_tick, "liquids_tick_level", RULES=RULES_LEVEL))
+# One source, one compiled loop per ruleset (RULES is folded into a constant).  ``int`` is
+# bound to int64 in the compiled loops: numba's int() of a uint8 is a uint64, and uint64 mixed
+# with int64 arithmetic is float64 there (the values are small: the same numbers either way).
+liquids_tick_classic = kernel(rebind(liquids_tick, "liquids_tick_classic", RULES=RULES_CLASSIC,
+                                     int=np.int64))
+liquids_tick_level = kernel(rebind(liquids_tick, "liquids_tick_level", RULES=RULES_LEVEL,
+                                   int=np.int64))
 
 _PY_TICK = {}
 
@@ -596,7 +635,7 @@ def tick_function(classic: bool, engine: str):
         from inprofundis_tui.core import hashing
 
         _PY_TICK[rules] = rebind(
-            liquids_tick, f"liquids_tick_py{rules}", RULES=rules, hash5=hashing.hash5,
+            liquids_tick, f"liquids_tick_py{rules}", RULES=rules, **PY_HASH,
             leading_zeros=hashing.leading_zeros64, trailing_zeros=hashing.trailing_zeros64,
         )
     return _PY_TICK[rules]
@@ -617,30 +656,27 @@ def run(ctx) -> int:
         mark = np.zeros(wd.width, np.int64)
         sim.scratch["liquids_mark"] = mark
     fn = tick_function(sim.classic, sim.engine)
+    rs = RS.rows_of(ctx)
     pressured = 0
     if sim.rules == "pressure":
-        # Pressure acts on the water first, as the water pass's pressure tick does, with the
-        # cells holding oil or lava closed to it (simulation/pressure.py).
-        pressured = int(_pressure_fn(sim.engine)(wd.mat, wd.water, wd.oil, wd.lava, wd.flags,
-                                                 sim._solid, sim._segstate))
+        # Pressure for every liquid, weighed by density, before the ordinary rules, as the
+        # water pass's pressure tick does for water (simulation/pressure_liquids.py).  It reads
+        # only the rock and the liquids and never the tick: after a pass that moved nothing it
+        # is skipped (exactly) until some row is written.  It does not log the rows it writes,
+        # so a pass that moved anything stamps every row's liquids (exact, and a moving body
+        # keeps the liquids pass awake anyway).
+        base = rs.begin_pass()
+        quiet = sim.scratch.get("liquids.pressure_quiet")
+        if quiet is None:
+            quiet = sim.scratch["liquids.pressure_quiet"] = np.full(1, -1, np.int64)
+        if quiet[0] < 0 or max(int(rs.wl.max()), int(rs.wm.max())) >= quiet[0]:
+            pressured = pressure_liquids.run(sim)
+            if pressured:
+                rs.wl[:] = base + 1
+                rs.stats[0] += wd.height
+            quiet[0] = base + 1 if pressured == 0 else -1
     return pressured + int(fn(wd.mat, liquid_layers(wd), wd.flags, sim._solid, VISC_TABLE,
-                              sim.seed32, ctx.tick, mark))
+                              sim.seed32, ctx.tick, mark, rs.wm, rs.wl, rs.seen_for("liquids"),
+                              rs.begin_pass(), rs.stats))
 
 
-_PRESSURE_PY = []
-
-
-def _pressure_fn(engine):
-    from inprofundis_tui.simulation import pressure as PR
-
-    if engine == "numba":
-        return PR.pressure_among_liquids_jit
-    if not _PRESSURE_PY:
-        from inprofundis_tui.core import hashing
-
-        pass_py = rebind(PR.pressure_pass, "pressure_pass_py",
-                         trailing_zeros=hashing.trailing_zeros64)
-        _PRESSURE_PY.append(rebind(
-            PR.pressure_among_liquids, "pressure_among_liquids_py",
-            pass_fresh=rebind(PR.pass_fresh, "pass_fresh_py", pressure_pass=pass_py)))
-    return _PRESSURE_PY[0]
