@@ -37,6 +37,8 @@ def add_parser(sub, help_text: str) -> None:
     add_common(p)
     p.add_argument("--record", default=None, metavar="FILE",
                    help="write the game's recording (inputs, seed, version, hashes) to FILE")
+    p.add_argument("--no-cosmetics", action="store_true",
+                   help="no cosmetic effects (water glints, flicker, drips); the game is the same")
     p.add_argument("--realtime", action="store_true",
                    help="real-time: the world runs at --rate ticks per second without waiting")
 
@@ -96,6 +98,7 @@ def build_options(args, environ=None, mode: str = "game"):
         mode=mode,
         record=getattr(args, "record", None),
         realtime=bool(getattr(args, "realtime", False)),
+        cosmetics=False if getattr(args, "no_cosmetics", False) else None,
     )
     if opts.record is not None:
         from pathlib import Path
@@ -132,9 +135,18 @@ def run(args, mode: str = "game") -> int:
     if not web:
         os.environ.pop("COLUMNS", None)
         os.environ.pop("LINES", None)
-    from inprofundis_tui.game.worldsource import start_warmup
+    from inprofundis_tui.game.worldsource import Job, start_warmup
 
-    start_warmup()  # JIT work overlaps the UI's imports and start-up
+    job = None
+    if opts.start == "play" and opts.world is None and opts.replay is None:
+        # A generated cave: pick the seed now and start generating it at once, in the
+        # warm-up thread, while Textual imports and starts (the app claims the world).
+        if opts.seed is None:
+            import secrets
+
+            opts.seed = secrets.randbelow(1_000_000)
+        job = Job(seed=opts.seed, size=opts.cave_size, title=f"cave {opts.seed}")
+    start_warmup(job)  # JIT work overlaps the UI's imports and start-up
     from inprofundis_tui.tui.app import InProfundisApp
 
     app = InProfundisApp(opts)
