@@ -100,6 +100,7 @@ class Simulator:
         self._rows = RowSleep(self.world.height)
         self._cells = self.world.cells  # the array the sleep state describes
         self._path = None  # what the last call ran: "fast", or the pipeline's pass names
+        self._part = None  # the tick in progress of ``step_rows`` (``simulation/partial.py``)
 
     # ------------------------------------------------------------------ invalidation
     def invalidate(self, x0: int = 0, y0: int = 0, x1: int | None = None,
@@ -124,7 +125,8 @@ class Simulator:
             self._resize()  # a resized world: everything starts awake anyway
             return
         self._rows.mark_rows(y0, y1)
-        if (x1 - x0) * (y1 - y0) * 4 >= w * h:
+        # (during a tick in pieces the water pass is mid-scan: feed its segment sleep now)
+        if (x1 - x0) * (y1 - y0) * 4 >= w * h and self._part is None:
             self._awake = True  # most of the world: cheaper to wake everything
             return
         wcount = self._segstate[1]
@@ -166,6 +168,8 @@ class Simulator:
         if count not in ("every", "last"):
             raise ValueError(f"count must be 'every' or 'last', not {count!r}")
         wd = self.world
+        if self._part is not None:
+            self.finish_tick()  # a tick in pieces completes first: ticks stay in order
         self._check_shape()
         out = np.zeros(ticks, np.int64)
         self.hits = []
@@ -212,18 +216,23 @@ class Simulator:
         self._segstate[...] = 0
         rs.rc_seen[:] = 0
 
-    def _pipeline(self, passes, ticks: int, out: np.ndarray, every: bool) -> None:
+    def _pipeline_setup(self):
+        """The per-call preparation of ``_pipeline``; returns its (sync, diff) kernels."""
         wd = self.world
         rs = self._rows
         if self._snap is None or self._snap.shape != wd.cells.shape:
             self._snap = np.empty_like(wd.cells)
             rs.synced = 0  # every row must be copied before it is counted
-        if self.engine == "numba":
-            sync, diff = RS.sync_rows_jit, RS.diff_rows_jit
-        else:
-            sync, diff = RS.sync_rows_numpy, RS.diff_rows_numpy
         self._touch[0:2] = 0  # the water pass's first-write log (its count is not used here)
         self._tcnt[:] = 0
+        if self.engine == "numba":
+            return RS.sync_rows_jit, RS.diff_rows_jit
+        return RS.sync_rows_numpy, RS.diff_rows_numpy
+
+    def _pipeline(self, passes, ticks: int, out: np.ndarray, every: bool) -> None:
+        wd = self.world
+        rs = self._rows
+        sync, diff = self._pipeline_setup()
         for i in range(ticks):
             counted = every or i == ticks - 1
             if self.always_awake:  # the oracle: every tick a full scan from the world as is
@@ -249,6 +258,83 @@ class Simulator:
             else:
                 out[i] = -1
             wd.tick += 1
+
+
+    # ------------------------------------------------------------------ a tick in pieces
+    @property
+    def tick_in_progress(self) -> bool:
+        """A tick begun by ``step_rows`` is not finished: rows above its split still show
+        the previous tick (``simulation/partial.py``)."""
+        return self._part is not None
+
+    def step_rows(self, max_rows: int) -> int | None:
+        """Run about ``max_rows`` rows of the current tick, beginning one if none is in
+        progress; returns the tick's changed-cell count when this call finished it, else None.
+
+        A tick's work is its passes in order, H rows each; the water pass is split by rows,
+        every other pass runs whole in the piece that reaches it.  However the tick is split,
+        the world, the changed count, ``ledger`` and ``hits`` (the last finished tick's) equal
+        those of ``step(1)`` (``simulation/partial.py`` says why).  Every tick in pieces takes
+        the pipeline, water-only worlds too (same kernel as the fast path)."""
+        if self._part is None:
+            done = self._begin_tick()
+            if done is not None:
+                return done
+        part, sync, diff = self._part
+        if not part.advance(max_rows):
+            return None
+        self._part = None
+        return self._end_tick(part, diff)
+
+    def finish_tick(self) -> int | None:
+        """Finish the tick in progress (if any); returns its changed count, else None."""
+        if self._part is None:
+            return None
+        return self.step_rows(1 << 62)
+
+    def tick_progress(self) -> tuple[int, int]:
+        """(rows done, rows in all) of the tick in progress ((0, 0): none)."""
+        if self._part is None:
+            return (0, 0)
+        return (self._part[0].rows_done, self._part[0].rows_total)
+
+    def _begin_tick(self) -> int | None:
+        """``_pipeline``'s start of one tick (``step(1)``); a quiet tick is done at once
+        (returns its count 0)."""
+        from inprofundis_tui.simulation import partial
+
+        wd = self.world
+        self._check_shape()
+        self.hits = []
+        passes = self.active_passes()
+        names = tuple(p.name for p in passes)
+        if self._path != names:
+            self._wake_pipeline()
+        self._path = names
+        rs = self._rows
+        sync, diff = self._pipeline_setup()
+        self._awake = True  # the fast path keeps no account of the pipeline's writes
+        if self.always_awake:
+            self._wake_pipeline()
+        elif rs.quiet:
+            wd.tick += 1
+            return 0
+        sync(wd.cells, self._snap, rs.wm, rs.wl, rs.wg, rs.synced, RS.GROUP_LAYERS)
+        rs.synced = rs.since()
+        since = rs.since()
+        rs.stats[:] = 0
+        ctx = P.TickContext(self, wd.tick, 1, rs)
+        self._part = (partial.PartialTick(passes, ctx, since), sync, diff)
+        return None
+
+    def _end_tick(self, part, diff) -> int:
+        wd = self.world
+        rs = self._rows
+        rs.quiet = rs.stats[0] == 0 and rs.stats[1] == 0
+        out = int(diff(wd.cells, self._snap, rs.wm, rs.wl, rs.wg, part.since, RS.GROUP_LAYERS))
+        rs.synced = rs.since()
+        wd.tick += 1
+        return out
 
 
 def compile_kernels() -> None:

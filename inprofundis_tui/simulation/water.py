@@ -118,7 +118,8 @@ def count_row(touch, s, wrow, frow):
     return n
 
 
-def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate, tc):
+def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate, tc, y_lo=0,
+               y_hi=-1):
     """Advance the water of one world by one tick, in place.  Returns the changed-cell count.
 
     mat, water, flags: uint8 (H, W).  solid: uint8 per material id (1 blocks liquid).
@@ -126,6 +127,11 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
     (touch[0:2] zero at the start of a call: stamps).
     segstate: int64 (7, H + 1, nseg) sleep bookkeeping (see below); all zeros = all awake.
     tc: this tick's number within the current ``water_ticks`` call (1, 2, ...).
+    y_lo, y_hi: run only rows y_hi-1 down to y_lo of the tick (a tick in pieces,
+    ``simulation/partial.py``; -1: H).  The pieces of a tick are called in order, bottom band
+    first, with the same arguments otherwise: everything the scan carries from row to row
+    lives in ``mark``, ``touch`` and ``segstate`` or is a function of the row (the nocalc
+    stamp is H - y), so any split equals the whole tick.  The count is the piece's share.
     """
     H = water.shape[0]
     W = water.shape[1]
@@ -161,10 +167,13 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
     wa = water.reshape(H * W)  # flat views: cell (y, x) is y * W + x
     fa = flags.reshape(H * W)
     ma = mat.reshape(H * W)
-    for i in range(W):
-        mark[i] = 0
-    stamp = 0
-    for y in range(H - 1, -1, -1):
+    if y_hi < 0:
+        y_hi = H
+    if y_hi == H:  # the tick's first piece
+        for i in range(W):
+            mark[i] = 0
+    stamp = H - y_hi  # row y's nocalc stamp is H - y
+    for y in range(y_hi - 1, y_lo - 1, -1):
         stamp += 1
         has_below = y + 1 < H
         sy = y & 1
@@ -514,7 +523,7 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
         # Row y+1 is final now (only rows y and y+1 were written): count what changed there.
         if has_below and touch[sb, 0] == rb:
             changed += count_row(touch, sb, wb, fb)
-    if touch[0, 0] == tc * (H + 1) + 1:  # row 0 (slot 0), if it was written
+    if y_lo == 0 and touch[0, 0] == tc * (H + 1) + 1:  # row 0 (slot 0), if it was written
         changed += count_row(touch, 0, water[0], flags[0])
     return changed
 
@@ -721,6 +730,18 @@ def water_tick_pressure_kept(mat, water, flags, solid, seed, tick, mark, touch, 
     the rock still equal those of the last pass that moved nothing -- it would move nothing
     again.  Other passes may write anything between ticks (and clear ``segstate``), so only
     this word-by-word compare is trusted, never the write counters."""
+    nlog, plog = pressure_pre_kept(mat, water, flags, solid, segstate, psave, pvalid)
+    c = water_tick_level(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate, tc)
+    if nlog > 0:
+        c += changed_correction(water, flags, plog, psave[3], nlog)
+    return c
+
+
+def pressure_pre_kept(mat, water, flags, solid, segstate, psave, pvalid):
+    """The pressure pass of ``water_tick_pressure_kept`` (skipped on a certified quiet world);
+    returns (nlog, plog) for its changed-count correction, which is made after the level
+    rules' scan (a tick in pieces runs this with its first piece, the correction with its
+    last: ``simulation/partial.py``)."""
     H = water.shape[0]
     W = water.shape[1]
     if pvalid[1] == 0 or not same_bytes(psave[1], mat):
@@ -748,13 +769,13 @@ def water_tick_pressure_kept(mat, water, flags, solid, seed, tick, mark, touch, 
             pvalid[0] = 1
         else:
             pvalid[0] = 0
-    c = water_tick_level(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate, tc)
-    if nlog > 0:
-        c += changed_correction(water, flags, plog, pmark, nlog)
-    return c
+    return nlog, plog
 
 
-water_tick_pressure_kept_jit = kernel(water_tick_pressure_kept)
+pressure_pre_kept_jit = kernel(pressure_pre_kept)
+water_tick_pressure_kept_jit = kernel(rebind(water_tick_pressure_kept,
+                                             "water_tick_pressure_kept_nb",
+                                             pressure_pre_kept=pressure_pre_kept_jit))
 
 
 def _kept_pressure_tick(kept):
@@ -791,10 +812,37 @@ def tick_function(rules, engine):
         if rules == RULES_PRESSURE:
             one = _kept_pressure_tick(rebind(
                 water_tick_pressure_kept, "water_tick_pressure_kept_py", water_tick_level=one,
-                pressure_pass=rebind(P.pressure_pass, "pressure_pass_py",
-                                     trailing_zeros=hashing.trailing_zeros64),
-                changed_correction=P.changed_correction, open_mask=P.open_mask,
-                same_bytes=P.same_bytes,
+                pressure_pre_kept=pressure_pre_function("python"),
+                changed_correction=P.changed_correction,
             ))
         _PY_TICK[rules] = one
     return _PY_TICK[rules]
+
+
+_PY_PRE = []
+
+
+def pressure_pre_function(engine):
+    """``pressure_pre_kept`` for ``engine`` (the pipeline's water pass in pieces)."""
+    if engine == "numba":
+        return pressure_pre_kept_jit
+    if not _PY_PRE:
+        from inprofundis_tui.core import hashing
+        from inprofundis_tui.simulation import pressure as P
+
+        _PY_PRE.append(rebind(
+            pressure_pre_kept, "pressure_pre_kept_py",
+            pressure_pass=rebind(P.pressure_pass, "pressure_pass_py",
+                                 trailing_zeros=hashing.trailing_zeros64),
+            open_mask=P.open_mask, same_bytes=P.same_bytes,
+        ))
+    return _PY_PRE[0]
+
+
+def rows_function(rules, engine):
+    """The plain one-tick scan (``water_tick`` with its row range) of ruleset id ``rules`` for
+    ``engine``: the pressure rules' scan is the level rules' (their pass runs before it)."""
+    plain = RULES_LEVEL if rules == RULES_PRESSURE else rules
+    if engine == "numba":
+        return water_tick_classic if plain == RULES_CLASSIC else water_tick_level
+    return tick_function(plain, engine)
