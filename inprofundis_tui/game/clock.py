@@ -37,6 +37,18 @@ into view are caught up (the skipped ticks when at most ``REGION_CATCH_TICKS``, 
 settle), see ``region_label`` for the status bar.  The UI tells the runner its view with
 ``set_view`` (or ``region_parts``, which also returns the status bar's words); without a view
 the runner never leaves the full simulation.  ``region="on"`` / ``"off"`` force it.
+
+Partial ticks (``partial="auto"``, the default; issue 9): when one whole-world tick costs more
+than ``LOCK_BUDGET`` (measured as region mode measures it, over ``REGION_SAMPLES`` batches), a
+frame would wait for a whole tick; the thread then holds the lock for about ``LOCK_BUDGET``
+seconds' worth of rows at a time (``Simulator.step_rows``, rows costed by a running estimate)
+and lets the frame draw between pieces.  Ticks still complete in order, so the world after
+each tick is bit-identical to whole ticks.  The lag it adds: a frame drawn between two pieces
+shows the rows below the split at the new tick and the rows above it at the previous one (at
+most one tick behind; the picture may show a tick half done, as In Profundis's did), and an
+edit made between two pieces lands in the half-done tick (consistent, reported, but not the
+whole-tick result).  The status bar says "partial ticks".  ``partial="on"`` / ``"off"`` force
+it; ``partial_rows`` fixes the rows per piece (tests).
 """
 
 from __future__ import annotations
@@ -64,6 +76,7 @@ REGION_MARGIN = 32  # cells around the view (bench --only region: 0.2-0.6% of th
 #                     misplaced after 200 ticks on a flowing 1024x512 cave, 5-15x faster)
 REGION_CATCH_TICKS = 32  # catch-ups run under the lock: at most this many ticks, else settle
 REGION_MODES = ("auto", "on", "off")
+PARTIAL_MODES = ("auto", "on", "off")
 #: Rest mode (module doc): after this many ticks in a row that changed nothing ...
 REST_TICKS = 8
 #: ... ticks are run in batches of this many seconds' worth, one step() call each.
@@ -80,9 +93,13 @@ class SimRunner:
         threaded: bool = True,
         clock=time.monotonic,
         region: str = "auto",
+        partial: str = "auto",
     ):
         if region not in REGION_MODES:
             raise ValueError(f"unknown region mode {region!r} (choose from {', '.join(REGION_MODES)})")
+        if partial not in PARTIAL_MODES:
+            raise ValueError(f"unknown partial mode {partial!r} (choose from "
+                             f"{', '.join(PARTIAL_MODES)})")
         self.world = world
         self.sim = Simulator(world, rules=rules or DEFAULT_RULES, engine=engine)
         self.sandbox = Sandbox(world, reactions=self.reactions,
@@ -111,6 +128,12 @@ class SimRunner:
         self._full_cost: float | None = None  # seconds per tick of the whole world (measured)
         self._full_batches = 0
         self._last_stepper = None
+        self.partial_mode = partial
+        self.partial_active = partial == "on"
+        self.partial_rows: int | None = None  # fixed rows per piece (None: LOCK_BUDGET's worth)
+        self._row_cost = 1e-6  # running estimate of seconds per row of a tick in pieces
+        self._piece_time = 0.0  # seconds spent on the pieces of the tick in progress
+        self.longest_hold = 0.0  # the longest lock hold of a tick batch or piece (the bench)
         self.regional = RegionSimulator(
             world, rules=self.sim.rules, engine=engine, margin=REGION_MARGIN, catch_up="auto",
             catch_ticks=REGION_CATCH_TICKS, settle=settle_fast,
@@ -174,11 +197,19 @@ class SimRunner:
         return f"simulating view \u00b1 {self.regional.margin}" if self._regional_now() else ""
 
     def region_parts(self, view: tuple[int, int, int, int]) -> list[str]:
-        """Record the UI's view and return the status bar's words for region mode ([] when
-        the whole world runs): one call from the status bar does both."""
+        """Record the UI's view and return the status bar's words for region mode and partial
+        ticks ([] when the whole world runs whole ticks): one call from the status bar."""
         self.set_view(*view)
-        label = self.region_label
-        return [label] if label else []
+        words = [w for w in (self.region_label, self.partial_label) if w]
+        return words
+
+    @property
+    def partial_label(self) -> str:
+        """"partial ticks" while ticks are spread over several lock holds, else ""."""
+        return "partial ticks" if self._partial_now() else ""
+
+    def _partial_now(self) -> bool:
+        return self.partial_active and not self._regional_now()
 
     def _regional_now(self) -> bool:
         return self.region_active and (self.view is not None or self.region_mode == "on")
@@ -191,6 +222,12 @@ class SimRunner:
         else:
             self._full_cost = 0.8 * self._full_cost + 0.2 * cost
         self._full_batches += 1
+        if self.partial_mode == "auto" and self._full_batches >= REGION_SAMPLES:
+            # a frame must not wait for a whole tick; back to whole ticks well below the budget
+            if self._full_cost > LOCK_BUDGET:
+                self.partial_active = True
+            elif self._full_cost < LOCK_BUDGET / 2:
+                self.partial_active = False
         if (self.region_mode == "auto" and self._full_batches >= REGION_SAMPLES
                 and self.view is not None and self._full_cost > REGION_SHARE / self.rate):
             self.regional.mark_current()  # the whole world ran up to now
@@ -217,6 +254,11 @@ class SimRunner:
         if n <= 0:
             return self.last_changed
         stepper = self.regional if self._regional_now() else self.sim
+        if self.sim.tick_in_progress:
+            self.sim.finish_tick()  # a tick in pieces completes first (ticks stay in order)
+            n -= 1
+            if n <= 0:
+                return self.last_changed
         if stepper is self.sim and self._last_stepper is self.regional:
             self.sim.invalidate()  # region mode wrote the world behind the full simulator's back
         self._last_stepper = stepper
@@ -233,6 +275,40 @@ class SimRunner:
         self.quiet_ticks = self.quiet_ticks + n if self.last_changed == 0 else 0
         self._samples.append((self._clock(), self.world.tick))
         return self.last_changed
+
+    def step_piece(self) -> int | None:
+        """One lock hold of partial ticks (what the thread runs): about ``LOCK_BUDGET``
+        seconds of rows of the current tick (``partial_rows`` rows when set).  Returns the
+        tick's changed count when the piece finished it, else None."""
+        with self.lock:
+            return self._advance_piece()
+
+    def _advance_piece(self) -> int | None:
+        """The caller holds the lock."""
+        sim = self.sim
+        if self._last_stepper is self.regional:
+            sim.invalidate()
+        self._last_stepper = sim
+        if not sim.tick_in_progress:
+            self._piece_time = 0.0
+            if self.pour_at is not None:  # the hose tops its cells up before every tick
+                x, y, size = self.pour_at
+                self.sandbox.pour(x, y, size, self.pour_fluid)
+        rows = self.partial_rows
+        if rows is None:
+            rows = max(1, int(LOCK_BUDGET / max(self._row_cost, 1e-9)))
+        t0 = time.perf_counter()
+        c = sim.step_rows(rows)
+        dt = time.perf_counter() - t0
+        self._piece_time += dt
+        if sim.rows_run > 0:
+            self._row_cost = 0.8 * self._row_cost + 0.2 * dt / sim.rows_run
+        if c is None:
+            return None
+        self.last_changed = int(c)
+        self.quiet_ticks = self.quiet_ticks + 1 if c == 0 else 0
+        self._samples.append((self._clock(), self.world.tick))
+        return c
 
     def measured_rate(self) -> float:
         """Ticks per second actually run over about the last second (0 when paused)."""
@@ -290,6 +366,17 @@ class SimRunner:
                 if due > rate * MAX_LAG:
                     self.dropped += due - 1
                     base_t, base_tick, due = now, self.world.tick, 1
+                if self._partial_now():
+                    t0 = time.perf_counter()
+                    with self.lock:
+                        if self.paused or self._rebase or not self._partial_now():
+                            continue
+                        done = self._advance_piece()
+                    self.longest_hold = max(self.longest_hold, time.perf_counter() - t0)
+                    if done is not None:  # one whole tick's cost, as whole ticks measure it
+                        self._tick_cost = 0.8 * self._tick_cost + 0.2 * self._piece_time
+                        self._judge(self._piece_time)
+                    continue
                 n = max(1, min(due, int(LOCK_BUDGET / max(self._tick_cost, 1e-7))))
                 t0 = time.perf_counter()
                 with self.lock:
@@ -297,7 +384,9 @@ class SimRunner:
                         continue
                     whole = not self._regional_now()
                     self._advance(n)
-                cost = (time.perf_counter() - t0) / n
+                hold = time.perf_counter() - t0
+                self.longest_hold = max(self.longest_hold, hold)
+                cost = hold / n
                 self._tick_cost = 0.8 * self._tick_cost + 0.2 * cost
                 if whole:
                     self._judge(cost)

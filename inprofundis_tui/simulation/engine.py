@@ -101,6 +101,7 @@ class Simulator:
         self._cells = self.world.cells  # the array the sleep state describes
         self._path = None  # what the last call ran: "fast", or the pipeline's pass names
         self._part = None  # the tick in progress of ``step_rows`` (``simulation/partial.py``)
+        self.rows_run = 0  # rows the last ``step_rows`` call ran
 
     # ------------------------------------------------------------------ invalidation
     def invalidate(self, x0: int = 0, y0: int = 0, x1: int | None = None,
@@ -281,7 +282,9 @@ class Simulator:
             if done is not None:
                 return done
         part, sync, diff = self._part
-        if not part.advance(max_rows):
+        finished = part.advance(max_rows)
+        self.rows_run = part.ran
+        if not finished:
             return None
         self._part = None
         return self._end_tick(part, diff)
@@ -318,6 +321,7 @@ class Simulator:
             self._wake_pipeline()
         elif rs.quiet:
             wd.tick += 1
+            self.rows_run = 0
             return 0
         sync(wd.cells, self._snap, rs.wm, rs.wl, rs.wg, rs.synced, RS.GROUP_LAYERS)
         rs.synced = rs.since()

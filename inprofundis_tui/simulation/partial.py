@@ -101,12 +101,21 @@ class PartialTick:
         self.k = 0  # the pass being run
         self.y = ctx.sim.world.height  # rows of pass k still to run: [0, y)
         self.split = None  # the split pass in progress
+        self.ran = 0  # rows the last ``advance`` ran
 
     def advance(self, budget: int) -> bool:
         """Run about ``budget`` rows (at least one row or one whole pass); True when the
         tick's passes are all done."""
         h = self.ctx.sim.world.height
         budget = max(1, int(budget))
+        start = self.rows_done
+        try:
+            return self._advance(budget, h)
+        finally:
+            self.ran = self.rows_done - start if self.k < len(self.passes) else (
+                self.rows_total - start)
+
+    def _advance(self, budget: int, h: int) -> bool:
         while budget > 0 and self.k < len(self.passes):
             p = self.passes[self.k]
             cls = SPLITTABLE.get(p.name)
