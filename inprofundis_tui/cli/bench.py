@@ -18,7 +18,7 @@ from pathlib import Path
 
 from inprofundis_tui.cli.errors import CliError
 
-TABLES = ("engine", "warm", "warmup", "pressure", "app", "life", "region", "game")
+TABLES = ("engine", "warm", "warmup", "pressure", "app", "life", "region", "game", "partial")
 
 
 def add_parser(sub, help_text: str) -> None:
@@ -93,6 +93,8 @@ def run(args) -> int:
         ("region", "inprofundis_tui.bench.region", "region_table", "format_table",
          "Region mode: the view plus a margin simulated, the rest frozen (run time against error)"),
         ("game", "inprofundis_tui.bench.game", "game_table", "format_game", "The game"),
+        ("partial", "inprofundis_tui.bench.partial", "partial_table", "format_table",
+         "Partial ticks: the longest lock hold, whole ticks vs a tick in pieces"),
     )
     for name, modname, table_fn, format_fn, heading in optional:
         if name not in only:
