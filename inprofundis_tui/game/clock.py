@@ -289,7 +289,8 @@ class SimRunner:
         if self._last_stepper is self.regional:
             sim.invalidate()
         self._last_stepper = sim
-        if not sim.tick_in_progress:
+        fresh = not sim.tick_in_progress  # its first piece also runs the tick's pre-passes
+        if fresh:
             self._piece_time = 0.0
             if self.pour_at is not None:  # the hose tops its cells up before every tick
                 x, y, size = self.pour_at
@@ -301,7 +302,8 @@ class SimRunner:
         c = sim.step_rows(rows)
         dt = time.perf_counter() - t0
         self._piece_time += dt
-        if sim.rows_run > 0:
+        if sim.rows_run > 0 and (not fresh or self._row_cost <= 1e-6):
+            # (a first piece's whole-world pre-pass, e.g. pressure, is no row's cost)
             self._row_cost = 0.8 * self._row_cost + 0.2 * dt / sim.rows_run
         if c is None:
             return None
