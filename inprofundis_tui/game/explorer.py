@@ -49,7 +49,8 @@ from inprofundis_tui.generation.movement import (  # noqa: F401 (re-exported)
     GAS_CHOKE, HEAD_WET, SAFE_FALL, SWIM_LEVEL, TICKS_PER_TURN)
 
 #: Version of the rules: a recording or save made by other rules is refused.
-RULES_VERSION = 2  # 2: climbing walls (up beside a solid cell, clinging until let go)
+RULES_VERSION = 3  # 2: climbing walls (up beside a solid cell, clinging until let go);
+#: 3: a fall that ends on a turn's last pull lands that turn (its count no longer carries over)
 # TICKS_PER_TURN, SWIM_LEVEL, HEAD_WET, GAS_CHOKE, SAFE_FALL: generation.movement (imported
 # above), shared with the walker that generation guarantees every cave's exit for and travel
 # plans with.
@@ -492,6 +493,8 @@ class Game:
                 self._crush(self.sim.hits)
                 if self.player.hp <= 0:
                     break
+            if self.player.hp > 0:
+                self._landed_at_turn_end()
             self._hazards()
             if self.player.hp <= 0:
                 self._die()
@@ -512,11 +515,23 @@ class Game:
             if self.swimming():  # landed in deep water: it breaks the fall
                 p.fall = 0
             return
+        self._land()
+
+    def _land(self) -> None:
+        """Feet on something: a fall ends here (and hurts past SAFE_FALL)."""
+        p = self.player
         if p.fall > SAFE_FALL:
             dmg = 2 * (p.fall - SAFE_FALL)
             p.hurt(dmg, "fell")
             self.say(f"You land hard after falling {p.fall} cells (-{dmg}).", danger=True)
         p.fall = 0
+
+    def _landed_at_turn_end(self) -> None:
+        """A fall that ended on the turn's last pull lands now, so its count never carries into
+        the next action (stepping off a one-cell ledge after a 4-cell fall is no 5-cell fall)."""
+        p = self.player
+        if p.fall and not self.swimming() and not self.is_open(p.x, p.y + 1):
+            self._land()
 
     def _crush(self, hits) -> None:
         """Falling solids that struck the player.

@@ -124,10 +124,10 @@ def test_the_random_worlds_hold_every_kind_of_move():
                      "hang over an edge", "fall", "walk"}
 
 
-def test_a_fall_of_four_then_another_hurts_so_the_walker_falls_three(grid):
-    """Why MAX_FALL is 3, not SAFE_FALL: a 4-cell fall lands on the turn's last gravity pull, so
-    the game's fall count is still running when the next action starts, and a fall then adds
-    to it (a game rule; the walker keeps clear of it)."""
+def test_a_fall_of_four_lands_in_its_own_turn_and_the_walker_falls_three(grid):
+    """A 4-cell fall ends on the turn's last gravity pull; it lands that turn (rules 3), so the
+    next action's drop is a new fall, not a fifth cell of the old one.  The walker still keeps
+    its falls to MAX_FALL = 3, short enough to be over before the turn's last pull."""
     world = grid("""
         #####
         #@..#
@@ -139,10 +139,10 @@ def test_a_fall_of_four_then_another_hurts_so_the_walker_falls_three(grid):
         #####
     """)
     g = Game(1, world=world.copy(), size=(5, 8))
-    g.act("right")  # 4 cells down the shaft: no harm yet
-    assert (g.player.pos, g.player.hp, g.player.fall) == ((2, 5), MAX_HP, 4)
-    g.act("right")  # one more cell down: counted as a fall of 5
-    assert g.player.pos == (3, 6) and g.player.hp < MAX_HP and g.player.cause == "fell"
+    g.act("right")  # 4 cells down the shaft: no harm, and landed
+    assert (g.player.pos, g.player.hp, g.player.fall) == ((2, 5), MAX_HP, 0)
+    g.act("right")  # one more cell down: a fall of 1
+    assert g.player.pos == (3, 6) and g.player.hp == MAX_HP and g.player.cause != "fell"
     w = world.copy()
     open_ = wk.open_mask(w)
     flags, land = wk.cell_flags(open_, wk.dry_safe(w, open_))
