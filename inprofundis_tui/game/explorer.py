@@ -45,14 +45,15 @@ from inprofundis_tui.game import depths
 from inprofundis_tui.game.messages import MessageLog
 from inprofundis_tui.game.player import MAX_BREATH, MAX_HP, Player
 from inprofundis_tui.game.sight import light_radius, visible_cells
+from inprofundis_tui.generation.movement import (  # noqa: F401 (re-exported)
+    GAS_CHOKE, HEAD_WET, SAFE_FALL, SWIM_LEVEL, TICKS_PER_TURN)
 
 #: Version of the rules: a recording or save made by other rules is refused.
-RULES_VERSION = 2  # 2: climbing walls (up beside a solid cell, clinging until let go)
-TICKS_PER_TURN = 4
-SWIM_LEVEL = 4  # liquid units in a neighbouring cell that hold the player up
-HEAD_WET = 5  # liquid units in the cell over the head that stop breathing
-GAS_CHOKE = 3  # gas units over/beside the head that stop breathing
-SAFE_FALL = 4  # cells a fall may last without harm
+RULES_VERSION = 3  # 2: climbing walls (up beside a solid cell, clinging until let go);
+#: 3: a fall that ends on a turn's last pull lands that turn (its count no longer carries over)
+# TICKS_PER_TURN, SWIM_LEVEL, HEAD_WET, GAS_CHOKE, SAFE_FALL: generation.movement (imported
+# above), shared with the walker that generation guarantees every cave's exit for and travel
+# plans with.
 REST_MAX = 50  # turns "rest" runs when nothing needs recovering
 WIN_DEPTH = 5
 DEFAULT_SIZE = (160, 60)
@@ -129,10 +130,20 @@ class Game:
         self.treasure = depths.place_treasure(world, self.seed, self.depth, avoid)
         self._invalidate()
 
-    def _invalidate(self) -> None:
+    def _invalidate(self, x0: int = 0, y0: int = 0, x1: int | None = None,
+                    y1: int | None = None) -> None:
+        """Tell the simulator which cells the game wrote outside its kernels, [x0, x1) x
+        [y0, y1) (no arguments: the whole world), so sleeping water near them wakes and the
+        rest keeps sleeping (``Simulator.invalidate``; tests compare with its always-awake
+        oracle)."""
         inv = getattr(self.sim, "invalidate", None)
         if inv is not None:
-            inv()
+            inv(x0, y0, x1, y1)
+
+    def _invalidate_cells(self, *cells: tuple[int, int]) -> None:
+        xs = [c[0] for c in cells]
+        ys = [c[1] for c in cells]
+        self._invalidate(min(xs), min(ys), max(xs) + 1, max(ys) + 1)
 
     # ------------------------------------------------------------------ facts
     @property
@@ -361,9 +372,11 @@ class Game:
             if m == M.MOSS:
                 p.take("moss")
                 self.world.mat[ty, tx] = M.AIR
+                self._invalidate_cells((tx, ty))
             elif m == M.FIRE:
                 self.world.mat[ty, tx] = M.AIR
                 self.world.timer[ty, tx] = 0
+                self._invalidate_cells((tx, ty))
                 self._ignite()
             self._swap_to(tx, ty)
             if dx and not self.swimming() and self.drop(tx, ty) > SAFE_FALL \
@@ -386,6 +399,7 @@ class Game:
         if m == M.BOULDER and dy == 0 and self.cell(tx + dx, ty) == M.AIR \
                 and self.liquid(tx + dx, ty) == 0:
             _swap_cells(self.world, (tx, ty), (tx + dx, ty))
+            self._invalidate_cells((tx, ty), (tx + dx, ty))
             self._swap_to(tx, ty)
             self.say("You push the boulder.")
             self._turns(1)
@@ -408,7 +422,7 @@ class Game:
             return
         self.world.mat[ty, tx] = M.AIR
         self.world.timer[ty, tx] = 0
-        self._invalidate()
+        self._invalidate_cells((tx, ty))
         p.take(MAT_NAMES[m])
         self.say(f"You dig the {MAT_NAMES[m]}.")
         self._turns(1)
@@ -455,8 +469,8 @@ class Game:
     def _swap_to(self, tx: int, ty: int) -> None:
         p = self.player
         _swap_cells(self.world, (p.x, p.y), (tx, ty))
+        self._invalidate_cells((p.x, p.y), (tx, ty))
         p.x, p.y = tx, ty
-        self._invalidate()
         self._pick_up()
 
     def _pick_up(self) -> None:
@@ -479,6 +493,8 @@ class Game:
                 self._crush(self.sim.hits)
                 if self.player.hp <= 0:
                     break
+            if self.player.hp > 0:
+                self._landed_at_turn_end()
             self._hazards()
             if self.player.hp <= 0:
                 self._die()
@@ -499,11 +515,23 @@ class Game:
             if self.swimming():  # landed in deep water: it breaks the fall
                 p.fall = 0
             return
+        self._land()
+
+    def _land(self) -> None:
+        """Feet on something: a fall ends here (and hurts past SAFE_FALL)."""
+        p = self.player
         if p.fall > SAFE_FALL:
             dmg = 2 * (p.fall - SAFE_FALL)
             p.hurt(dmg, "fell")
             self.say(f"You land hard after falling {p.fall} cells (-{dmg}).", danger=True)
         p.fall = 0
+
+    def _landed_at_turn_end(self) -> None:
+        """A fall that ended on the turn's last pull lands now, so its count never carries into
+        the next action (stepping off a one-cell ledge after a 4-cell fall is no 5-cell fall)."""
+        p = self.player
+        if p.fall and not self.swimming() and not self.is_open(p.x, p.y + 1):
+            self._land()
 
     def _crush(self, hits) -> None:
         """Falling solids that struck the player.

@@ -25,6 +25,7 @@ from inprofundis_tui.game.player import MAX_BREATH, MAX_HP
 from inprofundis_tui.game.record import Recorder
 from inprofundis_tui.tui import keymap
 from inprofundis_tui.tui.gamemap import GameHost, GameMap
+from inprofundis_tui.tui.keyrepeat import RepeatFilter
 from inprofundis_tui.tui.options import MIN_SIZE, PANEL_MIN_WIDTH
 from inprofundis_tui.tui.widgets import Quiet, StatusBar, TooSmall
 
@@ -64,8 +65,12 @@ class GameScreen(Screen):
         self.morgue_path = None
         self.turn_ms: list[float] = []  # action + redraw, for the benchmark
         self._turn_before = 0  # the turn the last action started on (its messages are bold)
+        self._drawn = False  # the first frame's redraw has run
         self.known = None  # bool (H, W): cells seen on this depth (travel and explore use it)
         self._known_depth = 0
+        self.repeats = RepeatFilter()  # held keys never queue up (tui/keyrepeat.py)
+        #: (pressed, handled, ran a turn) per turn key, when a benchmark asks (a list)
+        self.key_trace: list | None = None
 
     # ------------------------------------------------------------ layout
     def compose(self) -> ComposeResult:
@@ -88,10 +93,22 @@ class GameScreen(Screen):
         return self.query_one("#map", GameMap)
 
     def on_mount(self) -> None:
-        self.map.focus()
+        m = self.map
+        m.focus()
         self._layout_for(self.app.size.width, self.app.size.height)
+        # The first redraw as soon as the map knows its size (its first Resize, from the first
+        # layout), so the game's first frame joins the layouts Textual does anyway on a new
+        # screen instead of following them (measured: ~30 ms sooner); else after a refresh.
+        m.when_sized = self._first_frame
         self.call_after_refresh(self._first_frame)
         opts = self.app.options
+        if opts.cosmetics_on:
+            from inprofundis_tui.tui.cosmetics import PHASES_PER_SECOND, cosmetic_seed
+
+            m.cosmetics_on = True
+            m.cosmetic_seed = cosmetic_seed(self.game.seed)
+            if not opts.deterministic:  # tests step the phase themselves
+                self.set_interval(1 / PHASES_PER_SECOND, self.animate)
         if opts.realtime:
             from inprofundis_tui.game.explorer import TICKS_PER_TURN
 
@@ -109,11 +126,24 @@ class GameScreen(Screen):
             self._last_input = now
             self.action_move("wait")
 
+    def animate(self) -> None:
+        """The cosmetic timer: the next animation phase, redrawn (changed spans only).  The
+        game is not touched: the same turns and the same world with or without it."""
+        if self.app.screen is not self or self.finished:
+            return
+        m = self.map
+        m.phase += 1
+        m.sync()
+
     def _first_frame(self) -> None:
+        if self._drawn:
+            return
+        self._drawn = True
         self.redraw()
         from inprofundis_tui.tui.app import startup_done
 
-        startup_done()
+        # After this frame is on screen: the collection takes ~50 ms at start-up.
+        self.app.after_next_display(startup_done)
 
     def on_resize(self, event: events.Resize) -> None:
         self._layout_for(event.size.width, event.size.height)
@@ -216,7 +246,12 @@ class GameScreen(Screen):
             m.sync()
             self.refresh_info(m.in_sight)
             return
+        if not self.repeats.admit(name, self.app.key_pressed_at()):
+            if self.key_trace is not None:
+                self.key_trace.append((self.app.key_pressed_at(), self.app.now(), False))
+            return  # a held key's repeat that queued during the last turn
         t0 = time.perf_counter()
+        started = self.app.now()
         self._last_input = time.monotonic()
         self._turn_before = g.turn
         if self.pending is not None and name == self.pending:
@@ -229,6 +264,9 @@ class GameScreen(Screen):
             self.question = q
         self.redraw()
         self.turn_ms.append((time.perf_counter() - t0) * 1000)
+        self.repeats.done(name.rstrip("!"), started, self.app.now())
+        if self.key_trace is not None:
+            self.key_trace.append((self.app.key_pressed_at(), self.app.now(), True))
         if g.over:
             self.game_over()
 
