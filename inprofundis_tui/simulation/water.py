@@ -204,24 +204,15 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
             if has_below and touch[sb, 0] == rb:  # row y+1 is final: count what changed there
                 changed += count_row(touch, sb, water[y + 1], flags[y + 1])
             continue
-        yb = y + 1 if has_below else y  # row views below alias row y on the last row,
-        wr = water[y]  # where has_below guards every use (1-D indexing in the hot loop)
-        fr = flags[y]
-        mr = mat[y]
-        wb = water[yb]
-        fb = flags[yb]
-        mb = mat[yb]
-        r0 = (y * W) & IDX  # row y and the row below in the flat views (fewer arrays in the
-        rb0 = (r0 + W) & IDX  # hot loop: each array's pointer and size spill out of registers)
+        yb = y + 1 if has_below else y  # word views below alias row y on the last row,
+        r0 = (y * W) & IDX  # where has_below guards every use.  Row y and the row below in the
+        rb0 = (r0 + W) & IDX  # flat views (fewer arrays in the hot loop: each array's pointer
+        # and size spill out of registers); only the four word views are made a row (each view
+        # costs reference counting: fifteen views a row were 7% of a wet cave's tick).
         wr64 = water[y, :tail0].view(np.int64)  # int64: levels <= 8 keep words >= 0
         wb64 = water[yb, :tail0].view(np.int64)
         fr64 = flags[y, :tail0].view(np.int64)
         fb64 = flags[yb, :tail0].view(np.int64)
-        sav_y = touch[2 + sy]
-        sav_b = touch[2 + sb]
-        tl_y = touch[4 + sy]
-        tl_b = touch[4 + sb]
-        wcr = wcount[y]  # this row's write counters (sideways writes into neighbour cells)
         rtl = ((y + tick) & 1) == 1
         for si in range(nseg):
             g = nseg - 1 - si if rtl else si
@@ -259,19 +250,19 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
             if touch[sy, 0] != ry:
                 touch[sy, 0] = ry
                 for k in range(nwords):
-                    sav_y[k] = wr64[k]
-                    sav_y[nwords + k] = fr64[k]
+                    touch[2 + sy, k] = wr64[k]
+                    touch[2 + sy, nwords + k] = fr64[k]
                 for c in range(tail0, W):
-                    tl_y[c - tail0] = wr[c]
-                    sav_y[2 * nwords + c - tail0] = fr[c]
+                    touch[4 + sy, c - tail0] = wa[r0 + c]
+                    touch[2 + sy, 2 * nwords + c - tail0] = fa[r0 + c]
             if has_below and touch[sb, 0] != rb:
                 touch[sb, 0] = rb
                 for k in range(nwords):
-                    sav_b[k] = wb64[k]
-                    sav_b[nwords + k] = fb64[k]
+                    touch[2 + sb, k] = wb64[k]
+                    touch[2 + sb, nwords + k] = fb64[k]
                 for c in range(tail0, W):
-                    tl_b[c - tail0] = wb[c]
-                    sav_b[2 * nwords + c - tail0] = fb[c]
+                    touch[4 + sb, c - tail0] = wa[rb0 + c]
+                    touch[2 + sb, 2 * nwords + c - tail0] = fa[rb0 + c]
             wy = 0  # writes to (y, g) and (y + 1, g): added to the counters once, at the end
             wyb = 0
             # Cells to visit: those holding water now, one bit each (bit c: cell gx0 + c), in
@@ -506,13 +497,13 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
                 fa[r0 + xl] = ofl ^ ((ofl ^ HAS_DIR) & int(SEL8[tl]))
                 oml = mark[xl]
                 mark[xl] = oml ^ ((oml ^ stamp) & SEL64[tl])
-                wcr[xl // SEG] += tl
+                wcount[y, xl // SEG] += tl
                 wa[r0 + xr] = wa[r0 + xr] + gr
                 ofr = int(fa[r0 + xr])
                 fa[r0 + xr] = ofr ^ ((ofr ^ (HAS_DIR | DIR_RIGHT)) & int(SEL8[tr]))
                 omr = mark[xr]
                 mark[xr] = omr ^ ((omr ^ stamp) & SEL64[tr])
-                wcr[xr // SEG] += tr
+                wcount[y, xr // SEG] += tr
                 rcnt[y, 0] += tl + tr
 
             # Segment done: its writes into its own cells counted; remember what it read and
@@ -536,8 +527,19 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
                 seen_row[y, g] = rcnt[y, 0] + rcnt[y + 1, 0]
 
         # Row y+1 is final now (only rows y and y+1 were written): count what changed there.
-        if has_below and touch[sb, 0] == rb:
-            changed += count_row(touch, sb, wb, fb)
+        if has_below and touch[sb, 0] == rb:  # (count_row, inline: once a row)
+            for k in range(nwords):
+                d = int(touch[2 + sb, k] ^ wb64[k]) | int(touch[2 + sb, nwords + k] ^ fb64[k])
+                t = d | (d >> 4)
+                t = t | (t >> 2)
+                t = (t | (t >> 1)) & LOW_BITS
+                t += t >> 32
+                t += t >> 16
+                t += t >> 8
+                changed += t & 0xFF
+            for c in range(tail0, W):
+                if touch[4 + sb, c - tail0] != wa[rb0 + c] or touch[2 + sb, 2 * nwords + c - tail0] != fa[rb0 + c]:
+                    changed += 1
     if y_lo == 0 and touch[0, 0] == tc * (H + 1) + 1:  # row 0 (slot 0), if it was written
         changed += count_row(touch, 0, water[0], flags[0])
     return changed
