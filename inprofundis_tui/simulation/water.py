@@ -17,7 +17,11 @@ Written for the machine code numba makes of it (measured with ``valgrind --tool=
 mispredicted branches per tick, each change bit-identical): the hot loop reads flat views of
 the grid (fewer arrays whose pointers and sizes spill out of registers), indices masked with
 ``IDX`` (no negative-index wraparound code), selects instead of branches where a condition is
-unpredictable, one loop over a segment's set bits, and whole-row copies for the changed count.
+unpredictable (through table masks where x86's cmov converter would make branches again), one
+loop over a segment's set bits, whole-row copies for the changed count, few views a row.
+Tried and dropped, measured in-process against the kept code: falling whole words of cells at
+a segment's start (exact, but its mask loops cost more than the per-cell falls: 18% slower on
+the wet cave); one 2-D word view for the tick instead of row views (2-5% slower).
 
 Visit order: rows from the bottom up; within a row, left-to-right or right-to-left, alternating
 with (row + tick) parity.  ``mark`` holds a per-call row stamp: a cell whose stamp equals the
