@@ -28,7 +28,7 @@ def test_package_locators_come_first_and_only_take_our_files(tmp_path):
 
 
 def test_a_package_kernel_is_stamped_with_the_sources_digest():
-    fn = water.water_tick_level.py_func
+    fn = getattr(water.water_tick_level, "py_func", water.water_tick_level)
     path = fn.__code__.co_filename
     loc = next(loc for c in _impl()._locator_classes
                if (loc := c.from_function(fn, path)) is not None)

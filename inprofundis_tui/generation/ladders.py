@@ -328,6 +328,7 @@ def place_exit(world, settled, far: np.ndarray, rank: np.ndarray):
     if found < 0:
         return None
     W = open_.shape[1]
+    found = int(found)  # a plain int whether or not the search ran compiled
     ex, ey = found % W, found // W
     world.exit = settled.exit = (ex, ey)
     settled.start = world.start

@@ -50,6 +50,7 @@ from inprofundis_tui.simulation.jitconfig import kernel, rebind
 
 LOW8 = 0x0101010101010101
 HIGH8 = 0x8080808080808080
+LOW7 = 0x7F7F7F7F7F7F7F7F
 #: The layers of each stamp group (bit 0: wm, bit 1: wl, bit 2: wg), as layer bit masks:
 #: GROUP_LAYERS[g] for a set g of stamped groups.
 _M = (1 << LAYER_INDEX["mat"]) | (1 << LAYER_INDEX["flags"]) | (1 << LAYER_INDEX["timer"])
@@ -243,7 +244,12 @@ def diff_rows(cells, snap, wm, wl, wg, since, group_layers):
                 t |= t >> np.uint64(2)
                 t |= t >> np.uint64(1)
                 t &= np.uint64(LOW8)  # one bit per differing cell
-                n += int((t * np.uint64(LOW8)) >> np.uint64(56))
+                # Sum the eight bytes (each 0 or 1) by shifts: the multiply-by-LOW8 trick
+                # wraps past 64 bits, which uncompiled numpy (NUMBA_DISABLE_JIT) warns about.
+                t += t >> np.uint64(32)
+                t += t >> np.uint64(16)
+                t += t >> np.uint64(8)
+                n += int(t & np.uint64(0xFF))
     return n
 
 
@@ -314,7 +320,9 @@ def row_bits(cells, wm, wl, wg, since, mats, rowbits, group_layers):
                 acc = np.uint64(0)
                 for j in range(nw):
                     v = m8[j] ^ pat  # bytes equal to the material become zero bytes
-                    acc |= (v - np.uint64(LOW8)) & ~v & np.uint64(HIGH8)
+                    # a byte's high bit ends up set iff the byte is zero (no carry leaves a
+                    # byte, so nothing wraps: uncompiled numpy would warn about a wrap)
+                    acc |= ~(((v & np.uint64(LOW7)) + np.uint64(LOW7)) | v) & np.uint64(HIGH8)
                 found = acc != 0
                 for x in range(nw * 8, W):
                     if cells[0, y, x] == mats[i]:
