@@ -28,8 +28,9 @@ def add_parser(sub, help_text: str) -> None:
     p.add_argument("--engine", type=choice("engine", ENGINES), default=DEFAULT_ENGINE)
     p.add_argument("--out", default=None, help="write the final world: FILE.txt or FILE.npz")
     p.add_argument("--threads", type=nonneg_int("--threads"), default=None,
-                   help="threads asked for (SPEC 10; default: every core).  The engine runs "
-                        "one thread today: the JSON's threads_used says so")
+                   help="threads (SPEC 10; default: every core).  Water-only worlds under the "
+                        "classic and level rules run several ticks at once, bit-identical; "
+                        "other scenes run one thread: the JSON's threads_used says which")
 
 
 def check_out_path(out: str) -> Path:
@@ -72,7 +73,8 @@ def run(args) -> int:
     from inprofundis_tui.simulation.engine import Simulator, compile_kernels
 
     units_start = world.units()
-    sim = Simulator(world, rules=args.rules, engine=args.engine)
+    threads = args.threads if args.threads is not None else (os.cpu_count() or 1)
+    sim = Simulator(world, rules=args.rules, engine=args.engine, threads=threads)
     if args.engine == "numba":
         compile_kernels()  # JIT (or cache load) is start-up, not simulation time
     t0 = time.perf_counter()
@@ -100,10 +102,10 @@ def run(args) -> int:
         "seed": world.seed,
         "at_rest": changed == 0 if args.ticks else None,  # unknown when no tick ran
         "hash": world.state_hash(),
-        # Threads: asked for, and actually used (the kernels are single-threaded so far; the
-        # result is the same for every N because N is not used -- stated, not hidden).
-        "threads": args.threads if args.threads is not None else (os.cpu_count() or 1),
-        "threads_used": 1,
+        # Threads: asked for, and actually used (``Simulator.wave_threads``: 1 whenever the
+        # scene, the rules or the engine run one thread).  The result is the same for every N.
+        "threads": threads,
+        "threads_used": sim.threads_used if args.ticks else 1,
         "units": world.units(),
         "ledger": ledger(units_start, world.units(), sim.ledger),
     }

@@ -65,7 +65,16 @@ class Simulator:
     not pass (the game crushes a player with them).
     """
 
-    def __init__(self, world: World, rules: str = DEFAULT_RULES, engine: str = DEFAULT_ENGINE):
+    #: Worlds smaller than this run one thread whatever ``threads`` says (starting threads and
+    #: the per-band handshakes would cost more than they save); tests lower it to 0.
+    thread_min_cells = 1 << 16
+    #: Rows per band of the threaded path (None: ``wavefront.BAND``); any value, same results.
+    thread_band = None
+
+    def __init__(self, world: World, rules: str = DEFAULT_RULES, engine: str = DEFAULT_ENGINE,
+                 threads: int = 1):
+        if int(threads) < 1:
+            raise ValueError(f"threads must be at least 1, got {threads}")
         if rules not in W.RULESET_NAMES:
             raise ValueError(f"unknown rules {rules!r} (choose from {', '.join(RULESETS)})")
         if engine not in ENGINES:
@@ -84,6 +93,12 @@ class Simulator:
         #: Debug / oracle switch: every tick starts with every segment awake (no sleep kept
         #: between ticks or calls).  Results are identical either way; tests compare the two.
         self.always_awake = False
+        #: Threads a multi-tick call may use (``simulation/wavefront.py``: water-only worlds,
+        #: classic and level rules, numba engine, ``step(n >= 2)``); results are the same for
+        #: every value.  ``threads_used``: how many the last ``step`` call actually ran.
+        self.threads = int(threads)
+        self.threads_used = 1
+        self._wave_scratch: list = []
         self._resize()
 
     def _resize(self) -> None:
@@ -174,6 +189,7 @@ class Simulator:
         self._check_shape()
         out = np.zeros(ticks, np.int64)
         self.hits = []
+        self.threads_used = 1
         if ticks <= 0:
             return out
         passes = self.active_passes()
@@ -200,8 +216,38 @@ class Simulator:
         return out
 
     # ------------------------------------------------------------------ the two paths
+    def wave_threads(self, ticks: int) -> int:
+        """Threads a fast-path call of ``ticks`` ticks runs: 1 unless the wavefront applies
+        (``simulation/wavefront.py``): classic or level rules (pressure's pass is a barrier
+        per tick), the numba engine (the python engine holds the GIL), at least two ticks, a
+        world of at least ``thread_min_cells`` cells."""
+        from inprofundis_tui.simulation import wavefront
+
+        wd = self.world
+        if (self.threads < 2 or ticks < 2 or self.engine != "numba"
+                or not wavefront.can_thread(self._rules_id)
+                or wd.width * wd.height < self.thread_min_cells):
+            return 1
+        return min(self.threads, ticks)
+
     def _water_only(self, ticks: int, out: np.ndarray) -> None:
         wd = self.world
+        n = self.wave_threads(ticks)
+        if n > 1:
+            from inprofundis_tui.simulation import wavefront
+
+            sc = [s for s in self._wave_scratch if s.fits(wd.width)]
+            while len(sc) < n:
+                sc.append(wavefront.Scratch(wd.width))
+            self._wave_scratch = sc
+            wavefront.Wavefront(
+                W.rows_function(self._rules_id, self.engine), wd.mat, wd.water, wd.flags,
+                self._solid, self.seed32, wd.tick, self._segstate, out, sc[:n],
+                1 if self._awake else 0, band=self.thread_band).run()
+            self.threads_used = n
+            self._awake = False
+            wd.tick += ticks
+            return
         ticks_fn = W.water_ticks_jit if self.engine == "numba" else _water_ticks_py
         ticks_fn(
             wd.mat, wd.water, wd.flags, self._solid, self.seed32, wd.tick, self._rules_id,

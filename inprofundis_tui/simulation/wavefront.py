@@ -1,0 +1,196 @@
+"""Several ticks at once, bit-identical to one thread: the wavefront across ticks (issue 9).
+
+``water_ticks`` (``simulation/water.py``) runs a water-only world's ticks one after another.
+This module runs the same ticks on T threads: thread k runs ticks k, k + T, k + 2T, ... of the
+call, each tick a band of rows at a time from the bottom up (``water_tick`` with its row range,
+the very kernel a tick in pieces runs: ``simulation/partial.py``), each tick following the one
+before it a few rows behind.  Only the ``classic`` and ``level`` rules: the ``pressure`` rules
+run a pass over every water body before each tick's scan (a barrier: ``docs/threads.md``).
+
+Why it is exact.  Processing row y of a tick (``water_tick``'s loop body for y, then the count
+of row y + 1 that ends it) reads and writes exactly:
+
+- the cells of rows y and y + 1 (water falls into y + 1; sideways moves and the plateau scan
+  stay in row y and read row y + 1; the word skip reads row y; ``mat`` is only read);
+- the segment sleep ``segstate`` of rows y and y + 1 (``wcount``, ``rcnt``: the reach sums read
+  rows y and y + 1 of the reach, writes go to rows y and y + 1) and the per-segment verdicts of
+  row y (``quiet``, ``seen``, ``reach_*``, ``seen_row``);
+- the tick's own scratch: the nocalc ``mark`` row (stamps H - y, reset by the tick's first
+  band), the changed-count log ``touch`` (slots y & 1 and (y + 1) & 1, stamped
+  ``tc * (H + 1) + y + 1``), and its changed count;
+- after row 0, the count of row 0 (row 0 and ``touch``).
+
+So row y of tick i is final once tick i has processed row y - 1 (the last one that writes it),
+and tick i + 1 may process rows [a, b) once tick i has finished every row >= a - 1: what tick i
+still has to do touches rows <= a - 1, what tick i + 1 does touches rows >= a.  The two sets
+of operations touch disjoint data, so running them in either order, or at the same time, gives
+the sequential result -- by induction over every pair of ticks in flight (tick i - 1 is below
+tick i by at least the lag whenever tick i runs, and so on down).  The lag used is ``LAG`` = 2
+(one spare row; ``docs/threads.md``'s bound): ticks in flight stay at least three rows apart.
+For a = 0 the bound means tick i is finished, row 0's count included.
+
+Per tick in flight: its own ``mark``, ``touch`` and ``tcnt`` (one set per thread: thread k's
+ticks run one after another), its own tick number and ``tc`` (i + 1, as ``water_ticks`` gives:
+the ``touch`` stamps ``tc * (H + 1) + y + 1`` lie in ``[tc * (H + 1) + 1, tc * (H + 1) + H + 1]``,
+disjoint between ticks, so a thread's log never mistakes a stamp of its previous tick for its
+own).  ``segstate`` is per row and shared: the rows a tick writes are never those another tick
+in flight reads.  A tick's changed count is the sum of its bands' counts -- exactly what one
+thread returns (every row is counted once, by the band that finishes it).
+
+Synchronisation: one progress value per tick (``done[i]``: every row >= done[i] is finished)
+and one ``threading.Condition``; the kernels release the GIL (``jitconfig``: nogil=True), so
+the threads run at once.  The Condition's lock orders each band's writes before the progress
+that announces them.  Band sizes and timing do not matter for the result, only the order above.
+
+``interleaved`` runs the very same band operations on one thread in a random order that obeys
+the lag (the tests' tool: it explores orders a real run rarely takes, and with ``lag=0`` it
+shows the bound is not vacuous: results change).
+"""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+
+from inprofundis_tui.simulation import water as W
+
+#: Tick i + 1 runs rows [a, b) once tick i has finished every row >= a - LAG (exact: 1).
+LAG = 2
+#: Rows per band (a band is one kernel call and one progress update).
+BAND = 32
+#: Rulesets the wavefront runs (pressure: a global pass before each tick, a barrier).
+RULES = (W.RULES_CLASSIC, W.RULES_LEVEL)
+
+
+def can_thread(rules_id: int) -> bool:
+    return rules_id in RULES
+
+
+class Scratch:
+    """One tick in flight's own buffers (``mark``, ``touch``, ``tcnt``), one set per thread."""
+
+    def __init__(self, width: int):
+        self.mark = np.zeros(width, np.int64)
+        self.touch = np.zeros((8, width), np.int64)
+        self.tcnt = np.zeros(2, np.int64)
+
+    def fits(self, width: int) -> bool:
+        return self.mark.shape[0] == width
+
+
+def bands(height: int, band: int) -> list[tuple[int, int]]:
+    """The bands (a, b) of one tick in scan order: rows b-1 down to a, bottom band first."""
+    out = []
+    b = height
+    while b > 0:
+        a = max(b - band, 0)
+        out.append((a, b))
+        b = a
+    return out
+
+
+class Wavefront:
+    """``len(out)`` ticks of a water-only world from tick ``tick0`` (``water_ticks``' loop,
+    classic or level rules) with len(scratch) ticks in flight.  ``fn``: the row-range kernel
+    (``water.rows_function``).  ``awake``: as ``water_ticks`` (1 clears the segment sleep).
+    ``band``: rows per band (default ``BAND``); ``lag``: the bound above (tests vary both)."""
+
+    def __init__(self, fn, mat, water, flags, solid, seed, tick0, segstate, out, scratch,
+                 awake, band=None, lag=LAG):
+        self.fn = fn
+        self.args = (mat, water, flags, solid, int(seed))
+        self.water = water
+        self.tick0 = int(tick0)
+        self.segstate = segstate
+        self.out = out
+        self.scratch = scratch
+        self.lag = int(lag)
+        self.h = water.shape[0]
+        self.bands = bands(self.h, max(1, int(BAND if band is None else band)))
+        if awake != 0:
+            segstate[...] = 0
+        for s in scratch:
+            s.touch[0:2] = 0  # stamps (as water_ticks: per call)
+            s.tcnt[:] = 0
+        out[:] = 0
+
+    def need(self, a: int) -> int:
+        """The progress the tick before must have reached for a band starting at row a."""
+        return max(a - self.lag, 0)
+
+    def run_band(self, i: int, a: int, b: int) -> None:
+        mat, water, flags, solid, seed = self.args
+        s = self.scratch[i % len(self.scratch)]
+        c = self.fn(mat, water, flags, solid, seed, self.tick0 + i, s.mark, s.touch, s.tcnt,
+                    self.segstate, i + 1, a, b)
+        self.out[i] += c
+
+    # -------------------------------------------------------------- threads
+    def run(self) -> None:
+        n = self.out.shape[0]
+        nthreads = min(len(self.scratch), n)
+        done = [self.h] * n  # done[i]: every row >= done[i] of tick i is finished
+        cond = threading.Condition()
+        failed: list[BaseException] = []
+
+        def worker(k: int) -> None:
+            try:
+                for i in range(k, n, nthreads):
+                    for a, b in self.bands:
+                        if i > 0:
+                            need = self.need(a)
+                            if done[i - 1] > need:
+                                with cond:
+                                    while done[i - 1] > need and not failed:
+                                        cond.wait()
+                            if failed:
+                                return
+                        self.run_band(i, a, b)
+                        with cond:
+                            done[i] = a
+                            cond.notify_all()
+            except BaseException as e:  # the others stop waiting; the caller re-raises
+                with cond:
+                    failed.append(e)
+                    cond.notify_all()
+
+        others = [threading.Thread(target=worker, args=(k,), daemon=True,
+                                   name=f"wavefront-{k}") for k in range(1, nthreads)]
+        for t in others:
+            t.start()
+        worker(0)
+        for t in others:
+            t.join()
+        if failed:
+            raise failed[0]
+
+    # -------------------------------------------------------------- one thread, any legal order
+    def interleaved(self, rng: np.random.Generator) -> None:
+        """The same band operations on this thread, in a random order that obeys the lag:
+        at each step one of the ticks that may run its next band does (tick i waits for tick
+        i - 1's progress, and for tick i - T, which used its scratch, to finish)."""
+        n = self.out.shape[0]
+        slots = len(self.scratch)
+        nb = len(self.bands)
+        nxt = [0] * n  # next band of each tick
+        done = [self.h] * n
+        left = n * nb
+        while left:
+            ready = []
+            for i in range(n):
+                if nxt[i] == nb:
+                    continue
+                if i >= slots and nxt[i - slots] < nb:
+                    break  # its scratch is in use; later ticks wait too
+                a = self.bands[nxt[i]][0]
+                if i == 0 or done[i - 1] <= self.need(a):
+                    ready.append(i)
+                if nxt[i] == 0:
+                    break  # ticks that have not started start in order
+            i = ready[int(rng.integers(len(ready)))]
+            a, b = self.bands[nxt[i]]
+            self.run_band(i, a, b)
+            done[i] = a
+            nxt[i] += 1
+            left -= 1
