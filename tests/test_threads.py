@@ -47,6 +47,7 @@ def threaded(world: World, rules: str, threads: int, band=None) -> Simulator:
     sim = Simulator(world, rules, threads=threads)
     sim.thread_min_cells = 0  # small worlds too (the default keeps them on one thread)
     sim.thread_band = band
+    sim.thread_quiet = 0.0  # no thread retires (small worlds' ticks are all "quiet")
     return sim
 
 
@@ -88,10 +89,11 @@ def test_random_worlds_threads_equal_one_thread(seed, w, h, rules, threads, band
 @settings(FAST, max_examples=25)
 @given(seed=st.integers(0, 2**16), w=st.integers(1, 90), h=st.integers(1, 16),
        rules=st.sampled_from(["level", "classic"]), slots=st.integers(1, 4),
-       band=st.integers(1, 4), order=st.integers(0, 2**32))
-def test_any_order_the_lag_allows_is_exact(seed, w, h, rules, slots, band, order):
+       band=st.integers(1, 4), order=st.integers(0, 2**32), mixed=st.booleans())
+def test_any_order_the_lag_allows_is_exact(seed, w, h, rules, slots, band, order, mixed):
     """The band operations in a random order obeying the bound (the exact lag 1 and the
-    lag used, 2) give one thread's worlds and counts; so does a second call after them."""
+    lag used, 2), with the same bands every tick or random bands per tick, give one
+    thread's worlds and counts."""
     base = random_world(seed, w, h)
     want = base.copy()
     sw = Simulator(want, rules)
@@ -103,7 +105,7 @@ def test_any_order_the_lag_allows_is_exact(seed, w, h, rules, slots, band, order
         WF.Wavefront(W.rows_function(W.RULESET_NAMES[rules], "numba"), got.mat, got.water,
                      got.flags, sw._solid, sw.seed32, 0, seg, out,
                      [WF.Scratch(w) for _ in range(slots)], 1, band=band,
-                     lag=lag).interleaved(np.random.default_rng(order))
+                     lag=lag).interleaved(np.random.default_rng(order), mixed)
         assert np.array_equal(out, c_want), lag
         assert got.same_cells(want), lag
 
@@ -144,6 +146,21 @@ def test_edits_between_threaded_calls_are_seen():
             box = wd.mat[y:y + 3, x:x + 5] == M.AIR
             wd.water[y:y + 3, x:x + 5][box] = M.CAPACITY
         sa.invalidate(x, y, x + 5, y + 3)
+
+
+@pytest.mark.parametrize("rules", ["level", "classic"])
+def test_quiet_ticks_hand_the_rest_to_one_thread(rules):
+    """A helper thread retires after a quiet tick and the caller's thread runs the ticks left
+    in one call of the one-thread loop: still the same worlds and counts (every tick is
+    "quiet" here: the retiring is forced)."""
+    base = flowing_cave(130, 64, seed=9)
+    for quiet in (float("inf"), None):
+        a, b = base.copy(), base.copy()
+        sa, sb = Simulator(a, rules), threaded(b, rules, 3, band=4)
+        sb.thread_quiet = quiet
+        for n in (2, 17, 40):
+            assert np.array_equal(sa.step(n), sb.step(n))
+            assert a.same_cells(b) and 1 <= sb.threads_used <= 3
 
 
 def test_fallbacks_run_one_thread_and_say_so():
@@ -191,7 +208,7 @@ def test_a_failing_band_stops_every_thread_and_raises():
                       sim._segstate, np.zeros(6, np.int64), [WF.Scratch(64) for _ in range(2)],
                       1, band=4)
     with pytest.raises(RuntimeError, match="boom"):
-        wf.run()
+        wf.run(quiet=0.0)
     assert 2 in calls and max(calls) == 2  # no tick after the failed one ran a band
 
 

@@ -3,7 +3,8 @@
 Tables: the engine (numba and pure Python, flowing cave and the same cave at rest, ratio to a
 memory-scan floor), the warm start of ``inprofundis sim``, the warm-up methods' run time against
 error (generation), pressure's run time against error (with a text plot; ``--plot DIR`` also
-writes DIR/pressure.svg), and the terminal app's frame costs.  ``--quick`` keeps it under ~30 s.
+writes DIR/pressure.svg), the terminal app's frame costs, and one thread against two
+(``threads``: the wavefront across ticks).  ``--quick`` keeps it under ~30 s.
 Speed targets are checked here, not by timed tests: these machines are shared and noisy.
 """
 
@@ -18,7 +19,8 @@ from pathlib import Path
 
 from inprofundis_tui.cli.errors import CliError
 
-TABLES = ("engine", "warm", "warmup", "pressure", "app", "life", "region", "game", "partial")
+TABLES = ("engine", "warm", "warmup", "pressure", "app", "life", "region", "game", "partial",
+          "threads")
 
 
 def add_parser(sub, help_text: str) -> None:
@@ -95,6 +97,8 @@ def run(args) -> int:
         ("game", "inprofundis_tui.bench.game", "game_table", "format_game", "The game"),
         ("partial", "inprofundis_tui.bench.partial", "partial_table", "format_table",
          "Partial ticks: the longest lock hold, whole ticks vs a tick in pieces"),
+        ("threads", "inprofundis_tui.bench.threads", "threads_table", "format_table",
+         "Threads: step(n) on one thread vs two (the wavefront across ticks), flood, numba"),
     )
     for name, modname, table_fn, format_fn, heading in optional:
         if name not in only:

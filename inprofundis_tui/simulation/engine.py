@@ -68,8 +68,11 @@ class Simulator:
     #: Worlds smaller than this run one thread whatever ``threads`` says (starting threads and
     #: the per-band handshakes would cost more than they save); tests lower it to 0.
     thread_min_cells = 1 << 16
-    #: Rows per band of the threaded path (None: ``wavefront.BAND``); any value, same results.
+    #: Rows per band of the threaded path (None: sized by time, ``wavefront.BAND_SECONDS``),
+    #: and the tick time under which a helper thread retires (None: ``wavefront.QUIET_SECONDS``;
+    #: tests set 0 to keep every thread on).  Any values, same results.
     thread_band = None
+    thread_quiet = None
 
     def __init__(self, world: World, rules: str = DEFAULT_RULES, engine: str = DEFAULT_ENGINE,
                  threads: int = 1):
@@ -95,7 +98,8 @@ class Simulator:
         self.always_awake = False
         #: Threads a multi-tick call may use (``simulation/wavefront.py``: water-only worlds,
         #: classic and level rules, numba engine, ``step(n >= 2)``); results are the same for
-        #: every value.  ``threads_used``: how many the last ``step`` call actually ran.
+        #: every value.  ``threads_used``: how many the last ``step`` call ran (threads that
+        #: ran at least one tick; on a quiet world the helpers retire after one).
         self.threads = int(threads)
         self.threads_used = 1
         self._wave_scratch: list = []
@@ -240,11 +244,19 @@ class Simulator:
             while len(sc) < n:
                 sc.append(wavefront.Scratch(wd.width))
             self._wave_scratch = sc
-            wavefront.Wavefront(
+            tick0 = wd.tick
+
+            def rest(i: int) -> None:  # the ticks left, once one thread is left (a quiet world)
+                W.water_ticks_jit(wd.mat, wd.water, wd.flags, self._solid, self.seed32,
+                                  tick0 + i, self._rules_id, self._mark, self._touch,
+                                  self._tcnt, self._segstate, out[i:], 0)
+
+            wave = wavefront.Wavefront(
                 W.rows_function(self._rules_id, self.engine), wd.mat, wd.water, wd.flags,
-                self._solid, self.seed32, wd.tick, self._segstate, out, sc[:n],
-                1 if self._awake else 0, band=self.thread_band).run()
-            self.threads_used = n
+                self._solid, self.seed32, tick0, self._segstate, out, sc[:n],
+                1 if self._awake else 0, band=self.thread_band)
+            quiet = wavefront.QUIET_SECONDS if self.thread_quiet is None else self.thread_quiet
+            self.threads_used = wave.run(rest, quiet)
             self._awake = False
             wd.tick += ticks
             return

@@ -40,7 +40,9 @@ thread returns (every row is counted once, by the band that finishes it).
 Synchronisation: one progress value per tick (``done[i]``: every row >= done[i] is finished)
 and one ``threading.Condition``; the kernels release the GIL (``jitconfig``: nogil=True), so
 the threads run at once.  The Condition's lock orders each band's writes before the progress
-that announces them.  Band sizes and timing do not matter for the result, only the order above.
+that announces them.  Band sizes and timing do not matter for the result, only the order
+above: bands are sized from the time the thread's previous tick took (``BAND_SECONDS`` a band;
+a quiet tick is one band and the threads take turns), and may differ from tick to tick.
 
 ``interleaved`` runs the very same band operations on one thread in a random order that obeys
 the lag (the tests' tool: it explores orders a real run rarely takes, and with ``lag=0`` it
@@ -50,6 +52,7 @@ shows the bound is not vacuous: results change).
 from __future__ import annotations
 
 import threading
+import time
 
 import numpy as np
 
@@ -57,8 +60,16 @@ from inprofundis_tui.simulation import water as W
 
 #: Tick i + 1 runs rows [a, b) once tick i has finished every row >= a - LAG (exact: 1).
 LAG = 2
-#: Rows per band (a band is one kernel call and one progress update).
+#: Rows per band of a thread's first tick (a band is one kernel call and one progress update).
 BAND = 32
+#: After that, a band is sized to take about this long (from the thread's previous tick): a
+#: handshake costs ~5-50 us, so bands of a busy tick stay small (the next tick follows close
+#: behind) and a quiet tick is one band (the threads then take turns, one handshake a tick).
+BAND_SECONDS = 0.5e-3
+BAND_MIN = 8
+#: A thread retires once a tick of its took less than this (the world is quiet: the threads
+#: would only take turns); the caller's thread then runs the rest alone.
+QUIET_SECONDS = 1e-3
 #: Rulesets the wavefront runs (pressure: a global pass before each tick, a barrier).
 RULES = (W.RULES_CLASSIC, W.RULES_LEVEL)
 
@@ -90,11 +101,24 @@ def bands(height: int, band: int) -> list[tuple[int, int]]:
     return out
 
 
+def bands_random(height: int, rng: np.random.Generator, most: int) -> list[tuple[int, int]]:
+    """One tick's bands of random sizes 1 .. ``most`` (the tests' orders)."""
+    out = []
+    b = height
+    while b > 0:
+        a = max(b - int(rng.integers(1, most + 1)), 0)
+        out.append((a, b))
+        b = a
+    return out
+
+
 class Wavefront:
     """``len(out)`` ticks of a water-only world from tick ``tick0`` (``water_ticks``' loop,
     classic or level rules) with len(scratch) ticks in flight.  ``fn``: the row-range kernel
     (``water.rows_function``).  ``awake``: as ``water_ticks`` (1 clears the segment sleep).
-    ``band``: rows per band (default ``BAND``); ``lag``: the bound above (tests vary both)."""
+    ``band``: rows per band (None: sized from the time a tick takes, ``BAND_SECONDS``); ``lag``:
+    the bound above (tests vary both).  The bands of one tick need not be those of another:
+    the bound is in rows."""
 
     def __init__(self, fn, mat, water, flags, solid, seed, tick0, segstate, out, scratch,
                  awake, band=None, lag=LAG):
@@ -107,7 +131,8 @@ class Wavefront:
         self.scratch = scratch
         self.lag = int(lag)
         self.h = water.shape[0]
-        self.bands = bands(self.h, max(1, int(BAND if band is None else band)))
+        self.band = None if band is None else max(1, int(band))
+        self.bands = bands(self.h, self.band or BAND)
         if awake != 0:
             segstate[...] = 0
         for s in scratch:
@@ -119,34 +144,71 @@ class Wavefront:
         """The progress the tick before must have reached for a band starting at row a."""
         return max(a - self.lag, 0)
 
-    def run_band(self, i: int, a: int, b: int) -> None:
+    def plan(self, seconds: float | None) -> list[tuple[int, int]]:
+        """The bands of a thread's next tick, given how long its previous tick's bands ran."""
+        if self.band is not None or seconds is None:
+            return self.bands
+        rows = int(self.h * BAND_SECONDS / max(seconds, 1e-9))
+        return bands(self.h, min(max(rows, BAND_MIN), self.h))
+
+    def run_band(self, i: int, a: int, b: int, slot: int | None = None) -> None:
         mat, water, flags, solid, seed = self.args
-        s = self.scratch[i % len(self.scratch)]
+        s = self.scratch[i % len(self.scratch) if slot is None else slot]
         c = self.fn(mat, water, flags, solid, seed, self.tick0 + i, s.mark, s.touch, s.tcnt,
                     self.segstate, i + 1, a, b)
         self.out[i] += c
 
     # -------------------------------------------------------------- threads
-    def run(self) -> None:
+    def run(self, rest=None, quiet: float = QUIET_SECONDS) -> int:
+        """Run the ticks on T = min(len(scratch), len(out)) threads (this one and T - 1
+        others); returns T.  Thread k runs tick k first, then the threads claim the next ticks
+        in order as they come free (tick i waits only for tick i - 1, claimed before it: no
+        deadlock; scratch set k is thread k's).  A thread other than this one retires once a
+        tick of its took less than ``quiet`` seconds (a quiet world gains nothing from
+        handshakes); once alone, this thread hands the ticks left to ``rest(i)`` (the
+        one-thread loop from tick i, a call of its own: exact as any split of ``step`` calls),
+        or without ``rest`` runs them itself."""
         n = self.out.shape[0]
         nthreads = min(len(self.scratch), n)
         done = [self.h] * n  # done[i]: every row >= done[i] of tick i is finished
         cond = threading.Condition()
         failed: list[BaseException] = []
+        claim = [nthreads, nthreads]  # the next tick to claim, threads active
+
+        def wait_for(i: int, need: int) -> bool:
+            if i > 0 and done[i - 1] > need:
+                with cond:
+                    while done[i - 1] > need and not failed:
+                        cond.wait()
+            return not failed
 
         def worker(k: int) -> None:
+            spent = None
             try:
-                for i in range(k, n, nthreads):
-                    for a, b in self.bands:
-                        if i > 0:
-                            need = self.need(a)
-                            if done[i - 1] > need:
-                                with cond:
-                                    while done[i - 1] > need and not failed:
-                                        cond.wait()
-                            if failed:
+                while True:
+                    handoff = False
+                    if spent is None:
+                        i = k  # thread k's first tick is tick k
+                    else:
+                        with cond:
+                            i = claim[0]
+                            if i >= n or (k != 0 and spent < quiet):
+                                claim[1] -= 1  # done, or retiring: this world is quiet
                                 return
-                        self.run_band(i, a, b)
+                            handoff = k == 0 and claim[1] == 1 and rest is not None
+                            claim[0] = n if handoff else i + 1
+                    if handoff:  # alone: the ticks left in one call of the one-thread loop
+                        if wait_for(i, 0):
+                            rest(i)
+                        return
+                    plan = self.plan(spent)
+                    spent = 0.0
+                    for a, b in plan:
+                        if not wait_for(i, self.need(a)):
+                            return
+                        t0 = time.perf_counter()
+                        self.run_band(i, a, b, k)
+                        spent += time.perf_counter() - t0
                         with cond:
                             done[i] = a
                             cond.notify_all()
@@ -164,32 +226,40 @@ class Wavefront:
             t.join()
         if failed:
             raise failed[0]
+        return nthreads
 
     # -------------------------------------------------------------- one thread, any legal order
-    def interleaved(self, rng: np.random.Generator) -> None:
+    def interleaved(self, rng: np.random.Generator, mixed: bool = False) -> None:
         """The same band operations on this thread, in a random order that obeys the lag:
         at each step one of the ticks that may run its next band does (tick i waits for tick
-        i - 1's progress, and for tick i - T, which used its scratch, to finish)."""
+        i - 1's progress, and for tick i - T, which used its scratch, to finish).
+        ``mixed``: each tick cut into random bands of 1 .. 2 * band rows (as the timed sizes
+        vary from tick to tick)."""
         n = self.out.shape[0]
         slots = len(self.scratch)
-        nb = len(self.bands)
+        cuts = []
+        for _ in range(n):
+            if mixed:
+                cuts.append(bands_random(self.h, rng, 2 * (self.band or BAND)))
+            else:
+                cuts.append(self.bands)
         nxt = [0] * n  # next band of each tick
         done = [self.h] * n
-        left = n * nb
+        left = sum(len(c) for c in cuts)
         while left:
             ready = []
             for i in range(n):
-                if nxt[i] == nb:
+                if nxt[i] == len(cuts[i]):
                     continue
-                if i >= slots and nxt[i - slots] < nb:
+                if i >= slots and nxt[i - slots] < len(cuts[i - slots]):
                     break  # its scratch is in use; later ticks wait too
-                a = self.bands[nxt[i]][0]
+                a = cuts[i][nxt[i]][0]
                 if i == 0 or done[i - 1] <= self.need(a):
                     ready.append(i)
                 if nxt[i] == 0:
                     break  # ticks that have not started start in order
             i = ready[int(rng.integers(len(ready)))]
-            a, b = self.bands[nxt[i]]
+            a, b = cuts[i][nxt[i]]
             self.run_band(i, a, b)
             done[i] = a
             nxt[i] += 1
