@@ -199,8 +199,9 @@ def test_real_process_runs_and_prints_one_json_line(tmp_path):
 
 
 def test_threads_is_accepted_and_the_json_says_how_many_ran(cli, level_paths):
-    """SPEC 10's --threads: accepted and validated; the engine is single-threaded so far and
-    the summary says so (threads_used) rather than pretending."""
+    """SPEC 10's --threads: accepted and validated, the same hash for every N; a small level
+    under the default rules runs one thread and the summary says so (threads_used) rather
+    than pretending (the threaded runs: ``tests/test_threads.py``)."""
     level = next(p for p in level_paths if p.name == "u_tube.txt")
     runs = {}
     for n in ("1", "2"):

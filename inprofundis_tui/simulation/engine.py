@@ -15,6 +15,11 @@ on, each skipping the rows it proved quiet (``simulation/rowsleep.py``: sleep th
 across ticks and calls, exact), and the changed count is taken by comparing the rows written
 during the tick with a snapshot kept row by row.
 
+Threads: ``Simulator(..., threads=N)`` runs a fast-path call of several ticks under the
+classic or level rules as a wavefront of ticks a few rows apart, one thread per tick in
+flight (``simulation/wavefront.py``), bit-identical to one thread; everything else runs one
+thread (``threads_used`` says which).
+
 Usage::
 
     sim = Simulator(world, rules="level", engine="numba")

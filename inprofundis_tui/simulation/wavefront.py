@@ -62,13 +62,15 @@ from inprofundis_tui.simulation import water as W
 LAG = 2
 #: Rows per band of a thread's first tick (a band is one kernel call and one progress update).
 BAND = 32
-#: After that, a band is sized to take about this long (from the thread's previous tick): a
-#: handshake costs ~5-50 us, so bands of a busy tick stay small (the next tick follows close
-#: behind) and a quiet tick is one band (the threads then take turns, one handshake a tick).
-BAND_SECONDS = 0.5e-3
+#: After that, a band is sized to take about this much CPU time (the thread's previous tick,
+#: measured with ``time.thread_time``: a thread waiting for a core does not count): a band
+#: costs a kernel call and a handshake (~5-50 us, more when the two threads share a core), so
+#: a busy tick is tens of bands (the next tick follows close behind) and a quiet tick is one
+#: band (the threads then take turns, one handshake a tick).
+BAND_SECONDS = 2e-3
 BAND_MIN = 8
-#: A thread retires once a tick of its took less than this (the world is quiet: the threads
-#: would only take turns); the caller's thread then runs the rest alone.
+#: A thread retires once a tick of its took less CPU time than this (the world is quiet: the
+#: threads would only take turns); the caller's thread then runs the rest alone.
 QUIET_SECONDS = 1e-3
 #: Rulesets the wavefront runs (pressure: a global pass before each tick, a barrier).
 RULES = (W.RULES_CLASSIC, W.RULES_LEVEL)
@@ -145,7 +147,7 @@ class Wavefront:
         return max(a - self.lag, 0)
 
     def plan(self, seconds: float | None) -> list[tuple[int, int]]:
-        """The bands of a thread's next tick, given how long its previous tick's bands ran."""
+        """The bands of a thread's next tick, given the CPU time its previous tick took."""
         if self.band is not None or seconds is None:
             return self.bands
         rows = int(self.h * BAND_SECONDS / max(seconds, 1e-9))
@@ -164,7 +166,7 @@ class Wavefront:
         others); returns T.  Thread k runs tick k first, then the threads claim the next ticks
         in order as they come free (tick i waits only for tick i - 1, claimed before it: no
         deadlock; scratch set k is thread k's).  A thread other than this one retires once a
-        tick of its took less than ``quiet`` seconds (a quiet world gains nothing from
+        tick of its took less than ``quiet`` CPU seconds (a quiet world gains nothing from
         handshakes); once alone, this thread hands the ticks left to ``rest(i)`` (the
         one-thread loop from tick i, a call of its own: exact as any split of ``step`` calls),
         or without ``rest`` runs them itself."""
@@ -206,9 +208,9 @@ class Wavefront:
                     for a, b in plan:
                         if not wait_for(i, self.need(a)):
                             return
-                        t0 = time.perf_counter()
+                        t0 = time.thread_time()
                         self.run_band(i, a, b, k)
-                        spent += time.perf_counter() - t0
+                        spent += time.thread_time() - t0
                         with cond:
                             done[i] = a
                             cond.notify_all()
