@@ -47,3 +47,38 @@ def test_the_cave_screen_slows_its_frame_timer_when_writes_queue(monkeypatch):
     interval, fps = asyncio.run(run())
     assert fps <= 10  # halved at least once (the first frame observes too)
     assert abs(interval - 1 / fps) < 1e-9  # the frame timer runs at the governor's rate
+
+
+def test_the_cave_screen_slows_its_frames_at_rest_and_recovers_on_an_action():
+    """Idle CPU (issue 9): with nothing drawn and nothing moving for IDLE_AFTER s the frame
+    timer runs at IDLE_FPS; the next action (or a drawn row) brings the full rate back."""
+    import time
+
+    from inprofundis_tui.tui.screens import cave
+    from inprofundis_tui.tui.app import InProfundisApp
+    from inprofundis_tui.tui.options import Options
+    from inprofundis_tui.core.levelfile import read_level
+
+    from .helpers import DATA_LEVELS, wait_cave
+
+    async def run():
+        world = read_level(DATA_LEVELS / "pond.txt")
+        app = InProfundisApp(Options(world=world, start="play", title="t", paused=True, fps=30))
+        seen = []
+        async with app.run_test(size=(80, 24)) as pilot:
+            screen = await wait_cave(pilot)
+            seen.append(screen._timer._interval)
+            screen.frame()  # just drawn: still busy
+            seen.append(screen._timer._interval)
+            screen._busy_at = time.monotonic() - cave.IDLE_AFTER - 0.1
+            screen.frame()  # nothing drawn, paused world: idle
+            seen.append(screen._timer._interval)
+            await pilot.press("right")  # an action redraws: full rate again
+            seen.append(screen._timer._interval)
+            await pilot.press("q")
+        return seen
+
+    full, busy, idle, again = asyncio.run(run())
+    assert abs(full - 1 / 30) < 1e-9 and abs(busy - 1 / 30) < 1e-9
+    assert abs(idle - 1 / cave.IDLE_FPS) < 1e-9
+    assert abs(again - 1 / 30) < 1e-9

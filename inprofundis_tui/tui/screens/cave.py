@@ -46,6 +46,13 @@ PANEL_PERIOD = 0.25  # seconds between status/panel refreshes while running
 #: Seconds between whole-world sums (fluid ledger, total water) unless an action asks: on a
 #: 4096x2048 world they cost ~15 ms, at four a second 6% of a core with nothing moving.
 LEDGER_PERIOD = 1.0
+#: At rest the frame loop slows down: after IDLE_AFTER seconds with no map row redrawn and no
+#: cell changed by the simulation, frames come IDLE_FPS times a second (the status bar still
+#: updates several times a second) until a row is drawn, a tick changes something or an
+#: action redraws -- then the full rate at once.  Idle CPU on a settled 4096x2048 cave was
+#: 4.0-5.2% of a core at 30 frames/s, most of it the frame loop.
+IDLE_FPS = 6
+IDLE_AFTER = 1.0
 MESSAGE_SECONDS = 4.0
 MINIMAP_SIZE = (22, 7)
 
@@ -70,6 +77,9 @@ class CaveScreen(Screen):
         self._fps_samples: list[float] = []
         self._timer = None
         self._governor: FrameGovernor | None = None  # over SSH: frames follow the link
+        self._full_fps = opts.fps  # the rate asked (or the governor's), when not idle
+        self._timer_fps = 0  # the rate the frame timer runs at now
+        self._busy_at = 0.0  # the last frame that drew a row or saw a tick change cells
 
     # ------------------------------------------------------------ layout
     def compose(self) -> ComposeResult:
@@ -112,6 +122,7 @@ class CaveScreen(Screen):
         self.call_after_refresh(self._first_frame)
 
     def _start_frame_timer(self, fps: int) -> None:
+        self._timer_fps = fps
         if self._timer is not None:
             self._timer.stop()
             self._timers.discard(self._timer)
@@ -156,8 +167,16 @@ class CaveScreen(Screen):
             self.runner.set_paused(True)
             self.say(f"simulation stopped: {type(err).__name__}: {err}")
         m = self.map
-        m.sync(defer_far=not force_panel)
+        drawn = m.sync(defer_far=not force_panel)
         now = time.monotonic()
+        if drawn or force_panel or self.runner.last_changed:
+            self._busy_at = now
+        if self._timer is not None:
+            want = self._full_fps
+            if now - self._busy_at >= IDLE_AFTER:
+                want = min(want, IDLE_FPS)
+            if want != self._timer_fps:
+                self._start_frame_timer(want)
         self._fps_samples.append(now)
         if len(self._fps_samples) > 90:
             del self._fps_samples[:30]
@@ -166,6 +185,7 @@ class CaveScreen(Screen):
             if self._governor is not None:
                 fps = self._governor.observe(writer_backlog(self.app), now)
                 if fps is not None:
+                    self._full_fps = fps
                     self._start_frame_timer(fps)
             self.refresh_info(force_ledger=force_panel)
 
