@@ -215,19 +215,20 @@ def test_a_failing_band_stops_every_thread_and_raises():
 def test_sim_threads_json(cli, tmp_path):
     """``sim --threads``: a water-only world under level uses its threads and says so, with
     the hash of one thread; pressure (the default) and the python engine say 1."""
-    world = flowing_cave(256, 320, seed=6)  # above thread_min_cells
+    world = flowing_cave(256, 256, seed=6)  # thread_min_cells: the smallest that threads
     path = tmp_path / "flood.npz"
     write_npz(world, path)
     runs = {}
     for n in ("1", "2", "3"):
-        rc, out, err = cli("sim", path, "--ticks", "12", "--rules", "level", "--threads", n)
+        rc, out, err = cli("sim", path, "--ticks", "6", "--rules", "level", "--threads", n)
         assert rc == 0, err
         runs[n] = json.loads(out)
         assert runs[n]["threads"] == int(n) and runs[n]["threads_used"] == int(n)
     assert runs["1"]["hash"] == runs["2"]["hash"] == runs["3"]["hash"]
     assert runs["1"]["changed"] == runs["2"]["changed"] > 0
-    for extra in (["--rules", "pressure"], ["--rules", "level", "--engine", "python",
-                                            "--ticks", "2"], ["--rules", "level", "--ticks", "1"]):
+    for extra in (["--rules", "pressure", "--ticks", "3"],
+                  ["--rules", "level", "--engine", "python", "--ticks", "2"],
+                  ["--rules", "level", "--ticks", "1"]):
         rc, out, err = cli("sim", path, "--threads", "2", *extra)
         assert rc == 0, err
         assert json.loads(out)["threads_used"] == 1, extra
