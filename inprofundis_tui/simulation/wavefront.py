@@ -41,8 +41,9 @@ Synchronisation: one progress value per tick (``done[i]``: every row >= done[i] 
 and one ``threading.Condition``; the kernels release the GIL (``jitconfig``: nogil=True), so
 the threads run at once.  The Condition's lock orders each band's writes before the progress
 that announces them.  Band sizes and timing do not matter for the result, only the order
-above: bands are sized from the time the thread's previous tick took (``BAND_SECONDS`` a band;
-a quiet tick is one band and the threads take turns), and may differ from tick to tick.
+above: bands are sized from the time the thread's previous tick took (``BAND_SECONDS`` a band,
+at least ``BANDS_MIN`` bands a tick), a tick that has caught up with the one before runs as far
+as the bound allows, and bands differ from tick to tick.
 
 ``interleaved`` runs the very same band operations on one thread in a random order that obeys
 the lag (the tests' tool: it explores orders a real run rarely takes, and with ``lag=0`` it
@@ -63,12 +64,14 @@ LAG = 2
 #: Rows per band of a thread's first tick (a band is one kernel call and one progress update).
 BAND = 32
 #: After that, a band is sized to take about this much CPU time (the thread's previous tick,
-#: measured with ``time.thread_time``: a thread waiting for a core does not count): a band
-#: costs a kernel call and a handshake (~5-50 us, more when the two threads share a core), so
-#: a busy tick is tens of bands (the next tick follows close behind) and a quiet tick is one
-#: band (the threads then take turns, one handshake a tick).
+#: measured with ``time.thread_time``: a thread waiting for a core does not count), within
+#: [BAND_MIN, H // BANDS_MIN] rows: a band costs a kernel call and a handshake (~5-50 us, more
+#: when the two threads share a core), and a tick follows the one before it about a band
+#: behind, so a tick of few bands would mostly wait.  A tick that waits runs as many rows as
+#: the tick before allows (at most a band), not a whole band.
 BAND_SECONDS = 2e-3
 BAND_MIN = 8
+BANDS_MIN = 16
 #: A thread retires once a tick of its took less CPU time than this (the world is quiet: the
 #: threads would only take turns); the caller's thread then runs the rest alone.
 QUIET_SECONDS = 1e-3
@@ -146,12 +149,21 @@ class Wavefront:
         """The progress the tick before must have reached for a band starting at row a."""
         return max(a - self.lag, 0)
 
-    def plan(self, seconds: float | None) -> list[tuple[int, int]]:
-        """The bands of a thread's next tick, given the CPU time its previous tick took."""
-        if self.band is not None or seconds is None:
-            return self.bands
+    def lowest(self, before: int) -> int:
+        """The lowest row a tick may run down to while the tick before it has finished every
+        row >= ``before`` (the bound: ``before + lag``; 0 once that tick is finished)."""
+        return 0 if before <= 0 else before + self.lag
+
+    def rows_per_band(self, seconds: float | None) -> int:
+        """The most rows of a band of a thread's next tick, given the CPU time its previous
+        tick took: ``BAND_SECONDS`` of work, and at least ``BANDS_MIN`` bands a tick (a tick
+        follows the one before it a band behind: with few bands it would mostly wait)."""
+        if self.band is not None:
+            return self.band
+        if seconds is None:
+            return BAND
         rows = int(self.h * BAND_SECONDS / max(seconds, 1e-9))
-        return bands(self.h, min(max(rows, BAND_MIN), self.h))
+        return max(min(rows, self.h // BANDS_MIN), BAND_MIN)
 
     def run_band(self, i: int, a: int, b: int, slot: int | None = None) -> None:
         mat, water, flags, solid, seed = self.args
@@ -203,14 +215,25 @@ class Wavefront:
                         if wait_for(i, 0):
                             rest(i)
                         return
-                    plan = self.plan(spent)
+                    most = self.rows_per_band(spent)
                     spent = 0.0
-                    for a, b in plan:
-                        if not wait_for(i, self.need(a)):
-                            return
+                    y = self.h
+                    while y > 0:
+                        # As far down as the tick before allows (its progress + the lag), at
+                        # most ``most`` rows: a band [a, y) needs done[i - 1] <= max(a - lag, 0).
+                        low = self.lowest(done[i - 1]) if i > 0 else 0
+                        if low >= y:
+                            with cond:
+                                while not failed and self.lowest(done[i - 1]) >= y:
+                                    cond.wait()
+                            if failed:
+                                return
+                            low = self.lowest(done[i - 1])
+                        a = max(low, y - most)
                         t0 = time.thread_time()
-                        self.run_band(i, a, b, k)
+                        self.run_band(i, a, y, k)
                         spent += time.thread_time() - t0
+                        y = a
                         with cond:
                             done[i] = a
                             cond.notify_all()
