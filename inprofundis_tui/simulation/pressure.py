@@ -78,15 +78,44 @@ from inprofundis_tui.simulation.jitconfig import kernel, rebind
 CAP = 8
 SEG = 64  # must equal water.SEG (the sleep segment width)
 LOW_BITS = 0x0101010101010101
-FULL8 = 0x0808080808080808
 NO_TARGET = 1 << 40
 #: Units one move may carry at most (a cell's worth), and passes run every tick: the defaults.
 UNITS = 8
 EVERY = 1
-#: Rows of ``runs``: y, x0, x1, union-find parent.  ``best``: S, source pos, T, target pos,
+M32 = 0xFFFFFFFF  # a bit row's word holds 32 cells (non-negative int64: no sign, no wrap)
+#: Rows of ``runs``: x0, x1, union-find parent (a run's row: ``rowstart``).  ``best``: S, source pos, T, target pos,
 #: state (bit 0 dirty, bit 1 falling: only state 1, dirty and resting, is searched and moved).
-RUN_ROWS = 4
+RUN_ROWS = 3
 BEST_ROWS = 5
+
+
+def pack_rows(src, shift, bits, y0, y1):
+    """bits[y + 1, j] = bit i set where (src[y, 32 j + i] >> shift) & 1, rows y0..y1-1 of a
+    uint8 (H, W) array whose values are < 2 << shift (levels 0..8 with shift 3: full cells).
+
+    Eight bytes are read as one word and their bit 0s gathered by shifts and masks.  (A
+    multiply that gathers them into the top byte was tried first: it overflows int64, and the
+    compiled code then lost bits -- numba's signed multiply may not wrap -- while the plain
+    Python twin was right; the shifts never leave 0..2**57.)"""
+    W = src.shape[1]
+    nwords = W >> 3
+    nfull = W >> 5
+    nw = bits.shape[1]
+    for y in range(y0, y1):
+        s64 = src[y, : nwords * 8].view(np.int64)
+        for j in range(nfull):
+            b = 0
+            for q in range(4):
+                v = (s64[4 * j + q] >> shift) & LOW_BITS  # bit 0 of each byte, gathered:
+                v = (v | (v >> 7)) & 0x0003000300030003
+                v = (v | (v >> 14)) & 0x0000000F0000000F
+                b |= ((v | (v >> 28)) & 0xFF) << (8 * q)
+            bits[y + 1, j] = b
+        if nfull < nw:
+            b = 0
+            for x in range(32 * nfull, W):
+                b |= ((int(src[y, x]) >> shift) & 1) << (x - 32 * nfull)
+            bits[y + 1, nfull] = b
 
 
 def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, seg_seen):
@@ -103,199 +132,156 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, s
     H = water.shape[0]
     W = water.shape[1]
     cap = runs.shape[1]
-    nwords = W >> 3
-    ntail = W - nwords * 8
-    nkw = nwords + (1 if ntail > 0 else 0)  # words of a row, the last maybe partial
-    ry = runs[0]
-    rx0 = runs[1]
-    rx1 = runs[2]
-    parent = runs[3]
+    nw = (W + 31) >> 5
+    rx0 = runs[0]
+    rx1 = runs[1]
+    parent = runs[2]
     bs = best[0]
     bsp = best[1]
     bt = best[2]
     btp = best[3]
-    state = best[4]  # bit 0: a cell it reads was written since the previous pass; bit 1: falling
+    state = best[4]
     wcount = segstate[1]
     rcnt = segstate[5]
     nseg = wcount.shape[1]
-    # -- 1. One sweep over the rows, top-down.  Runs of full cells, found a word (8 cells) at a
-    # time: bit 0 of byte i of ``fm`` says cell 8k+i is full (levels are <= 8, so that is bit 3
-    # of the byte).  Each run is joined to the runs of the row above that it overlaps (both
-    # rows' runs are in x order), and right away gets its state: *dirty* when a cell it reads
-    # (its own row and the rows above and below, one cell wider) lies in a (row, segment)
-    # written since the previous pass, *falling* when an open cell under it is not full.  A
-    # body none of whose runs is dirty is the very same body around the very same cells, so
-    # the previous pass's verdict stands -- and that was "no move" (a move writes inside those
-    # segments).  A body with a falling run is left to the ordinary rules.  (One sweep with the
-    # row below at hand: separate passes over the runs made a row view per run's row again.)
+    # -- 0. Bit rows, 32 cells a word: fb[y + 1] the full cells of row y (rows 0 and H + 1 stay
+    # empty, so rows -1 and H read as "no full cell"), ob[y + 1] the open cells of row y, made
+    # only where row y - 1 holds a full cell (the only rows the falling test reads).  Every
+    # later test on full or open cells is a word operation on these (the previous version read
+    # the byte arrays eight cells a word around every run, twice).
+    fb = np.empty((H + 2, nw), np.int64)
+    ob = np.empty((H + 2, nw), np.int64)
+    for j in range(nw):
+        fb[0, j] = 0
+        fb[H + 1, j] = 0
+        ob[H + 1, j] = 0
+    pack_rows(water, 3, fb, 0, H)
+    rowany = np.empty(H + 1, np.uint8)
+    for y in range(H):
+        acc = 0
+        for j in range(nw):
+            acc |= fb[y + 1, j]
+        rowany[y] = 1 if acc != 0 else 0
+    for y in range(1, H):
+        if rowany[y - 1] != 0:
+            pack_rows(opn, 0, ob, y, y + 1)
+    dg = np.empty(nseg, np.uint8)
+    # -- 1. One sweep over the rows, top-down.  A row's runs of full cells come from its bit
+    # row (starts: a full bit with no full bit on its left, ends likewise on the right).  Each
+    # run right away gets its state: *dirty* when a cell it reads (its own row and the rows
+    # above and below, one cell wider) lies in a (row, segment) written since the previous pass
+    # (``dg``: per segment, for the row's three rows), *falling* when an open cell under it is
+    # not full -- and is joined to the runs of the row above it overlaps (both rows' runs are
+    # in x order).  A body none of whose runs is dirty is the very same body around the very
+    # same cells, so the previous pass's verdict stands -- and that was "no move" (a move writes
+    # inside those segments).  A body with a falling run is left to the ordinary rules.
     nr = 0
     prev_lo = 0
     prev_hi = 0
-    wd = water[0]  # the row below (y + 1), made once per row
-    od = opn[0]
-    wd64 = water[0, : nwords * 8].view(np.int64)
-    od64 = opn[0, : nwords * 8].view(np.int64)
-    wr = wd
-    wr64 = wd64
-    rowstart = np.empty(H + 1, np.int64)  # the runs of row y: rowstart[y] .. rowstart[y + 1]
+    rowstart = np.empty(H + 1, np.int64)
     for y in range(H):
         cur_lo = nr
         rowstart[y] = nr
-        wu = wr  # the row above (row 0: itself, unused)
-        wu64 = wr64
-        wr = wd  # this row is the previous row's "below"
-        wr64 = wd64
-        if y + 1 < H:
-            wd = water[y + 1]
-            od = opn[y + 1]
-            wd64 = water[y + 1, : nwords * 8].view(np.int64)
-            od64 = opn[y + 1, : nwords * 8].view(np.int64)
-        acc = 0
-        for k in range(nwords):  # a row with no full cell at all (the common case) is skipped
-            acc |= wr64[k]
-        for x in range(nwords * 8, W):
-            acc |= int(wr[x])
-        if (acc >> 3) & LOW_BITS == 0:  # no byte with bit 3 set: no level-8 cell
+        if rowany[y] == 0:
             prev_lo = nr
             prev_hi = nr
             continue
-        start = -1
-        skip = 0  # the full-bits of a word that changes nothing: none outside a run, all in one
-        for k in range(nkw):
-            if k < nwords:
-                wv = wr64[k]
-            else:  # the row's last, partial word, read cell by cell
-                wv = 0
-                for i in range(ntail):
-                    wv |= int(wr[8 * k + i]) << (8 * i)
-            fm = (wv >> 3) & LOW_BITS
-            if fm == skip:  # (one test a word: most words hold no full cell)
-                continue
-            i = 0  # bit position of the scan inside the word (a multiple of 8)
-            while True:
-                if start < 0:
-                    rest = fm >> i
-                    if rest == 0:
-                        break
-                    i += trailing_zeros(rest)
-                    start = 8 * k + (i >> 3)
-                    skip = LOW_BITS
-                else:
-                    rest = ((~fm) & LOW_BITS) >> i
-                    if rest == 0:
-                        break
-                    i += trailing_zeros(rest)
-                    if nr >= cap:
-                        return -1
-                    ry[nr] = y
-                    rx0[nr] = start
-                    rx1[nr] = 8 * k + (i >> 3) - 1
-                    parent[nr] = nr
-                    nr += 1
-                    start = -1
-                    skip = 0
-        if start >= 0:
-            if nr >= cap:
-                return -1
-            ry[nr] = y
-            rx0[nr] = start
-            rx1[nr] = W - 1
-            parent[nr] = nr
-            nr += 1
-        # Union with the overlapping runs of the row above (the lower index becomes the root).
-        a = prev_lo
-        b = cur_lo
-        while a < prev_hi and b < nr:
-            if rx0[a] <= rx1[b] and rx0[b] <= rx1[a]:
-                ra = a  # find with path halving, inline (array-taking helpers are slow)
-                while parent[ra] != ra:
-                    parent[ra] = parent[parent[ra]]
-                    ra = parent[ra]
-                rb = b
-                while parent[rb] != rb:
-                    parent[rb] = parent[parent[rb]]
-                    rb = parent[rb]
-                if ra < rb:
-                    parent[rb] = ra
-                elif rb < ra:
-                    parent[ra] = rb
-            if rx1[a] < rx1[b]:
-                a += 1
-            else:
-                b += 1
-        # Each new run's state.  A falling run with no full cell above or below it is a body
-        # of its own (its row's run is maximal) that cannot move: it is dropped here (the runs
-        # of this row are kept packed; their parents are themselves or in earlier rows).  In
-        # a wet cave most full cells are such falling drops.
         ylo = y - 1 if y > 0 else 0
         yhi = y + 2 if y + 2 <= H else H
-        nk = cur_lo
-        for r in range(cur_lo, nr):
-            x0 = rx0[r]
-            x1 = rx1[r]
-            fall = 0
-            near = 0  # full cells right above or below the run
-            for k in range(x0 >> 3, (x1 >> 3) + 1):
-                lo = x0 if x0 > 8 * k else 8 * k
-                hi = x1 if x1 < 8 * k + 7 else 8 * k + 7
-                rm = (LOW_BITS >> (8 * (7 - hi + lo))) << (8 * (lo - 8 * k))
-                if y + 1 < H:
-                    if k < nwords:
-                        wv = wd64[k]
-                        ov = od64[k]
-                    else:
-                        wv = 0
-                        ov = 0
-                        for i in range(ntail):
-                            wv |= int(wd[8 * k + i]) << (8 * i)
-                            ov |= int(od[8 * k + i]) << (8 * i)
-                    fall |= (~(wv >> 3)) & rm & ov  # a run cell over an open cell not full
-                    near |= (wv >> 3) & rm
-                if y > 0:
-                    if k < nwords:
-                        uv = wu64[k]
-                    else:
-                        uv = 0
-                        for i in range(ntail):
-                            uv |= int(wu[8 * k + i]) << (8 * i)
-                    near |= (uv >> 3) & rm
-            if fall != 0 and near == 0:
+        for g in range(nseg):
+            d = 0
+            for yy in range(ylo, yhi):
+                if wcount[yy, g] != seg_seen[yy, g]:
+                    d = 1
+            dg[g] = d
+        a = prev_lo  # the first run of the row above that may still overlap
+        start = -1
+        top = 0
+        for j in range(nw):
+            f = fb[y + 1, j]
+            if f == 0:
+                top = 0
                 continue
-            st = 2 if fall != 0 else 0
-            if st == 0:  # (a falling body is left alone whether dirty or not)
+            nxt = fb[y + 1, j + 1] & 1 if j + 1 < nw else 0
+            st = f & ~((f << 1) | top) & M32
+            en = f & ~((f >> 1) | (nxt << 31)) & M32
+            top = (f >> 31) & 1
+            while True:
+                if start < 0:
+                    if st == 0:
+                        break
+                    start = 32 * j + trailing_zeros(st)
+                    st &= st - 1
+                    continue
+                if en == 0:
+                    break
+                x1 = 32 * j + trailing_zeros(en)
+                en &= en - 1
+                x0 = start
+                start = -1
+                fall = 0
+                near = 0
+                for k in range(x0 >> 5, (x1 >> 5) + 1):
+                    lo = x0 - 32 * k if x0 > 32 * k else 0
+                    hi = x1 - 32 * k if x1 < 32 * k + 31 else 31
+                    rm = ((1 << (hi - lo + 1)) - 1) << lo
+                    fbelow = fb[y + 2, k]
+                    fall |= rm & ob[y + 2, k] & ~fbelow
+                    near |= rm & (fb[y, k] | fbelow)
+                if nr >= cap:
+                    return -1
                 g0 = (x0 - 1 if x0 > 0 else 0) // SEG
                 g1 = (x1 + 1 if x1 + 1 < W else W - 1) // SEG
-                for yy in range(ylo, yhi):
-                    for g in range(g0, g1 + 1):
-                        if wcount[yy, g] != seg_seen[yy, g]:
-                            st = 1
-                    if st != 0:
-                        break
-            ry[nk] = y
-            rx0[nk] = x0
-            rx1[nk] = x1
-            parent[nk] = nk if parent[r] == r else parent[r]
-            state[nk] = st
-            nk += 1
-        nr = nk
+                d = 0
+                for g in range(g0, g1 + 1):
+                    d |= dg[g]
+                rx0[nr] = x0
+                rx1[nr] = x1
+                parent[nr] = nr
+                state[nr] = 2 if fall != 0 else d
+                # Union with the overlapping runs of the row above (lower index = root).
+                while a < prev_hi and rx1[a] < x0:
+                    a += 1
+                b = a
+                while b < prev_hi and rx0[b] <= x1:
+                    ra = b
+                    while parent[ra] != ra:
+                        parent[ra] = parent[parent[ra]]
+                        ra = parent[ra]
+                    rb = nr
+                    while parent[rb] != rb:
+                        parent[rb] = parent[parent[rb]]
+                        rb = parent[rb]
+                    if ra < rb:
+                        parent[rb] = ra
+                    elif rb < ra:
+                        parent[ra] = rb
+                    b += 1
+                # A falling run alone (no full cell above or below: its row's run is a body of
+                # its own that cannot move) is not kept: its slot is reused.
+                nr += 0 if (fall != 0 and near == 0) else 1
         prev_lo = cur_lo
         prev_hi = nr
     rowstart[H] = nr
     if nr == 0:
         return 0
-    # What this pass read (a pass that ran out of room above is redone from the same counts).
     for y in range(H):
         for g in range(nseg):
             seg_seen[y, g] = wcount[y, g]
     # -- 2. Roots (a parent always has a lower index, so one hop after the earlier runs are
-    # resolved) and each body's state: dirty if any run is, falling if any run is.
+    # resolved; the root of a body is its first run) and each body's state: dirty if any run
+    # is, falling if any run is.
     for r in range(nr):
         root = parent[parent[r]]
         parent[r] = root
         state[root] |= state[r]
-    # -- 3. Each resting dirty body's sources and targets (first in scan order wins ties), row
-    # by row: the row views are made once per row (a view assigned inside the loop over runs
-    # cost reference-count calls on every run).
+    # -- 3. Each resting dirty body's sources and targets, row by row (first in scan order
+    # wins ties: rows top-down, runs in x order, for each run the cells above it in x order,
+    # then its left and its right neighbour).  The cells above a run that are not full come
+    # from the bit row above; only they are read.  The roots met (each at its own first run,
+    # so in index order) are listed for the moves.
+    roots = np.empty(nr, np.int64)
+    nroots = 0
     for y in range(H):
         r_lo = rowstart[y]
         r_hi = rowstart[y + 1]
@@ -306,11 +292,9 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, s
                 break
         if not need:
             continue
-        ya = y - 1 if y > 0 else 0  # the row above (unused on row 0)
+        ya = y - 1 if y > 0 else 0
         wa = water[ya]
         oa = opn[ya]
-        wa64 = water[ya, : nwords * 8].view(np.int64)
-        oa64 = opn[ya, : nwords * 8].view(np.int64)
         base = CAP * (H - 1 - y)
         for r in range(r_lo, r_hi):
             root = parent[r]
@@ -319,6 +303,8 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, s
             if root == r:
                 bs[r] = -1
                 bt[r] = NO_TARGET
+                roots[nroots] = r  # the bodies to move, in root order (rows top-down)
+                nroots += 1
             x0 = rx0[r]
             x1 = rx1[r]
             s_best = bs[root]
@@ -330,47 +316,31 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, s
                     s_best = base + CAP
                     s_pos = x0
             else:
-                for k in range(x0 >> 3, (x1 >> 3) + 1):
-                    if k < nwords:
-                        wv = wa64[k]
-                        ov = oa64[k]
-                    else:
-                        wv = 0
-                        ov = 0
-                        for i in range(ntail):
-                            wv |= int(wa[8 * k + i]) << (8 * i)
-                            ov |= int(oa[8 * k + i]) << (8 * i)
-                    lo = x0 if x0 > 8 * k else 8 * k
-                    hi = x1 if x1 < 8 * k + 7 else 8 * k + 7
-                    rm = (LOW_BITS >> (8 * (7 - hi + lo))) << (8 * (lo - 8 * k))
-                    cand = rm & ~(wv >> 3)  # under a cell that is not full
-                    if cand == 0:
-                        continue  # the body's interior
-                    nz = wv | (wv >> 1)
-                    nz = (nz | (nz >> 2)) & LOW_BITS  # the cell above holds water
-                    empty = cand & ~nz
-                    if empty != 0:
-                        # A full cell under rock, the border or an empty cell: its top is a
-                        # source.
-                        if base + CAP > s_best:
-                            s_best = base + CAP
-                            s_pos = y * W + 8 * k + (trailing_zeros(empty) >> 3)
-                        eo = empty & ov  # an empty *open* cell above is a target
-                        if eo != 0 and base + CAP < t_best:
-                            t_best = base + CAP
-                            t_pos = (y - 1) * W + 8 * k + (trailing_zeros(eo) >> 3)
-                    part = cand & nz
-                    while part != 0:  # partly filled cells resting on the body
-                        bpos = trailing_zeros(part)
-                        part &= part - 1
-                        xa = 8 * k + (bpos >> 3)
-                        sv = base + CAP + int(wa[xa])
-                        if sv > s_best:
-                            s_best = sv
-                            s_pos = (y - 1) * W + xa
-                        if sv < t_best:
-                            t_best = sv
-                            t_pos = (y - 1) * W + xa
+                for k in range(x0 >> 5, (x1 >> 5) + 1):
+                    lo = x0 - 32 * k if x0 > 32 * k else 0
+                    hi = x1 - 32 * k if x1 < 32 * k + 31 else 31
+                    cand = (((1 << (hi - lo + 1)) - 1) << lo) & ~fb[y, k]
+                    while cand != 0:  # cells above the run that are not full, x increasing
+                        xa = 32 * k + trailing_zeros(cand)
+                        cand &= cand - 1
+                        lv = int(wa[xa])
+                        if lv == 0:
+                            # A full cell under rock, the border or an empty cell: a source;
+                            # an empty open cell above is a target.
+                            if base + CAP > s_best:
+                                s_best = base + CAP
+                                s_pos = y * W + xa
+                            if base + CAP < t_best and oa[xa] != 0:
+                                t_best = base + CAP
+                                t_pos = (y - 1) * W + xa
+                        else:
+                            sv = base + CAP + lv
+                            if sv > s_best:
+                                s_best = sv
+                                s_pos = (y - 1) * W + xa
+                            if sv < t_best:
+                                t_best = sv
+                                t_pos = (y - 1) * W + xa
             if x0 > 0 and opn[y, x0 - 1] != 0 and base + int(water[y, x0 - 1]) < t_best:
                 t_best = base + int(water[y, x0 - 1])
                 t_pos = y * W + x0 - 1
@@ -381,11 +351,13 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, s
             bsp[root] = s_pos
             bt[root] = t_best
             btp[root] = t_pos
-    # -- 4. One move per resting dirty body, its amount re-read from the current levels (a cell
-    # may belong to two bodies' candidates), so every unit lands strictly lower than it left.
+    # -- 4. One move per resting dirty body, in root order, its amount re-read from the current
+    # levels (a cell may belong to two bodies' candidates), so every unit lands strictly lower
+    # than it left.
     nlog = 0
-    for r in range(nr):
-        if parent[r] != r or state[r] != 1 or bs[r] - bt[r] < 2:
+    for q in range(nroots):
+        r = roots[q]
+        if bs[r] - bt[r] < 2:
             continue
         sy = bsp[r] // W
         sx = bsp[r] - sy * W
@@ -416,14 +388,15 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, s
             rcnt[cy, 0] += 1
         water[sy, sx] = ls - m
         if ls == m:
-            flags[sy, sx] = 0  # an empty cell carries no flags
+            flags[sy, sx] = 0
         water[ty, tx] = lt + m
     for i in range(nlog):
         plog[4, i] = int(water[plog[0, i], plog[1, i]]) | (int(flags[plog[0, i], plog[1, i]]) << 8)
     return nlog
 
 
-pressure_pass_jit = kernel(pressure_pass)
+pack_rows_jit = kernel(pack_rows)
+pressure_pass_jit = kernel(rebind(pressure_pass, "pressure_pass_jit", pack_rows=pack_rows_jit))
 
 
 def changed_correction(water, flags, plog, pmark, nlog):
