@@ -78,6 +78,7 @@ from inprofundis_tui.simulation.jitconfig import kernel, rebind
 CAP = 8
 SEG = 64  # must equal water.SEG (the sleep segment width)
 LOW_BITS = 0x0101010101010101
+LOW7 = 0x00FFFFFFFFFFFFFF  # the low seven bytes of a word
 NO_TARGET = 1 << 40
 #: Units one move may carry at most (a cell's worth), and passes run every tick: the defaults.
 UNITS = 8
@@ -118,11 +119,14 @@ def pack_rows(src, shift, bits, y0, y1):
             bits[y + 1, nfull] = b
 
 
-def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, seg_seen):
+def pressure_pass(opn, obits, water, flags, segstate, runs, best, plog, pmark, units, seg_seen):
     """One pressure pass, in place.  Returns the number of logged (written) cells, or -1 when
     ``runs`` is too small (nothing has been written then: grow it and call again).
 
     opn: uint8 (H, W), 1 where the cell is open (``open_mask``).
+    obits: int64 (H + 2, (W + 31) // 32), the same as bit rows (``open_bits``: a caller that
+    runs many passes on the same rock makes them once), or any smaller array: the pass then
+    makes the rows it reads itself.
     runs: int64 (RUN_ROWS, cap); best: int64 (BEST_ROWS, cap); plog: int64 (5, >= 2 cap):
     rows y, x, old water, old flags, post-pass (water | flags << 8) of each written cell.
     pmark: uint8 (H, W) all zero (cells logged this pass; cleared by ``changed_correction``).
@@ -150,11 +154,13 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, s
     # later test on full or open cells is a word operation on these (the previous version read
     # the byte arrays eight cells a word around every run, twice).
     fb = np.empty((H + 2, nw), np.int64)
-    ob = np.empty((H + 2, nw), np.int64)
+    ob_given = obits.shape[0] == H + 2 and obits.shape[1] == nw
+    ob = obits if ob_given else np.empty((H + 2, nw), np.int64)
     for j in range(nw):
         fb[0, j] = 0
         fb[H + 1, j] = 0
-        ob[H + 1, j] = 0
+        if not ob_given:
+            ob[H + 1, j] = 0
     pack_rows(water, 3, fb, 0, H)
     rowany = np.empty(H + 1, np.uint8)
     for y in range(H):
@@ -163,7 +169,7 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, s
             acc |= fb[y + 1, j]
         rowany[y] = 1 if acc != 0 else 0
     for y in range(1, H):
-        if rowany[y - 1] != 0:
+        if rowany[y - 1] != 0 and not ob_given:
             pack_rows(opn, 0, ob, y, y + 1)
     dg = np.empty(nseg, np.uint8)
     # -- 1. One sweep over the rows, top-down.  A row's runs of full cells come from its bit
@@ -219,15 +225,25 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, s
                 en &= en - 1
                 x0 = start
                 start = -1
-                fall = 0
-                near = 0
-                for k in range(x0 >> 5, (x1 >> 5) + 1):
-                    lo = x0 - 32 * k if x0 > 32 * k else 0
-                    hi = x1 - 32 * k if x1 < 32 * k + 31 else 31
-                    rm = ((1 << (hi - lo + 1)) - 1) << lo
-                    fbelow = fb[y + 2, k]
-                    fall |= rm & ob[y + 2, k] & ~fbelow
-                    near |= rm & (fb[y, k] | fbelow)
+                k0 = x0 >> 5
+                if k0 == j:  # (the common case: the run lies in this word)
+                    rm = ((1 << (x1 - x0 + 1)) - 1) << (x0 - 32 * j)
+                    fbelow = fb[y + 2, j]
+                    fall = rm & ob[y + 2, j] & ~fbelow
+                    up = rm & fb[y, j]
+                    near = up | (rm & fbelow)
+                else:
+                    fall = 0
+                    near = 0
+                    up = 0
+                    for k in range(k0, j + 1):
+                        lo = x0 - 32 * k if x0 > 32 * k else 0
+                        hi = x1 - 32 * k if x1 < 32 * k + 31 else 31
+                        rm = ((1 << (hi - lo + 1)) - 1) << lo
+                        fbelow = fb[y + 2, k]
+                        fall |= rm & ob[y + 2, k] & ~fbelow
+                        up |= rm & fb[y, k]
+                        near |= rm & (fb[y, k] | fbelow)
                 if nr >= cap:
                     return -1
                 g0 = (x0 - 1 if x0 > 0 else 0) // SEG
@@ -240,10 +256,11 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, s
                 parent[nr] = nr
                 state[nr] = 2 if fall != 0 else d
                 # Union with the overlapping runs of the row above (lower index = root).
-                while a < prev_hi and rx1[a] < x0:
-                    a += 1
+                if up != 0:
+                    while rx1[a] < x0:  # (a full cell above: an overlapping run exists)
+                        a += 1
                 b = a
-                while b < prev_hi and rx0[b] <= x1:
+                while up != 0 and b < prev_hi and rx0[b] <= x1:
                     ra = b
                     while parent[ra] != ra:
                         parent[ra] = parent[parent[ra]]
@@ -395,7 +412,18 @@ def pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, units, s
     return nlog
 
 
+def open_bits(opn, obits):
+    """obits (H + 2, (W + 31) // 32) int64: the open mask ``opn`` as bit rows (row y at y + 1;
+    rows 0 and H + 1 empty), what ``pressure_pass`` reads."""
+    H = opn.shape[0]
+    for j in range(obits.shape[1]):
+        obits[0, j] = 0
+        obits[H + 1, j] = 0
+    pack_rows(opn, 0, obits, 0, H)
+
+
 pack_rows_jit = kernel(pack_rows)
+open_bits_jit = kernel(rebind(open_bits, "open_bits_jit", pack_rows=pack_rows_jit))
 pressure_pass_jit = kernel(rebind(pressure_pass, "pressure_pass_jit", pack_rows=pack_rows_jit))
 
 
@@ -452,11 +480,22 @@ same_bytes_jit = kernel(same_bytes)
 
 
 def open_mask(mat, solid, opn):
-    """opn[y, x] = 1 where the cell's material lets liquid in."""
+    """opn[y, x] = 1 where the cell's material lets liquid in.  Eight cells are read as one
+    word: eight cells of one material (rock, air: most of a cave) take one look-up."""
     H = mat.shape[0]
     W = mat.shape[1]
+    nwords = W >> 3
     for y in range(H):
-        for x in range(W):
+        m64 = mat[y, : nwords * 8].view(np.int64)
+        o64 = opn[y, : nwords * 8].view(np.int64)
+        for k in range(nwords):
+            v = m64[k]
+            if (v >> 8) & LOW7 == v & LOW7:  # every byte equals the next one
+                o64[k] = LOW_BITS if solid[v & 0xFF] == 0 else 0
+            else:
+                for x in range(8 * k, 8 * k + 8):
+                    opn[y, x] = 1 if solid[mat[y, x]] == 0 else 0
+        for x in range(nwords * 8, W):
             opn[y, x] = 1 if solid[mat[y, x]] == 0 else 0
 
 
@@ -476,7 +515,8 @@ def pass_fresh(opn, water, flags, segstate, plog, pmark):
         if plog.shape[1] < 2 * cap:
             plog = np.empty((5, 2 * cap), np.int64)
         seg_seen = np.full((H, segstate.shape[2]), -1, np.int64)
-        nlog = pressure_pass(opn, water, flags, segstate, runs, best, plog, pmark, UNITS,
+        nobits = np.empty((1, 1), np.int64)  # (the pass makes the open bits it reads)
+        nlog = pressure_pass(opn, nobits, water, flags, segstate, runs, best, plog, pmark, UNITS,
                              seg_seen)
         cap *= 2
     return nlog, plog

@@ -70,6 +70,7 @@ from inprofundis_tui.simulation.pressure import EVERY as P_EVERY
 from inprofundis_tui.simulation.pressure import UNITS as P_UNITS
 from inprofundis_tui.simulation.pressure import changed_correction_jit as changed_correction
 from inprofundis_tui.simulation.pressure import pressure_pass_jit as pressure_pass
+from inprofundis_tui.simulation.pressure import open_bits_jit as open_bits
 from inprofundis_tui.simulation.pressure import open_mask_jit as open_mask
 from inprofundis_tui.simulation.pressure import pass_fresh_jit as pass_fresh
 from inprofundis_tui.simulation.pressure import same_bytes_jit as same_bytes
@@ -585,6 +586,7 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
     runs = np.empty((RUN_ROWS, cap), np.int64)
     best = np.empty((BEST_ROWS, cap), np.int64)
     plog = np.empty((5, 2 * cap), np.int64)
+    obits = np.empty((1, 1), np.int64)  # the open mask as bit rows, made with the scratch
     pmark = psave[3]  # all zero between passes (changed_correction clears what a pass set)
     seg_seen = np.full((H, segstate.shape[2]), -1, np.int64)  # no previous pass: all written
     allocated = False
@@ -610,16 +612,18 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
                 runs = np.empty((RUN_ROWS, cap), np.int64)
                 best = np.empty((BEST_ROWS, cap), np.int64)
                 plog = np.empty((5, 2 * cap), np.int64)
+                obits = np.empty((H + 2, (W + 31) >> 5), np.int64)
+                open_bits(psave[2], obits)  # (the rock does not change during the call)
             if tw != quiet_at:  # skipped exactly: nothing it reads was written since
-                nlog = pressure_pass(psave[2], water, flags, segstate, runs, best, plog, pmark,
-                                     p_units, seg_seen)
+                nlog = pressure_pass(psave[2], obits, water, flags, segstate, runs, best, plog,
+                                     pmark, p_units, seg_seen)
                 while nlog < 0:  # more runs than room: grow (nothing was written) and redo
                     cap *= 2
                     runs = np.empty((RUN_ROWS, cap), np.int64)
                     best = np.empty((BEST_ROWS, cap), np.int64)
                     plog = np.empty((5, 2 * cap), np.int64)
-                    nlog = pressure_pass(psave[2], water, flags, segstate, runs, best, plog,
-                                         pmark, p_units, seg_seen)
+                    nlog = pressure_pass(psave[2], obits, water, flags, segstate, runs, best,
+                                         plog, pmark, p_units, seg_seen)
                 if nlog == 0:
                     quiet_at = tw
         if rules == RULES_CLASSIC:
@@ -718,6 +722,7 @@ def python_ticks(with_params=False):
         total_writes=P.total_writes,
         same_bytes=P.same_bytes,
         open_mask=P.open_mask,
+        open_bits=P.open_bits,
     )
     if with_params:
         return with_py
@@ -782,8 +787,9 @@ def pressure_pre_kept(mat, water, flags, solid, segstate, psave, pvalid):
             best = np.empty((BEST_ROWS, cap), np.int64)
             plog = np.empty((5, 2 * cap), np.int64)
             seg_seen = np.full((H, segstate.shape[2]), -1, np.int64)
-            nlog = pressure_pass(psave[2], water, flags, segstate, runs, best, plog, pmark,
-                                 P_UNITS, seg_seen)
+            nobits = np.empty((1, 1), np.int64)  # (the pass makes the open bits it reads)
+            nlog = pressure_pass(psave[2], nobits, water, flags, segstate, runs, best, plog,
+                                 pmark, P_UNITS, seg_seen)
             cap *= 2
         if nlog == 0:
             psave[0, :, :] = water  # a quiet pass saw exactly this water
