@@ -479,6 +479,23 @@ def same_bytes(a, b):
 same_bytes_jit = kernel(same_bytes)
 
 
+def copy_bytes(dst, src):
+    """dst[y, x] = src[y, x] for two uint8 (H, W) arrays.  (numba 0.68 compiles the slice
+    assignment ``dst[:, :] = src`` into an element-by-element copy ~15x slower than this
+    loop: 0.39 against 0.027 ms for 1024x512 here.)  The plain-Python twin is numpy's copy."""
+    for y in range(src.shape[0]):
+        for x in range(src.shape[1]):
+            dst[y, x] = src[y, x]
+
+
+copy_bytes_jit = kernel(copy_bytes)
+
+
+def copy_bytes_py(dst, src):
+    """``copy_bytes`` for the python engine."""
+    dst[:, :] = src
+
+
 def open_mask(mat, solid, opn):
     """opn[y, x] = 1 where the cell's material lets liquid in.  Eight cells are read as one
     word: eight cells of one material (rock, air: most of a cave) take one look-up."""

@@ -69,6 +69,7 @@ from inprofundis_tui.simulation.pressure import BEST_ROWS, RUN_ROWS
 from inprofundis_tui.simulation.pressure import EVERY as P_EVERY
 from inprofundis_tui.simulation.pressure import UNITS as P_UNITS
 from inprofundis_tui.simulation.pressure import changed_correction_jit as changed_correction
+from inprofundis_tui.simulation.pressure import copy_bytes_jit as copy_bytes
 from inprofundis_tui.simulation.pressure import pressure_pass_jit as pressure_pass
 from inprofundis_tui.simulation.pressure import open_bits_jit as open_bits
 from inprofundis_tui.simulation.pressure import open_mask_jit as open_mask
@@ -594,7 +595,7 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
     certified = False
     if use_pressure:
         if pvalid[1] == 0 or not same_bytes(psave[1], mat):
-            psave[1, :, :] = mat  # new or edited rock: a new open mask, no certificate
+            copy_bytes(psave[1], mat)  # new or edited rock: a new open mask, no certificate
             open_mask(mat, solid, psave[2])
             pvalid[1] = 1
             pvalid[0] = 0
@@ -641,7 +642,7 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
         tw = total_writes(segstate)
         if quiet_at == tw:  # the final world is one a pass moved nothing on
             if not (certified and tw == 0):
-                psave[0, :, :] = water
+                copy_bytes(psave[0], water)
             pvalid[0] = 1
         else:
             pvalid[0] = 0
@@ -723,6 +724,7 @@ def python_ticks(with_params=False):
         same_bytes=P.same_bytes,
         open_mask=P.open_mask,
         open_bits=P.open_bits,
+        copy_bytes=P.copy_bytes_py,
     )
     if with_params:
         return with_py
@@ -771,7 +773,7 @@ def pressure_pre_kept(mat, water, flags, solid, segstate, psave, pvalid):
     H = water.shape[0]
     W = water.shape[1]
     if pvalid[1] == 0 or not same_bytes(psave[1], mat):
-        psave[1, :, :] = mat
+        copy_bytes(psave[1], mat)
         open_mask(mat, solid, psave[2])
         pvalid[1] = 1
         pvalid[0] = 0
@@ -792,7 +794,7 @@ def pressure_pre_kept(mat, water, flags, solid, segstate, psave, pvalid):
                                  pmark, P_UNITS, seg_seen)
             cap *= 2
         if nlog == 0:
-            psave[0, :, :] = water  # a quiet pass saw exactly this water
+            copy_bytes(psave[0], water)  # a quiet pass saw exactly this water
             pvalid[0] = 1
         else:
             pvalid[0] = 0
@@ -861,7 +863,7 @@ def pressure_pre_function(engine):
             pressure_pre_kept, "pressure_pre_kept_py",
             pressure_pass=rebind(P.pressure_pass, "pressure_pass_py",
                                  trailing_zeros=hashing.trailing_zeros64),
-            open_mask=P.open_mask, same_bytes=P.same_bytes,
+            open_mask=P.open_mask, same_bytes=P.same_bytes, copy_bytes=P.copy_bytes_py,
         ))
     return _PY_PRE[0]
 
