@@ -5,7 +5,8 @@ leg of a U-tube never rises above the pipe.  ``pressure_pass`` fixes that with o
 over the *bodies* of the world: a body is a 4-connected component of full cells (8 units), built
 from the rows' runs of full cells with a union-find (the same row-run idea as the fast settle's
 segment graph, ``generation/segments.py``, but over water instead of open space, rebuilt from the
-water array each pass so nothing has to be kept in sync).  For each body:
+water array each pass so nothing has to be kept in sync; the runs come from bit rows: "Speed"
+below).  For each body:
 
 - its *sources* are the cells whose top unit the body's weight can push: a partly filled cell
   resting on one of the body's full cells (surface ``S = base + level``), or a full cell of the
@@ -58,6 +59,25 @@ world still equals it, word for word, skips its first pass too, so a world at re
 memory compares per call and no pass at all.  The same kept copy of the rock carries the open
 mask the pass reads (recomputed whenever the rock differs), so the pass never looks up a
 material per cell.
+
+Speed (issue 8: the pass on flowing wet caves).  The pass reads the grid as *bit rows*, 32 cells
+a word (``pack_rows``): the full cells of every row, made once per pass from the water (eight
+levels read as one word, their bit 3 gathered by shifts), and the open cells, made once per
+call by ``water_ticks_with`` (``open_bits``; the rock does not change during a call).  A row's
+runs come from its full bits (a start is a full bit with none on its left, an end likewise on
+the right); a run's *falling* test (full bits over open, not full bits) and its *near* test
+(full bits above or below) are word operations, and so is the choice of the cells above a run
+that can be sources or targets (the not-full bits of the row above): only those cells' levels
+are read.  A run inside one word (most runs) skips the word loop; a run with no full cell above
+skips the union walk; a lone falling run is dropped without a branch (its slot is reused).
+Measured in-process against the previous pass (same process, same states, every pass's result
+compared word for word; median of 3 warm calls per tick over the bench's 47 ticks, 1024x512):
+wet 4-5 cave 1.05 -> 0.79 ms a pass, flood 1.30 -> 0.67 ms, the water-only cave 0.60 -> 0.47
+ms; in place after the ordinary tick (cold caches) 1.39 -> 0.93 and 1.53 -> 0.71 ms.  Tried and
+dropped: two tight loops for a row's run starts and ends, then one loop over the runs (2-10%
+slower); branch-free source and target updates in step 3 (no change).  A multiply that gathers
+a word's eight bits at once overflows int64, and the compiled code then lost bits (numba's signed
+multiply need not wrap) while the plain-Python twin was right: the shifts stay in 0..2**57.
 
 Changed count: the pass logs each cell's state before its first write (``plog``) and after the
 pass; once the ordinary tick is done, ``changed_correction`` turns the ordinary kernel's count
