@@ -71,9 +71,10 @@ that can be sources or targets (the not-full bits of the row above): only those 
 are read.  A run inside one word (most runs) skips the word loop; a run with no full cell above
 skips the union walk; a lone falling run is dropped without a branch (its slot is reused).
 Measured in-process against the previous pass (same process, same states, every pass's result
-compared word for word; median of 3 warm calls per tick over the bench's 47 ticks, 1024x512):
-wet 4-5 cave 1.05 -> 0.79 ms a pass, flood 1.30 -> 0.67 ms, the water-only cave 0.60 -> 0.47
-ms; in place after the ordinary tick (cold caches) 1.39 -> 0.93 and 1.53 -> 0.71 ms.  Tried and
+compared word for word; the fastest of 3 warm calls per tick, averaged over the bench's 47
+ticks, 1024x512): wet 4-5 cave 1.15 -> 0.76 ms a pass, flood 1.37 -> 0.69 ms, the water-only
+cave 0.64 -> 0.40 ms; in place right after the ordinary tick (cold caches; one harness, a run
+for each version) 1.39 -> 0.94 and 1.53 -> 0.71 ms.  Tried and
 dropped: two tight loops for a row's run starts and ends, then one loop over the runs (2-10%
 slower); branch-free source and target updates in step 3 (no change).  A multiply that gathers
 a word's eight bits at once overflows int64, and the compiled code then lost bits (numba's signed
