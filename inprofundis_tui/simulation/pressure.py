@@ -278,7 +278,7 @@ def pressure_pass(opn, obits, water, flags, segstate, runs, best, plog, pmark, u
                 state[nr] = 2 if fall != 0 else d
                 # Union with the overlapping runs of the row above (lower index = root).
                 if up != 0:
-                    while rx1[a] < x0:  # (a full cell above: an overlapping run exists)
+                    while rx1[a] < x0:  # (a full cell above is in a kept run: one overlaps)
                         a += 1
                 b = a
                 while up != 0 and b < prev_hi and rx0[b] <= x1:
