@@ -118,6 +118,7 @@ def fire_tick(cells, solid, fuel, burn, flammable, seed, tick, plane, cand, fact
     key = hash_key(seed, tick)
     end = base + H + 1  # the stamp of phase 2's writes (after every row's visit)
     n = 0
+    occ = np.zeros(nwr + 1, np.int64)  # a row's words holding a source (indices)
     # ---- phase 1a: sources (fire, lava) and their 4-neighbours are the candidates
     for y in range(H):
         now = base + 1 + y
@@ -133,19 +134,20 @@ def fire_tick(cells, solid, fuel, burn, flammable, seed, tick, plane, cand, fact
         # The whole row first, branch-free (vectorised): no lava and no fire byte -> none.
         l64 = cells[L_LAVA, y, : nwr * 8].view(np.int64)
         m64 = cells[L_MAT, y, : nwr * 8].view(np.int64)
-        acc = 0
+        # (as a branch-free compaction: the words holding a source, in order; phase 1 only
+        # reads the world, so the list stays true)
+        nocc = 0
         for k in range(nwr):
-            acc |= l64[k] | (~((m64[k] ^ FIRE_WORD) + NIB) & BIT4)
-        tail = 0
+            occ[nocc] = k
+            nocc += 1 if (l64[k] | (~((m64[k] ^ FIRE_WORD) + NIB) & BIT4)) != 0 else 0
         for x in range(nwr * 8, W):
             if cells[L_MAT, y, x] == FIRE or cells[L_LAVA, y, x] != 0:
-                tail = 1
-        if acc == 0 and tail == 0:
-            continue
-        for j in range(nwr + 1):  # whole words (8 cells), then the tail
+                occ[nocc] = nwr
+                nocc += 1
+                break
+        for jj in range(nocc):  # whole words (8 cells), then the tail
+            j = occ[jj]
             if j < nwr:
-                if l64[j] == 0 and (~((m64[j] ^ FIRE_WORD) + NIB) & BIT4) == 0:
-                    continue
                 lo = 8 * j
                 hi = lo + 8
             else:

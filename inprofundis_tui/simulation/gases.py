@@ -99,6 +99,7 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger,
     writes = 0
     for i in range(W):
         mark[i] = 0
+    occ = np.zeros(nwall + 1, np.int64)  # a row's words holding gas (indices)
     stamp = 0
     for y in range(H):
         stamp += 1
@@ -122,18 +123,26 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger,
         s64 = steam[y, : nwords * 8].view(np.int64)
         g64 = gas[y, : nwords * 8].view(np.int64)
         # The whole row first, branch-free (vectorised): no gas at all -> nothing to do.
-        acc = 0
+        # (as a branch-free compaction: the words holding gas now, in order; the word loop
+        # below visits only these -- a word empty now gains gas before its turn only sideways,
+        # which marks its cells nocalc)
+        nocc = 0
         for k in range(nwords):
-            acc |= s64[k] | g64[k]
+            occ[nocc] = k
+            nocc += 1 if (s64[k] | g64[k]) != 0 else 0
+        acc = 0
         for xx in range(nwords * 8, W):
             acc |= sr[xx] | gr[xx]
-        if acc == 0:
+        if acc != 0:
+            occ[nocc] = nwords
+            nocc += 1
+        if nocc == 0:
             continue
         wrote = 0  # bit 0: row y's gases, bit 1: the row above's, bit 2: row y's water
         rolled = False
         rtl = ((y + tick) & 1) == 1
-        for wi in range(nwall):
-            wj = nwall - 1 - wi if rtl else wi
+        for wi in range(nocc):
+            wj = occ[nocc - 1 - wi] if rtl else occ[wi]
             x0 = 8 * wj
             x1 = x0 + 8 if x0 + 8 < W else W
             # Visit only the cells holding gas when the scan reaches their word, in scan order:

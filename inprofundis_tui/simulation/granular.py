@@ -96,6 +96,7 @@ def granular_tick(cells, solid, falls, seed, tick, hits, out, wm, wl, wg, seen, 
     key = hash_key(seed, tick)
     writes = 0
     nh = 0
+    occ = np.zeros(nwall + 1, np.int64)  # a row's words holding falling solids (indices)
     for y in range(H - 1, -1, -1):
         now = base + H - y  # this row's visit stamp (rows visited bottom-up)
         has_below = y + 1 < H
@@ -107,19 +108,26 @@ def granular_tick(cells, solid, falls, seed, tick, hits, out, wm, wl, wg, seen, 
         fr = flags[y]
         m64 = mat[y, : nwords * 8].view(np.int64)
         # The whole row first, branch-free (vectorised): no sand, no boulder -> nothing to do.
-        acc = 0
+        # (as a branch-free compaction: the words holding sand or boulders, in order; the word
+        # loop below visits only these -- nothing enters row y while it is scanned)
+        nocc = 0
         for k in range(nwords):
             v = m64[k]
-            acc |= ~((v ^ PAT_SAND) + _NIB) | ~((v ^ PAT_BOULDER) + _NIB)
+            occ[nocc] = k
+            hit = (~((v ^ PAT_SAND) + _NIB) | ~((v ^ PAT_BOULDER) + _NIB)) & _BIT4
+            nocc += 1 if hit != 0 else 0
         tailf = 0
         for xx in range(nwords * 8, W):
             tailf |= falls[mr[xx]]
-        if (acc & _BIT4) == 0 and tailf == 0:
+        if tailf != 0:
+            occ[nocc] = nwords
+            nocc += 1
+        if nocc == 0:
             continue
         wrote = 0  # bit 0: row y's solids, 1: both rows' solids, 2: liquids moved, 3: gases
         rtl = ((y + tick) & 1) == 1
-        for wi in range(nwall):
-            wj = nwall - 1 - wi if rtl else wi
+        for wi in range(nocc):
+            wj = occ[nocc - 1 - wi] if rtl else occ[wi]
             x0 = 8 * wj
             x1 = x0 + 8 if x0 + 8 < W else W
             # Visit only the sand and boulder cells of the word, in scan order: exactly the

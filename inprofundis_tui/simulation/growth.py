@@ -66,6 +66,7 @@ def growth_tick(cells, seed, tick, grown, wm, wl, seen, base, stats):
     key = hash_key(seed, tick)
     end = base + H + 1  # the stamp of the conversions (after every row's visit)
     n = 0
+    occ = np.zeros(nwr + 1, np.int64)  # a row's words holding moss (indices)
     for y in range(H):
         now = base + 1 + y
         sy = seen[y]
@@ -78,19 +79,23 @@ def growth_tick(cells, seed, tick, grown, wm, wl, seen, base, stats):
             continue  # asleep: nothing its moss's targets read was written since
         seen[y] = now
         m64 = cells[L_MAT, y, : nwr * 8].view(np.int64)
-        acc = 0  # the whole row first, branch-free (vectorised): any moss at all?
+        # The whole row first, as a branch-free compaction: the words holding moss, in order
+        # (the scan turns only air into PENDING, so the list stays true).
+        nocc = 0
         for k in range(nwr):
-            acc |= ~((m64[k] ^ MOSS_WORD) + NIB) & BIT4
+            occ[nocc] = k
+            nocc += 1 if (~((m64[k] ^ MOSS_WORD) + NIB) & BIT4) != 0 else 0
         for x in range(nwr * 8, W):
             if cells[L_MAT, y, x] == MOSS:
-                acc = 1
-        if acc == 0:
+                occ[nocc] = nwr
+                nocc += 1
+                break
+        if nocc == 0:
             continue
         rolled = False
-        for j in range(nwr + 1):  # whole words, then the tail
+        for jj in range(nocc):  # whole words, then the tail
+            j = occ[jj]
             if j < nwr:
-                if (~((m64[j] ^ MOSS_WORD) + NIB) & BIT4) == 0:
-                    continue
                 lo = 8 * j
                 hi = lo + 8
             else:

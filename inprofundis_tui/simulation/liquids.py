@@ -162,6 +162,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
     writes = 0
     for i in range(W):
         mark[i] = 0
+    occ = np.zeros(nw + 1, np.int64)  # a row's words holding liquid (indices)
     stamp = 0
     key = hash_key(seed, tick)
     for y in range(H - 1, -1, -1):
@@ -188,20 +189,29 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
         # (Branch-free, vectorised; the same loop finds a row holding no liquid at all.  On the
         # last row the "below" views alias row y, whose oil counts anyway.)
         other = 0
-        anyl = 0
         for k in range(nwords):
             other |= ow[k] | lw[k] | bow[k]
-            anyl |= ww[k] | ow[k] | lw[k]
+        # The words holding liquid now, in order (a branch-free compaction: the word loop
+        # below visits only these).  Exact: a word empty now can gain liquid before its turn
+        # only by receiving some, which marks every such cell nocalc.
+        nocc = 0
+        for k in range(nwords):
+            occ[nocc] = k
+            nocc += 1 if (ww[k] | ow[k] | lw[k]) != 0 else 0
+        tl = 0
         for xx in range(nwords * 8, W):
             other |= liq[OIL, y, xx] | liq[LAVA, y, xx] | liq[OIL, yb, xx]
-            anyl |= liq[WATER, y, xx] | liq[OIL, y, xx] | liq[LAVA, y, xx]
-        if anyl == 0:
+            tl |= liq[WATER, y, xx] | liq[OIL, y, xx] | liq[LAVA, y, xx]
+        if tl != 0:
+            occ[nocc] = nwords
+            nocc += 1
+        if nocc == 0:
             continue  # no liquid in the row: nothing to do
         s_low = 2 if other == 0 else 0  # the lowest surface evaluated
         wrote = 0  # bit 0: row y written, bit 1: row y + 1, bit 2: decided on a mark
         rtl = ((y + tick) & 1) == 1
-        for wi in range(nw):
-            wj = nw - 1 - wi if rtl else wi
+        for wi in range(nocc):
+            wj = occ[nocc - 1 - wi] if rtl else occ[wi]
             x0 = 8 * wj
             x1 = x0 + 8 if x0 + 8 < W else W
             if x1 - x0 == 8:
