@@ -142,6 +142,7 @@ assert 1 <= VISC_TABLE.min() and VISC_TABLE.max() <= 4  # the wait counter holds
 
 FULL8 = Wk.FULL8
 LOW_BITS = Wk.LOW_BITS
+ROOM = Wk.ROOM  # room below by (its total + 256 if it is solid)
 
 
 def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, base, stats):
@@ -281,37 +282,41 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                     bo = int(liq[OIL, yb, x])
                     bl = int(liq[LAVA, yb, x])
                     bt = bw + bo + bl
-                    if bt < CAP and (bt > 0 or solid[mat[yb, x]] == 0):
-                        room = CAP - bt
+                    # Room below from a table (an open cell takes CAP - bt, a solid empty one
+                    # nothing), not a branch; what falls is min'd branch-free, heaviest first:
+                    # all of it when it fits (t <= room), else lava, then water, then oil
+                    # up to the room.
+                    sbl = int(solid[mat[yb, x]] != 0)
+                    room = int(ROOM[(bt + (sbl << 8)) & 511])
+                    if room > 0:
                         writes += 1
                         wrote |= 3
-                        if t <= room:
-                            liq[WATER, yb, x] = bw + cw
-                            liq[OIL, yb, x] = bo + co
-                            liq[LAVA, yb, x] = bl + cl
-                            if bt == 0:
-                                flags[yb, x] = f  # a falling body keeps its flow direction
-                            liq[WATER, y, x] = 0
-                            liq[OIL, y, x] = 0
-                            liq[LAVA, y, x] = 0
-                            flags[y, x] = 0  # an empty cell carries no flags
-                            continue
-                        ml = cl if cl < room else room
-                        mw = cw if cw < room - ml else room - ml
-                        mo = room - ml - mw  # t > room: the oil fills what is left
+                        dm = cl - room
+                        ml = room + (dm & (dm >> 63))  # min(cl, room)
+                        r2 = room - ml
+                        dm = cw - r2
+                        mw = r2 + (dm & (dm >> 63))
+                        r3 = r2 - mw
+                        dm = co - r3
+                        mo = r3 + (dm & (dm >> 63))
                         cl -= ml
                         cw -= mw
                         co -= mo
-                        bl += ml
-                        bw += mw
-                        bo += mo
-                        t -= room
-                        liq[WATER, yb, x] = bw
-                        liq[OIL, yb, x] = bo
-                        liq[LAVA, yb, x] = bl
+                        t -= ml + mw + mo
+                        liq[WATER, yb, x] = bw + mw
+                        liq[OIL, yb, x] = bo + mo
+                        liq[LAVA, yb, x] = bl + ml
                         liq[WATER, y, x] = cw
                         liq[OIL, y, x] = co
                         liq[LAVA, y, x] = cl
+                        if t == 0:  # fell whole
+                            if bt == 0:
+                                flags[yb, x] = f  # a falling body keeps its flow direction
+                            flags[y, x] = 0  # an empty cell carries no flags
+                            continue
+                        bl += ml
+                        bw += mw
+                        bo += mo
                         bt = CAP
                     if bt == CAP and mark[x] == stamp - 1:
                         # No exchange with a cell that received liquid this tick: a decision

@@ -196,27 +196,21 @@ def diff_rows(cells, snap, wm, wl, wg, since, group_layers):
     the layer groups stamped at or after ``since`` (the others are equal by construction);
     those layers of the snapshot become the world's.
 
-    A row is first tested for any change with a branch-free OR of XORs over its 8-cell words
-    (vectorised); a row that changed gets each word's XORs over the layers gathered and the
-    differing cells counted a word at a time (one bit per cell, summed by a multiply)."""
+    One pass over a stamped row: each 8-cell word's XORs are gathered over the row's stamped
+    layers while the snapshot takes the world's words, then the differing cells are counted a
+    word at a time (one bit per cell, the bytes summed by shifts).  (Testing a row for any
+    change first and copying only changed rows read every row twice: ~1.3x slower on a
+    1024x512 world of 8 layers with every row stamped.)"""
     L = cells.shape[0]
     H = cells.shape[1]
     W = cells.shape[2]
     nw = W >> 3
     n = 0
-    acc = np.zeros(nw + 1, np.uint64)
+    acc = np.zeros(nw + 1, np.int64)
     for y in range(H):
         lm = row_layers(wm, wl, wg, y, since, group_layers)
         if lm == 0:
             continue
-        any_ = np.uint64(0)
-        for k in range(L):
-            if (lm >> k) & 1 == 0:
-                continue
-            a = cells[k, y, : nw * 8].view(np.uint64)
-            b = snap[k, y, : nw * 8].view(np.uint64)
-            for j in range(nw):
-                any_ |= a[j] ^ b[j]
         for x in range(nw * 8, W):
             d = 0
             for k in range(L):
@@ -224,32 +218,29 @@ def diff_rows(cells, snap, wm, wl, wg, since, group_layers):
                     d = 1
                     snap[k, y, x] = cells[k, y, x]
             n += d
-        if any_ == 0:
-            continue
         for j in range(nw):
             acc[j] = 0
         for k in range(L):
             if (lm >> k) & 1 == 0:
                 continue
-            a = cells[k, y, : nw * 8].view(np.uint64)
-            b = snap[k, y, : nw * 8].view(np.uint64)
+            a = cells[k, y, : nw * 8].view(np.int64)
+            b = snap[k, y, : nw * 8].view(np.int64)
             for j in range(nw):
                 v = a[j]
                 acc[j] |= v ^ b[j]
                 b[j] = v
         for j in range(nw):
             d = acc[j]
-            if d != 0:
-                t = d | (d >> np.uint64(4))
-                t |= t >> np.uint64(2)
-                t |= t >> np.uint64(1)
-                t &= np.uint64(LOW8)  # one bit per differing cell
-                # Sum the eight bytes (each 0 or 1) by shifts: the multiply-by-LOW8 trick
-                # wraps past 64 bits, which uncompiled numpy (NUMBA_DISABLE_JIT) warns about.
-                t += t >> np.uint64(32)
-                t += t >> np.uint64(16)
-                t += t >> np.uint64(8)
-                n += int(t & np.uint64(0xFF))
+            # one bit per differing cell (bits 0-7 of a byte fold onto its bit 0; a sign
+            # fill from byte 7 is cut by the mask), then the eight bytes summed by shifts
+            # (int64 throughout: nothing wraps, so uncompiled numpy has nothing to warn of)
+            t = d | (d >> 4)
+            t |= t >> 2
+            t = (t | (t >> 1)) & LOW8
+            t += t >> 32
+            t += t >> 16
+            t += t >> 8
+            n += t & 0xFF
     return n
 
 
