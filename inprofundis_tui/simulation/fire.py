@@ -137,9 +137,16 @@ def fire_tick(cells, solid, fuel, burn, flammable, seed, tick, plane, cand, fact
         # (as a branch-free compaction: the words holding a source, in order; phase 1 only
         # reads the world, so the list stays true)
         nocc = 0
-        for k in range(nwr):
-            occ[nocc] = k
-            nocc += 1 if (l64[k] | (~((m64[k] ^ FIRE_WORD) + NIB) & BIT4)) != 0 else 0
+        for ob in range(0, nwr, 32):  # 32 words a block: a bit mask, then its set bits
+            oe = ob + 32 if ob + 32 < nwr else nwr
+            obits = 0
+            for k in range(ob, oe):
+                hit = (l64[k] | (~((m64[k] ^ FIRE_WORD) + NIB) & BIT4))
+                obits |= (1 if hit != 0 else 0) << (k - ob)
+            if obits != 0:  # (its set bits, branch-free: a sparse pass's rows hold few)
+                for p in range(oe - ob):
+                    occ[nocc] = ob + p
+                    nocc += (obits >> p) & 1
         for x in range(nwr * 8, W):
             if cells[L_MAT, y, x] == FIRE or cells[L_LAVA, y, x] != 0:
                 occ[nocc] = nwr
@@ -174,8 +181,9 @@ def fire_tick(cells, solid, fuel, burn, flammable, seed, tick, plane, cand, fact
                     m = int(cells[L_MAT, yy, xx])
                     if solid[m] != 0 and m != WOOD:
                         continue  # rock, dirt, ...: nothing here can change
-                    if m == AIR and (cells[L_WATER, yy, xx] == 0 and cells[L_OIL, yy, xx] == 0
-                                     and cells[L_LAVA, yy, xx] == 0 and cells[L_GAS, yy, xx] == 0):
+                    # (the four fluids OR-ed, not tested one by one: their loads go out at once)
+                    if m == AIR and (cells[L_WATER, yy, xx] | cells[L_OIL, yy, xx]
+                                     | cells[L_LAVA, yy, xx] | cells[L_GAS, yy, xx]) == 0:
                         continue  # empty air: nothing to boil, burn or freeze
                     cand[n] = yy * W + xx
                     facts[n] = 0

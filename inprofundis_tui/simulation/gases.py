@@ -88,8 +88,8 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger,
     mark: int64 (W,) scratch.  ledger: int64 (NFLUID, 2) (created, destroyed), added to.
     wm, wl, wg, seen, base, stats: the lasting row sleep (``rowsleep``).  Row y reads the rock
     and gases of rows y-1 and y and the liquids of row y (room to condense), so it is skipped
-    while seen[y] is newer than those stamps.  A row holding steam that rolled to condense is *pending* (seen -1): the roll
-    may succeed on a later tick.
+    while seen[y] is newer than those stamps.  A row holding steam is *pending* (seen -1): its
+    steam rolls to condense every tick, and a roll may succeed on a later tick.
     """
     H = steam.shape[0]
     W = steam.shape[1]
@@ -127,9 +127,15 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger,
         # below visits only these -- a word empty now gains gas before its turn only sideways,
         # which marks its cells nocalc)
         nocc = 0
-        for k in range(nwords):
-            occ[nocc] = k
-            nocc += 1 if (s64[k] | g64[k]) != 0 else 0
+        for ob in range(0, nwords, 32):  # 32 words a block: a bit mask, then its set bits
+            oe = ob + 32 if ob + 32 < nwords else nwords
+            obits = 0
+            for k in range(ob, oe):
+                obits |= (1 if (s64[k] | g64[k]) != 0 else 0) << (k - ob)
+            while obits != 0:
+                occ[nocc] = ob + trailing_zeros(obits)
+                nocc += 1
+                obits &= obits - 1
         acc = 0
         for xx in range(nwords * 8, W):
             acc |= sr[xx] | gr[xx]
@@ -177,22 +183,26 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger,
                     continue  # nocalc: received gas this tick
 
                 # -- 1. condensation: one hash byte per steam unit, as far as liquid room goes.
+                # The rolls come first and the cell's liquids are read only when one succeeds
+                # (the room caps what condenses): a steam cell always rolls, so its row is
+                # pending even while the cell has no room (exact either way: pending only
+                # keeps a row awake; such a cell's liquid soon moves or its steam rises).
                 if s > 0:
-                    room = CAP - int(wr[x]) - int(orow[x]) - int(lr[x])
-                    if room > 0:
-                        rolled = True
-                        # Units 0-3 roll the bytes of one hash, units 4-7 those of another;
-                        # the rolls under the chance are counted branch-free, four bytes at a
-                        # time (bit 7 of a byte of ``lt`` is set iff that byte < the chance).
-                        hc = hash_cell(key, x, y)
-                        lo = hash_purpose(hc, PURPOSE_CONDENSE)
-                        hi = hash_purpose(hc, PURPOSE_CONDENSE_MORE)
-                        n = s if s < 4 else 4
-                        lt = ~(((lo | HIGH4) - CHANCE4) | lo) & HIGH4 & ((1 << (8 * n)) - 1)
-                        c = (((lt >> 7) * LOW4) & MASK32) >> 24
-                        n = s - 4 if s > 4 else 0
-                        lt = ~(((hi | HIGH4) - CHANCE4) | hi) & HIGH4 & ((1 << (8 * n)) - 1)
-                        c += (((lt >> 7) * LOW4) & MASK32) >> 24
+                    rolled = True
+                    # Units 0-3 roll the bytes of one hash, units 4-7 those of another;
+                    # the rolls under the chance are counted branch-free, four bytes at a
+                    # time (bit 7 of a byte of ``lt`` is set iff that byte < the chance).
+                    hc = hash_cell(key, x, y)
+                    lo = hash_purpose(hc, PURPOSE_CONDENSE)
+                    hi = hash_purpose(hc, PURPOSE_CONDENSE_MORE)
+                    n = s if s < 4 else 4
+                    lt = ~(((lo | HIGH4) - CHANCE4) | lo) & HIGH4 & ((1 << (8 * n)) - 1)
+                    c = (((lt >> 7) * LOW4) & MASK32) >> 24
+                    n = s - 4 if s > 4 else 0
+                    lt = ~(((hi | HIGH4) - CHANCE4) | hi) & HIGH4 & ((1 << (8 * n)) - 1)
+                    c += (((lt >> 7) * LOW4) & MASK32) >> 24
+                    if c > 0:
+                        room = CAP - int(wr[x]) - int(orow[x]) - int(lr[x])
                         c = c if c < room else room  # the rest waits for room
                         if c > 0:
                             s -= c
@@ -226,12 +236,12 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger,
                 lv = 99  # 99: blocked (solid or the border)
                 if x > 0:
                     lv = int(sr[x - 1]) + int(gr[x - 1])
-                    if lv == 0 and solid[mr[x - 1]] != 0:
+                    if (lv == 0) & (solid[mr[x - 1]] != 0):
                         lv = 99
                 rv = 99
                 if x + 1 < W:
                     rv = int(sr[x + 1]) + int(gr[x + 1])
-                    if rv == 0 and solid[mr[x + 1]] != 0:
+                    if (rv == 0) & (solid[mr[x + 1]] != 0):
                         rv = 99
                 if t - lv < 2 and t - rv < 2:
                     # Plateau transfer (module doc).  The scan stops at a solid, at a cell

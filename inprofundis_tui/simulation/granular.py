@@ -111,11 +111,17 @@ def granular_tick(cells, solid, falls, seed, tick, hits, out, wm, wl, wg, seen, 
         # (as a branch-free compaction: the words holding sand or boulders, in order; the word
         # loop below visits only these -- nothing enters row y while it is scanned)
         nocc = 0
-        for k in range(nwords):
-            v = m64[k]
-            occ[nocc] = k
-            hit = (~((v ^ PAT_SAND) + _NIB) | ~((v ^ PAT_BOULDER) + _NIB)) & _BIT4
-            nocc += 1 if hit != 0 else 0
+        for ob in range(0, nwords, 32):  # 32 words a block: a bit mask, then its set bits
+            oe = ob + 32 if ob + 32 < nwords else nwords
+            obits = 0
+            for k in range(ob, oe):
+                v = m64[k]
+                hit = (~((v ^ PAT_SAND) + _NIB) | ~((v ^ PAT_BOULDER) + _NIB)) & _BIT4
+                obits |= (1 if hit != 0 else 0) << (k - ob)
+            while obits != 0:
+                occ[nocc] = ob + trailing_zeros(obits)
+                nocc += 1
+                obits &= obits - 1
         tailf = 0
         for xx in range(nwords * 8, W):
             tailf |= falls[mr[xx]]
@@ -155,6 +161,7 @@ def granular_tick(cells, solid, falls, seed, tick, hits, out, wm, wl, wg, seen, 
                 m = int(mr[x])
                 fk = int(falls[m])
                 f = int(fr[x])
+                tm = timer[y, x]  # read early: a move carries it, and its miss overlaps the rule
                 tx = -1
                 if has_below:
                     mb = int(mat[y + 1, x])
@@ -204,7 +211,7 @@ def granular_tick(cells, solid, falls, seed, tick, hits, out, wm, wl, wg, seen, 
                 mr[x] = AIR
                 fr[x] = int(flags[ty, tx]) & DIR_BITS
                 flags[ty, tx] = (f & ~DIR_BITS) | FALLING
-                timer[ty, tx] = timer[y, x]
+                timer[ty, tx] = tm
                 timer[y, x] = 0
                 writes += 2
                 wrote |= 3

@@ -82,9 +82,16 @@ def growth_tick(cells, seed, tick, grown, wm, wl, seen, base, stats):
         # The whole row first, as a branch-free compaction: the words holding moss, in order
         # (the scan turns only air into PENDING, so the list stays true).
         nocc = 0
-        for k in range(nwr):
-            occ[nocc] = k
-            nocc += 1 if (~((m64[k] ^ MOSS_WORD) + NIB) & BIT4) != 0 else 0
+        for ob in range(0, nwr, 32):  # 32 words a block: a bit mask, then its set bits
+            oe = ob + 32 if ob + 32 < nwr else nwr
+            obits = 0
+            for k in range(ob, oe):
+                hit = (~((m64[k] ^ MOSS_WORD) + NIB) & BIT4)
+                obits |= (1 if hit != 0 else 0) << (k - ob)
+            if obits != 0:  # (its set bits, branch-free: a sparse pass's rows hold few)
+                for p in range(oe - ob):
+                    occ[nocc] = ob + p
+                    nocc += (obits >> p) & 1
         for x in range(nwr * 8, W):
             if cells[L_MAT, y, x] == MOSS:
                 occ[nocc] = nwr

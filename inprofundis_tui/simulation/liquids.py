@@ -196,9 +196,15 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
         # below visits only these).  Exact: a word empty now can gain liquid before its turn
         # only by receiving some, which marks every such cell nocalc.
         nocc = 0
-        for k in range(nwords):
-            occ[nocc] = k
-            nocc += 1 if (ww[k] | ow[k] | lw[k]) != 0 else 0
+        for ob in range(0, nwords, 32):  # 32 words a block: a bit mask, then its set bits
+            oe = ob + 32 if ob + 32 < nwords else nwords
+            obits = 0
+            for k in range(ob, oe):
+                obits |= (1 if (ww[k] | ow[k] | lw[k]) != 0 else 0) << (k - ob)
+            while obits != 0:
+                occ[nocc] = ob + trailing_zeros(obits)
+                nocc += 1
+                obits &= obits - 1
         tl = 0
         for xx in range(nwords * 8, W):
             other |= liq[OIL, y, xx] | liq[LAVA, y, xx] | liq[OIL, yb, xx]
@@ -370,7 +376,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                     nlw = int(liq[WATER, y, x - 1])
                     nlo = int(liq[OIL, y, x - 1])
                     nll = int(liq[LAVA, y, x - 1])
-                    lblock = nlw + nlo + nll == 0 and solid[mat[y, x - 1]] != 0
+                    lblock = (nlw + nlo + nll == 0) & (solid[mat[y, x - 1]] != 0)
                 nrw = 0
                 nro = 0
                 nrl = 0
@@ -379,7 +385,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                     nrw = int(liq[WATER, y, x + 1])
                     nro = int(liq[OIL, y, x + 1])
                     nrl = int(liq[LAVA, y, x + 1])
-                    rblock = nrw + nro + nrl == 0 and solid[mat[y, x + 1]] != 0
+                    rblock = (nrw + nro + nrl == 0) & (solid[mat[y, x + 1]] != 0)
 
                 scan_oil = False  # the top surface's plateau scans read a cell with oil
                 for s in range(2, s_low - 1, -1):  # the top first, then S_water, S_lava
