@@ -142,6 +142,7 @@ assert 1 <= VISC_TABLE.min() and VISC_TABLE.max() <= 4  # the wait counter holds
 
 FULL8 = Wk.FULL8
 LOW_BITS = Wk.LOW_BITS
+ROOM = Wk.ROOM  # room below by (its total + 256 if it is solid)
 
 
 def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, base, stats):
@@ -162,6 +163,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
     writes = 0
     for i in range(W):
         mark[i] = 0
+    occ = np.zeros(nw + 1, np.int64)  # a row's words holding liquid (indices)
     stamp = 0
     key = hash_key(seed, tick)
     for y in range(H - 1, -1, -1):
@@ -188,20 +190,35 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
         # (Branch-free, vectorised; the same loop finds a row holding no liquid at all.  On the
         # last row the "below" views alias row y, whose oil counts anyway.)
         other = 0
-        anyl = 0
         for k in range(nwords):
             other |= ow[k] | lw[k] | bow[k]
-            anyl |= ww[k] | ow[k] | lw[k]
+        # The words holding liquid now, in order (a branch-free compaction: the word loop
+        # below visits only these).  Exact: a word empty now can gain liquid before its turn
+        # only by receiving some, which marks every such cell nocalc.
+        nocc = 0
+        for ob in range(0, nwords, 32):  # 32 words a block: a bit mask, then its set bits
+            oe = ob + 32 if ob + 32 < nwords else nwords
+            obits = 0
+            for k in range(ob, oe):
+                obits |= (1 if (ww[k] | ow[k] | lw[k]) != 0 else 0) << (k - ob)
+            while obits != 0:
+                occ[nocc] = ob + trailing_zeros(obits)
+                nocc += 1
+                obits &= obits - 1
+        tl = 0
         for xx in range(nwords * 8, W):
             other |= liq[OIL, y, xx] | liq[LAVA, y, xx] | liq[OIL, yb, xx]
-            anyl |= liq[WATER, y, xx] | liq[OIL, y, xx] | liq[LAVA, y, xx]
-        if anyl == 0:
+            tl |= liq[WATER, y, xx] | liq[OIL, y, xx] | liq[LAVA, y, xx]
+        if tl != 0:
+            occ[nocc] = nwords
+            nocc += 1
+        if nocc == 0:
             continue  # no liquid in the row: nothing to do
         s_low = 2 if other == 0 else 0  # the lowest surface evaluated
         wrote = 0  # bit 0: row y written, bit 1: row y + 1, bit 2: decided on a mark
         rtl = ((y + tick) & 1) == 1
-        for wi in range(nw):
-            wj = nw - 1 - wi if rtl else wi
+        for wi in range(nocc):
+            wj = occ[nocc - 1 - wi] if rtl else occ[wi]
             x0 = 8 * wj
             x1 = x0 + 8 if x0 + 8 < W else W
             if x1 - x0 == 8:
@@ -271,37 +288,41 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                     bo = int(liq[OIL, yb, x])
                     bl = int(liq[LAVA, yb, x])
                     bt = bw + bo + bl
-                    if bt < CAP and (bt > 0 or solid[mat[yb, x]] == 0):
-                        room = CAP - bt
+                    # Room below from a table (an open cell takes CAP - bt, a solid empty one
+                    # nothing), not a branch; what falls is min'd branch-free, heaviest first:
+                    # all of it when it fits (t <= room), else lava, then water, then oil
+                    # up to the room.
+                    sbl = int(solid[mat[yb, x]] != 0)
+                    room = int(ROOM[(bt + (sbl << 8)) & 511])
+                    if room > 0:
                         writes += 1
                         wrote |= 3
-                        if t <= room:
-                            liq[WATER, yb, x] = bw + cw
-                            liq[OIL, yb, x] = bo + co
-                            liq[LAVA, yb, x] = bl + cl
-                            if bt == 0:
-                                flags[yb, x] = f  # a falling body keeps its flow direction
-                            liq[WATER, y, x] = 0
-                            liq[OIL, y, x] = 0
-                            liq[LAVA, y, x] = 0
-                            flags[y, x] = 0  # an empty cell carries no flags
-                            continue
-                        ml = cl if cl < room else room
-                        mw = cw if cw < room - ml else room - ml
-                        mo = room - ml - mw  # t > room: the oil fills what is left
+                        dm = cl - room
+                        ml = room + (dm & (dm >> 63))  # min(cl, room)
+                        r2 = room - ml
+                        dm = cw - r2
+                        mw = r2 + (dm & (dm >> 63))
+                        r3 = r2 - mw
+                        dm = co - r3
+                        mo = r3 + (dm & (dm >> 63))
                         cl -= ml
                         cw -= mw
                         co -= mo
-                        bl += ml
-                        bw += mw
-                        bo += mo
-                        t -= room
-                        liq[WATER, yb, x] = bw
-                        liq[OIL, yb, x] = bo
-                        liq[LAVA, yb, x] = bl
+                        t -= ml + mw + mo
+                        liq[WATER, yb, x] = bw + mw
+                        liq[OIL, yb, x] = bo + mo
+                        liq[LAVA, yb, x] = bl + ml
                         liq[WATER, y, x] = cw
                         liq[OIL, y, x] = co
                         liq[LAVA, y, x] = cl
+                        if t == 0:  # fell whole
+                            if bt == 0:
+                                flags[yb, x] = f  # a falling body keeps its flow direction
+                            flags[y, x] = 0  # an empty cell carries no flags
+                            continue
+                        bl += ml
+                        bw += mw
+                        bo += mo
                         bt = CAP
                     if bt == CAP and mark[x] == stamp - 1:
                         # No exchange with a cell that received liquid this tick: a decision
@@ -355,7 +376,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                     nlw = int(liq[WATER, y, x - 1])
                     nlo = int(liq[OIL, y, x - 1])
                     nll = int(liq[LAVA, y, x - 1])
-                    lblock = nlw + nlo + nll == 0 and solid[mat[y, x - 1]] != 0
+                    lblock = (nlw + nlo + nll == 0) & (solid[mat[y, x - 1]] != 0)
                 nrw = 0
                 nro = 0
                 nrl = 0
@@ -364,7 +385,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                     nrw = int(liq[WATER, y, x + 1])
                     nro = int(liq[OIL, y, x + 1])
                     nrl = int(liq[LAVA, y, x + 1])
-                    rblock = nrw + nro + nrl == 0 and solid[mat[y, x + 1]] != 0
+                    rblock = (nrw + nro + nrl == 0) & (solid[mat[y, x + 1]] != 0)
 
                 scan_oil = False  # the top surface's plateau scans read a cell with oil
                 for s in range(2, s_low - 1, -1):  # the top first, then S_water, S_lava

@@ -69,7 +69,9 @@ from inprofundis_tui.simulation.pressure import BEST_ROWS, RUN_ROWS
 from inprofundis_tui.simulation.pressure import EVERY as P_EVERY
 from inprofundis_tui.simulation.pressure import UNITS as P_UNITS
 from inprofundis_tui.simulation.pressure import changed_correction_jit as changed_correction
+from inprofundis_tui.simulation.pressure import copy_bytes_jit as copy_bytes
 from inprofundis_tui.simulation.pressure import pressure_pass_jit as pressure_pass
+from inprofundis_tui.simulation.pressure import open_bits_jit as open_bits
 from inprofundis_tui.simulation.pressure import open_mask_jit as open_mask
 from inprofundis_tui.simulation.pressure import pass_fresh_jit as pass_fresh
 from inprofundis_tui.simulation.pressure import same_bytes_jit as same_bytes
@@ -585,6 +587,7 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
     runs = np.empty((RUN_ROWS, cap), np.int64)
     best = np.empty((BEST_ROWS, cap), np.int64)
     plog = np.empty((5, 2 * cap), np.int64)
+    obits = np.empty((1, 1), np.int64)  # the open mask as bit rows, made with the scratch
     pmark = psave[3]  # all zero between passes (changed_correction clears what a pass set)
     seg_seen = np.full((H, segstate.shape[2]), -1, np.int64)  # no previous pass: all written
     allocated = False
@@ -592,7 +595,7 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
     certified = False
     if use_pressure:
         if pvalid[1] == 0 or not same_bytes(psave[1], mat):
-            psave[1, :, :] = mat  # new or edited rock: a new open mask, no certificate
+            copy_bytes(psave[1], mat)  # new or edited rock: a new open mask, no certificate
             open_mask(mat, solid, psave[2])
             pvalid[1] = 1
             pvalid[0] = 0
@@ -610,16 +613,18 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
                 runs = np.empty((RUN_ROWS, cap), np.int64)
                 best = np.empty((BEST_ROWS, cap), np.int64)
                 plog = np.empty((5, 2 * cap), np.int64)
+                obits = np.empty((H + 2, (W + 31) >> 5), np.int64)
+                open_bits(psave[2], obits)  # (the rock does not change during the call)
             if tw != quiet_at:  # skipped exactly: nothing it reads was written since
-                nlog = pressure_pass(psave[2], water, flags, segstate, runs, best, plog, pmark,
-                                     p_units, seg_seen)
+                nlog = pressure_pass(psave[2], obits, water, flags, segstate, runs, best, plog,
+                                     pmark, p_units, seg_seen)
                 while nlog < 0:  # more runs than room: grow (nothing was written) and redo
                     cap *= 2
                     runs = np.empty((RUN_ROWS, cap), np.int64)
                     best = np.empty((BEST_ROWS, cap), np.int64)
                     plog = np.empty((5, 2 * cap), np.int64)
-                    nlog = pressure_pass(psave[2], water, flags, segstate, runs, best, plog,
-                                         pmark, p_units, seg_seen)
+                    nlog = pressure_pass(psave[2], obits, water, flags, segstate, runs, best,
+                                         plog, pmark, p_units, seg_seen)
                 if nlog == 0:
                     quiet_at = tw
         if rules == RULES_CLASSIC:
@@ -637,7 +642,7 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
         tw = total_writes(segstate)
         if quiet_at == tw:  # the final world is one a pass moved nothing on
             if not (certified and tw == 0):
-                psave[0, :, :] = water
+                copy_bytes(psave[0], water)
             pvalid[0] = 1
         else:
             pvalid[0] = 0
@@ -718,6 +723,8 @@ def python_ticks(with_params=False):
         total_writes=P.total_writes,
         same_bytes=P.same_bytes,
         open_mask=P.open_mask,
+        open_bits=P.open_bits,
+        copy_bytes=P.copy_bytes_py,
     )
     if with_params:
         return with_py
@@ -766,7 +773,7 @@ def pressure_pre_kept(mat, water, flags, solid, segstate, psave, pvalid):
     H = water.shape[0]
     W = water.shape[1]
     if pvalid[1] == 0 or not same_bytes(psave[1], mat):
-        psave[1, :, :] = mat
+        copy_bytes(psave[1], mat)
         open_mask(mat, solid, psave[2])
         pvalid[1] = 1
         pvalid[0] = 0
@@ -782,11 +789,12 @@ def pressure_pre_kept(mat, water, flags, solid, segstate, psave, pvalid):
             best = np.empty((BEST_ROWS, cap), np.int64)
             plog = np.empty((5, 2 * cap), np.int64)
             seg_seen = np.full((H, segstate.shape[2]), -1, np.int64)
-            nlog = pressure_pass(psave[2], water, flags, segstate, runs, best, plog, pmark,
-                                 P_UNITS, seg_seen)
+            nobits = np.empty((1, 1), np.int64)  # (the pass makes the open bits it reads)
+            nlog = pressure_pass(psave[2], nobits, water, flags, segstate, runs, best, plog,
+                                 pmark, P_UNITS, seg_seen)
             cap *= 2
         if nlog == 0:
-            psave[0, :, :] = water  # a quiet pass saw exactly this water
+            copy_bytes(psave[0], water)  # a quiet pass saw exactly this water
             pvalid[0] = 1
         else:
             pvalid[0] = 0
@@ -855,7 +863,7 @@ def pressure_pre_function(engine):
             pressure_pre_kept, "pressure_pre_kept_py",
             pressure_pass=rebind(P.pressure_pass, "pressure_pass_py",
                                  trailing_zeros=hashing.trailing_zeros64),
-            open_mask=P.open_mask, same_bytes=P.same_bytes,
+            open_mask=P.open_mask, same_bytes=P.same_bytes, copy_bytes=P.copy_bytes_py,
         ))
     return _PY_PRE[0]
 
