@@ -48,7 +48,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from inprofundis_tui.core import hashing
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.simulation import rowsleep as RS
 from inprofundis_tui.simulation.hashjit import (
@@ -57,8 +56,6 @@ from inprofundis_tui.simulation.hashjit import (
     hash_cell,
     hash_key,
     hash_purpose,
-    leading_zeros,
-    trailing_zeros,
 )
 from inprofundis_tui.simulation.jitconfig import kernel, rebind
 
@@ -76,8 +73,10 @@ LOW_BITS = 0x0101010101010101
 assert 0 < CONDENSE_CHANCE <= 128
 LOW4 = 0x01010101
 HIGH4 = 0x80808080
-MASK32 = 0xFFFFFFFF
 CHANCE4 = CONDENSE_CHANCE * LOW4
+#: (bits 0, 8, 16, 24) * PACK4 puts them at bits 21-24, no two terms meeting (< 2**46).
+PACK4 = 1 | (1 << 7) | (1 << 14) | (1 << 21)
+IDX = 0x7FFFFFFF  # (worlds hold < 2**31 cells)
 
 
 def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger, wm, wl, wg,
@@ -94,12 +93,25 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger,
     H = steam.shape[0]
     W = steam.shape[1]
     nwords = W >> 3
-    nwall = (W + 7) >> 3
+    tail0 = nwords * 8  # the first cell after the row's whole words
     key = hash_key(seed, tick)
     writes = 0
     for i in range(W):
         mark[i] = 0
-    occ = np.zeros(nwall + 1, np.int64)  # a row's words holding gas (indices)
+    occ = np.zeros(nwords + 1, np.int64)  # a row's words holding gas (indices)
+    cx = np.zeros(W + 8, np.int64)  # a row's cells holding gas, left to right
+    sx = np.zeros(W + 8, np.int64)  # a row's cells holding steam, left to right
+    rl = np.zeros(W + 8, np.int64)  # the roll masks of sx's cells
+    cm = np.zeros(W, np.int64)  # the roll mask of each cell of sx (others: stale, unread)
+    # Flat views: cell (y, x) is y * W + x (fewer arrays in the hot loop -- each array's
+    # pointer and size spill out of registers -- and no row views to make a row), indices
+    # masked with IDX where numba would otherwise emit negative-index wraparound code.
+    sf = steam.reshape(H * W)
+    gf = gas.reshape(H * W)
+    mf = mat.reshape(H * W)
+    wf = water.reshape(H * W)
+    of = oil.reshape(H * W)
+    lf = lava.reshape(H * W)
     stamp = 0
     for y in range(H):
         stamp += 1
@@ -110,248 +122,245 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger,
                 not has_above or (sy > wm[y - 1] and sy > wg[y - 1])):
             continue  # asleep: nothing it reads was written since it last did nothing
         seen[y] = now
-        ya = y - 1 if has_above else y  # row views above alias row y on the top row,
-        sr = steam[y]  # where has_above guards every use
-        gr = gas[y]
-        mr = mat[y]
-        sa = steam[ya]
-        ga = gas[ya]
-        ma = mat[ya]
-        wr = water[y]
-        orow = oil[y]
-        lr = lava[y]
-        s64 = steam[y, : nwords * 8].view(np.int64)
-        g64 = gas[y, : nwords * 8].view(np.int64)
-        # The whole row first, branch-free (vectorised): no gas at all -> nothing to do.
-        # (as a branch-free compaction: the words holding gas now, in order; the word loop
-        # below visits only these -- a word empty now gains gas before its turn only sideways,
-        # which marks its cells nocalc)
+        r0 = (y * W) & IDX  # row y in the flat views
+        ra = ((y - 1) * W if has_above else r0) & IDX  # the row above (row y on the top
+        # row, where has_above guards every use)
+        s64 = steam[y, :tail0].view(np.int64)
+        g64 = gas[y, :tail0].view(np.int64)
+        # The cells to visit, as lists made branch-free (compactions: each candidate is
+        # written, the count advances by its test).  First the words holding gas, then their
+        # cells holding gas (cx) and those holding steam (sx), left to right.  They are exactly
+        # the cells a full scan would process: a cell of this row gains gas before its turn
+        # only sideways, which marks it nocalc, and loses gas only at its own turn.
         nocc = 0
-        for ob in range(0, nwords, 32):  # 32 words a block: a bit mask, then its set bits
-            oe = ob + 32 if ob + 32 < nwords else nwords
-            obits = 0
-            for k in range(ob, oe):
-                obits |= (1 if (s64[k] | g64[k]) != 0 else 0) << (k - ob)
-            while obits != 0:
-                occ[nocc] = ob + trailing_zeros(obits)
-                nocc += 1
-                obits &= obits - 1
-        acc = 0
-        for xx in range(nwords * 8, W):
-            acc |= sr[xx] | gr[xx]
-        if acc != 0:
-            occ[nocc] = nwords
-            nocc += 1
-        if nocc == 0:
+        for k in range(nwords):
+            occ[nocc & IDX] = k
+            nocc += 1 if (s64[k] | g64[k]) != 0 else 0
+        ncl = 0
+        nsl = 0
+        for i in range(nocc):
+            k = occ[i] & IDX
+            x0 = 8 * k
+            sv = int(s64[k])
+            # bit j: cell x0 + j holds steam (gas); amounts <= 8 fold into bit 0 of their
+            # byte, then the eight bytes' bits 0 into bits 0-7 (right shifts only: no int64
+            # product wraps, so uncompiled runs have nothing to warn of)
+            sb = sv | (sv >> 1)
+            sb = (sb | (sb >> 2)) & LOW_BITS
+            sb = sb | (sb >> 7)
+            sb = sb | (sb >> 14)
+            sb = (sb | (sb >> 28)) & 0xFF
+            gv = int(g64[k])
+            gb = gv | (gv >> 1)
+            gb = (gb | (gb >> 2)) & LOW_BITS
+            gb = gb | (gb >> 7)
+            gb = gb | (gb >> 14)
+            gb = ((gb | (gb >> 28)) & 0xFF) | sb
+            for j in range(8):
+                cx[ncl & IDX] = x0 + j
+                ncl += (gb >> j) & 1
+                sx[nsl & IDX] = x0 + j
+                nsl += (sb >> j) & 1
+        for x in range(tail0, W):
+            cx[ncl & IDX] = x
+            ncl += 1 if (sf[r0 + x] | gf[r0 + x]) != 0 else 0
+            sx[nsl & IDX] = x
+            nsl += 1 if sf[r0 + x] != 0 else 0
+        if ncl == 0:
             continue
+        # -- 1. the condensation rolls of every steam cell, before the scan and branch-free
+        # (the hash is the bulk of the work; a loop of nothing else runs several cells at
+        # once).  Bit k of a cell's mask: unit k's roll is under the chance -- units 0-3 roll
+        # the bytes of one hash, units 4-7 those of another; bit 7 of a byte of ``lt`` is set
+        # iff that byte < the chance, and PACK4 gathers the four bits 7 into bits 0-3.  A cell
+        # rolls only at its own turn (or never, if nocalc), with the steam it held when the
+        # row began -- the steam its turn sees -- so the mask is the rule's draw exactly.
+        for i in range(nsl):
+            x = sx[i] & IDX
+            hc = hash_cell(key, x, y)
+            lo = hash_purpose(hc, PURPOSE_CONDENSE)
+            hi = hash_purpose(hc, PURPOSE_CONDENSE_MORE)
+            ltl = (~(((lo | HIGH4) - CHANCE4) | lo) & HIGH4) >> 7
+            lth = (~(((hi | HIGH4) - CHANCE4) | hi) & HIGH4) >> 7
+            rl[i] = (((ltl * PACK4) >> 21) & 15) | ((((lth * PACK4) >> 21) & 15) << 4)
+        for i in range(nsl):
+            cm[sx[i] & IDX] = rl[i]
         wrote = 0  # bit 0: row y's gases, bit 1: the row above's, bit 2: row y's water
-        rolled = False
+        steamy = 0  # nonzero: a steam cell rolled (its row stays pending)
         rtl = ((y + tick) & 1) == 1
-        for wi in range(nocc):
-            wj = occ[nocc - 1 - wi] if rtl else occ[wi]
-            x0 = 8 * wj
-            x1 = x0 + 8 if x0 + 8 < W else W
-            # Visit only the cells holding gas when the scan reaches their word, in scan order:
-            # exactly the cells a full scan would process, since a cell of this row gains gas
-            # before its turn only sideways, which marks it nocalc.  Pure speed.
-            if wj < nwords:
-                wv = s64[wj] | g64[wj]
-                if wv == 0:
-                    continue  # eight cells without gas
-                # bit 0 of each byte: the cell holds gas (amounts <= 8 fit in bits 0-3)
-                nz = wv | (wv >> 1)
-                nz = nz | (nz >> 2)
-                nz = nz & LOW_BITS
-            else:
-                nz = 0
-                for xx in range(x0, x1):
-                    if sr[xx] != 0 or gr[xx] != 0:
-                        nz = nz | (1 << (8 * (xx - x0)))
-            while nz != 0:
-                if rtl:
-                    bpos = 63 - leading_zeros(nz)
-                    nz = nz ^ (1 << bpos)
-                else:
-                    bpos = trailing_zeros(nz)
-                    nz = nz & (nz - 1)
-                x = x0 + (bpos >> 3)
-                s = int(sr[x])
-                g = int(gr[x])
+        for ii in range(ncl):
+            x = (cx[ncl - 1 - ii] if rtl else cx[ii]) & IDX
+            p = (r0 + x) & IDX  # the cell, and the one above it, in the flat views
+            q = (ra + x) & IDX
+            if mark[x] == stamp:
+                continue  # nocalc: received gas this tick
+            s = int(sf[p])
+            g = int(gf[p])
+            steamy |= s
+            # The units that condense: the rolls of units 0..s-1 under the chance, as far as
+            # liquid room goes (the cell's liquids are read only then: a steam cell always
+            # rolls, so its row is pending even while the cell has no room -- exact either
+            # way: pending only keeps a row awake).  Units without room wait.
+            hit = int(cm[x]) & ((1 << s) - 1)  # (s == 0: nothing, whatever cm holds)
+            if hit != 0:
+                c = hit - ((hit >> 1) & 0x55)  # the count of set bits
+                c = (c & 0x33) + ((c >> 2) & 0x33)
+                c = (c + (c >> 4)) & 0x0F
+                room = CAP - int(wf[p]) - int(of[p]) - int(lf[p])
+                c = c if c < room else room  # the rest waits for room
+                if c > 0:
+                    s -= c
+                    sf[p] = s
+                    wf[p] = int(wf[p]) + c
+                    ledger[STEAM, 1] += c
+                    ledger[WATER, 0] += c
+                    writes += 1
+                    wrote |= 5
+                    if s + g == 0:
+                        continue
+
+            # -- 2. rise into the cell above, as much as fits, steam first (branch-free:
+            # whether gas rises is as unpredictable as where it is).
+            if has_above:
+                room = (CAP - int(sf[q]) - int(gf[q])) * (1 if solid[mf[q]] == 0 else 0)
+                ms = s if s < room else room
+                mg = g if g < room - ms else room - ms
+                sf[q] = int(sf[q]) + ms
+                gf[q] = int(gf[q]) + mg
+                s -= ms
+                g -= mg
+                sf[p] = s
+                gf[p] = g
+                wrote |= 3 if ms + mg > 0 else 0
                 if s + g == 0:
                     continue
-                if mark[x] == stamp:
-                    continue  # nocalc: received gas this tick
 
-                # -- 1. condensation: one hash byte per steam unit, as far as liquid room goes.
-                # The rolls come first and the cell's liquids are read only when one succeeds
-                # (the room caps what condenses): a steam cell always rolls, so its row is
-                # pending even while the cell has no room (exact either way: pending only
-                # keeps a row awake; such a cell's liquid soon moves or its steam rises).
-                if s > 0:
-                    rolled = True
-                    # Units 0-3 roll the bytes of one hash, units 4-7 those of another;
-                    # the rolls under the chance are counted branch-free, four bytes at a
-                    # time (bit 7 of a byte of ``lt`` is set iff that byte < the chance).
-                    hc = hash_cell(key, x, y)
-                    lo = hash_purpose(hc, PURPOSE_CONDENSE)
-                    hi = hash_purpose(hc, PURPOSE_CONDENSE_MORE)
-                    n = s if s < 4 else 4
-                    lt = ~(((lo | HIGH4) - CHANCE4) | lo) & HIGH4 & ((1 << (8 * n)) - 1)
-                    c = (((lt >> 7) * LOW4) & MASK32) >> 24
-                    n = s - 4 if s > 4 else 0
-                    lt = ~(((hi | HIGH4) - CHANCE4) | hi) & HIGH4 & ((1 << (8 * n)) - 1)
-                    c += (((lt >> 7) * LOW4) & MASK32) >> 24
-                    if c > 0:
-                        room = CAP - int(wr[x]) - int(orow[x]) - int(lr[x])
-                        c = c if c < room else room  # the rest waits for room
-                        if c > 0:
-                            s -= c
-                            sr[x] = s
-                            wr[x] = int(wr[x]) + c
-                            ledger[STEAM, 1] += c
-                            ledger[WATER, 0] += c
-                            writes += 1
-                            wrote |= 5
-                            if s + g == 0:
-                                continue
-
-                # -- 2. rise into the cell above, as much as fits, steam first.
-                if has_above and solid[ma[x]] == 0:
-                    room = CAP - int(sa[x]) - int(ga[x])
-                    if room > 0:
-                        ms = s if s < room else room
-                        mg = g if g < room - ms else room - ms
-                        sa[x] = int(sa[x]) + ms
-                        ga[x] = int(ga[x]) + mg
-                        s -= ms
-                        g -= mg
-                        sr[x] = s
-                        gr[x] = g
-                        wrote |= 3
-                        if s + g == 0:
-                            continue
-
-                # -- 3. capped: spread sideways (open cells only), level-style.
-                t = s + g
-                lv = 99  # 99: blocked (solid or the border)
-                if x > 0:
-                    lv = int(sr[x - 1]) + int(gr[x - 1])
-                    if (lv == 0) & (solid[mr[x - 1]] != 0):
-                        lv = 99
-                rv = 99
-                if x + 1 < W:
-                    rv = int(sr[x + 1]) + int(gr[x + 1])
-                    if (rv == 0) & (solid[mr[x + 1]] != 0):
-                        rv = 99
-                if t - lv < 2 and t - rv < 2:
-                    # Plateau transfer (module doc).  The scan stops at a solid, at a cell
-                    # not at t-1, and at a cell that received gas this tick.
-                    hl = -1
-                    hr = -1
-                    for d in (-1, 1):
-                        if (rv if d == 1 else lv) != t - 1:
-                            continue
-                        hole = -1
-                        k = x + d
-                        while 0 <= k < W:
-                            tk = int(sr[k]) + int(gr[k])
-                            if tk == 0 and solid[mr[k]] != 0:
-                                break
-                            if tk <= t - 2:
-                                hole = k
-                                break
-                            if tk != t - 1:
-                                break
-                            if mark[k] == stamp:
-                                break
-                            if has_above and solid[ma[k]] == 0 and int(sa[k]) + int(ga[k]) < CAP:
-                                hole = k  # uncapped: its gas rises away
-                                break
-                            k += d
-                        if d == 1:
-                            hr = hole
-                        else:
-                            hl = hole
-                    if hl < 0 and hr < 0:
+            # -- 3. capped: spread sideways (open cells only), level-style.
+            t = s + g
+            lv = 99  # 99: blocked (solid or the border)
+            if x > 0:
+                pl = (p - 1) & IDX
+                lv = int(sf[pl]) + int(gf[pl])
+                if (lv == 0) & (solid[mf[pl]] != 0):
+                    lv = 99
+            rv = 99
+            if x + 1 < W:
+                rv = int(sf[p + 1]) + int(gf[p + 1])
+                if (rv == 0) & (solid[mf[p + 1]] != 0):
+                    rv = 99
+            if t - lv < 2 and t - rv < 2:
+                # Plateau transfer (module doc).  The scan stops at a solid, at a cell
+                # not at t-1, and at a cell that received gas this tick.
+                hl = -1
+                hr = -1
+                for d in (-1, 1):
+                    if (rv if d == 1 else lv) != t - 1:
                         continue
-                    if hl >= 0 and hr >= 0:
-                        go_right = (hash_at(key, x, y, PURPOSE_TIE) & 1) == 1
+                    hole = -1
+                    k = x + d
+                    while 0 <= k < W:
+                        pk = (r0 + k) & IDX
+                        qk = (ra + k) & IDX
+                        tk = int(sf[pk]) + int(gf[pk])
+                        if tk == 0 and solid[mf[pk]] != 0:
+                            break
+                        if tk <= t - 2:
+                            hole = k
+                            break
+                        if tk != t - 1:
+                            break
+                        if mark[k & IDX] == stamp:
+                            break
+                        if has_above and solid[mf[qk]] == 0 and int(sf[qk]) + int(gf[qk]) < CAP:
+                            hole = k  # uncapped: its gas rises away
+                            break
+                        k += d
+                    if d == 1:
+                        hr = hole
                     else:
-                        go_right = hr >= 0
-                    h = hr if go_right else hl
-                    if s > 0:
-                        sr[x] = s - 1
-                        sr[h] = int(sr[h]) + 1
-                    else:
-                        gr[x] = g - 1
-                        gr[h] = int(gr[h]) + 1
-                    mark[h] = stamp
-                    wrote |= 1
+                        hl = hole
+                if hl < 0 and hr < 0:
                     continue
-
-                # One unit at a time to the lower side that can take it (gradient >= 2); with
-                # one side only, the count has a closed form: each unit narrows the gap by 2.
-                gl = 0
-                gright = 0
-                cl = t - lv >= 2
-                cr = t - rv >= 2
-                if cl and not cr:
-                    gl = (t - lv) // 2
-                elif cr and not cl:
-                    gright = (t - rv) // 2
+                if hl >= 0 and hr >= 0:
+                    go_right = (hash_at(key, x, y, PURPOSE_TIE) & 1) == 1
                 else:
-                    pref_known = False
-                    pref_right = False
-                    tt = t
-                    a = lv
-                    b = rv
-                    while True:
-                        cl = tt - a >= 2
-                        cr = tt - b >= 2
-                        if cl and cr:
-                            if a < b:
-                                cr = False
-                            elif b < a:
+                    go_right = hr >= 0
+                h = (hr if go_right else hl) & IDX
+                ph = (r0 + h) & IDX
+                if s > 0:
+                    sf[p] = s - 1
+                    sf[ph] = int(sf[ph]) + 1
+                else:
+                    gf[p] = g - 1
+                    gf[ph] = int(gf[ph]) + 1
+                mark[h] = stamp
+                wrote |= 1
+                continue
+
+            # One unit at a time to the lower side that can take it (gradient >= 2); with
+            # one side only, the count has a closed form: each unit narrows the gap by 2.
+            gl = 0
+            gright = 0
+            cl = t - lv >= 2
+            cr = t - rv >= 2
+            if cl and not cr:
+                gl = (t - lv) // 2
+            elif cr and not cl:
+                gright = (t - rv) // 2
+            else:
+                pref_known = False
+                pref_right = False
+                tt = t
+                a = lv
+                b = rv
+                while True:
+                    cl = tt - a >= 2
+                    cr = tt - b >= 2
+                    if cl and cr:
+                        if a < b:
+                            cr = False
+                        elif b < a:
+                            cl = False
+                        else:
+                            if not pref_known:
+                                pref_right = (hash_at(key, x, y, PURPOSE_TIE) & 1) == 1
+                                pref_known = True
+                            if pref_right:
                                 cl = False
                             else:
-                                if not pref_known:
-                                    pref_right = (hash_at(key, x, y, PURPOSE_TIE) & 1) == 1
-                                    pref_known = True
-                                if pref_right:
-                                    cl = False
-                                else:
-                                    cr = False
-                        if cl:
-                            a += 1
-                            gl += 1
-                            tt -= 1
-                        elif cr:
-                            b += 1
-                            gright += 1
-                            tt -= 1
-                        else:
-                            break
-                # Steam first, the left side first.
-                ls = s if s < gl else gl
-                s -= ls
-                lg = gl - ls
-                g -= lg
-                rs = s if s < gright else gright
-                s -= rs
-                rg = gright - rs
-                g -= rg
-                sr[x] = s
-                gr[x] = g
-                if gl > 0:
-                    sr[x - 1] = int(sr[x - 1]) + ls
-                    gr[x - 1] = int(gr[x - 1]) + lg
-                    mark[x - 1] = stamp
-                if gright > 0:
-                    sr[x + 1] = int(sr[x + 1]) + rs
-                    gr[x + 1] = int(gr[x + 1]) + rg
-                    mark[x + 1] = stamp
-                if gl + gright > 0:
-                    wrote |= 1
+                                cr = False
+                    if cl:
+                        a += 1
+                        gl += 1
+                        tt -= 1
+                    elif cr:
+                        b += 1
+                        gright += 1
+                        tt -= 1
+                    else:
+                        break
+            # Steam first, the left side first.
+            ls = s if s < gl else gl
+            s -= ls
+            lg = gl - ls
+            g -= lg
+            rs = s if s < gright else gright
+            s -= rs
+            rg = gright - rs
+            g -= rg
+            sf[p] = s
+            gf[p] = g
+            if gl > 0:
+                pl = (p - 1) & IDX
+                sf[pl] = int(sf[pl]) + ls
+                gf[pl] = int(gf[pl]) + lg
+                mark[(x - 1) & IDX] = stamp
+            if gright > 0:
+                sf[p + 1] = int(sf[p + 1]) + rs
+                gf[p + 1] = int(gf[p + 1]) + rg
+                mark[x + 1] = stamp
+            if gl + gright > 0:
+                wrote |= 1
         if wrote != 0:
             stats[0] += 1
             wg[y] = now
@@ -359,7 +368,7 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger,
                 wg[y - 1] = now
             if (wrote & 4) != 0:
                 wl[y] = now
-        if rolled:
+        if steamy != 0:
             stats[1] += 1
             seen[y] = -1  # a roll that failed may succeed later: keep visiting
     return writes
@@ -369,8 +378,7 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger,
 #: int64 arithmetic becomes float64 (small values: the same numbers either way).
 gas_tick_jit = kernel(rebind(gas_tick, "gas_tick_i64", int=np.int64))
 #: The python engine: the same source, its hash bound to the plain-Python twin.
-gas_tick_py = rebind(gas_tick, "gas_tick_py", **PY_HASH,
-                     leading_zeros=hashing.leading_zeros64, trailing_zeros=hashing.trailing_zeros64)
+gas_tick_py = rebind(gas_tick, "gas_tick_py", **PY_HASH)
 
 
 def run(ctx) -> int:
