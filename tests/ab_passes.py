@@ -109,6 +109,8 @@ def main() -> int:
     ap.add_argument("--height", type=int, default=512)
     ap.add_argument("--ticks", type=int, default=47, help="ticks per repeat (the bench's 47)")
     ap.add_argument("--repeats", type=int, default=3, help="runs of --ticks from the scene")
+    ap.add_argument("--ref-file", action="append", default=[], metavar="PASS=FILE",
+                    help="time FILE as the reference version of PASS instead of REF's module")
     ap.add_argument("--no-check", action="store_true",
                     help="time only (a deliberately inexact variant): the run follows the reference")
     ap.add_argument("--new-file", action="append", default=[], metavar="PASS=FILE",
@@ -124,6 +126,9 @@ def main() -> int:
     tmp = Path(tempfile.gettempdir()) / "ab_passes"
     new = {n: importlib.import_module(f"inprofundis_tui.simulation.{n}") for n in names}
     ref = {n: load_ref(n, a.ref, tmp) for n in names}
+    for spec in a.ref_file:
+        n, f = spec.split("=", 1)
+        ref[n] = load_ref(n, "", tmp, "ref", Path(f).read_text())
     for spec in a.new_file:
         n, f = spec.split("=", 1)
         new[n] = load_ref(n, "", tmp, "new", Path(f).read_text())

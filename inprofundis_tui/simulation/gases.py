@@ -129,7 +129,7 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger,
         g64 = gas[y, :tail0].view(np.int64)
         # The cells to visit, as lists made branch-free (compactions: each candidate is
         # written, the count advances by its test).  First the words holding gas, then their
-        # cells holding gas (cx) and those holding steam (sx), left to right.  They are exactly
+        # cells holding gas (cx), then those of cx holding steam (sx), left to right.  They are exactly
         # the cells a full scan would process: a cell of this row gains gas before its turn
         # only sideways, which marks it nocalc, and loses gas only at its own turn.
         nocc = 0
@@ -141,36 +141,31 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger,
         for i in range(nocc):
             k = occ[i] & IDX
             x0 = 8 * k
-            sv = int(s64[k])
-            # bit j: cell x0 + j holds steam (gas); amounts <= 8 fold into bit 0 of their
-            # byte, then the eight bytes' bits 0 into bits 0-7 (right shifts only: no int64
-            # product wraps, so uncompiled runs have nothing to warn of)
-            sb = sv | (sv >> 1)
-            sb = (sb | (sb >> 2)) & LOW_BITS
-            sb = sb | (sb >> 7)
-            sb = sb | (sb >> 14)
-            sb = (sb | (sb >> 28)) & 0xFF
-            gv = int(g64[k])
-            gb = gv | (gv >> 1)
+            # bit j: cell x0 + j holds gas; amounts <= 8 fold into bit 0 of their byte, then
+            # the eight bytes' bits 0 into bits 0-7 (right shifts only: no int64 product
+            # wraps, so uncompiled runs have nothing to warn of)
+            wv = int(s64[k] | g64[k])
+            gb = wv | (wv >> 1)
             gb = (gb | (gb >> 2)) & LOW_BITS
             gb = gb | (gb >> 7)
             gb = gb | (gb >> 14)
-            gb = ((gb | (gb >> 28)) & 0xFF) | sb
+            gb = (gb | (gb >> 28)) & 0xFF
             for j in range(8):
                 cx[ncl & IDX] = x0 + j
                 ncl += (gb >> j) & 1
-                sx[nsl & IDX] = x0 + j
-                nsl += (sb >> j) & 1
         for x in range(tail0, W):
             cx[ncl & IDX] = x
             ncl += 1 if (sf[r0 + x] | gf[r0 + x]) != 0 else 0
+        for i in range(ncl):
+            x = cx[i] & IDX
             sx[nsl & IDX] = x
-            nsl += 1 if sf[r0 + x] != 0 else 0
+            nsl += 1 if sf[(r0 + x) & IDX] != 0 else 0
         if ncl == 0:
             continue
-        # -- 1. the condensation rolls of every steam cell, before the scan and branch-free
-        # (the hash is the bulk of the work; a loop of nothing else runs several cells at
-        # once).  Bit k of a cell's mask: unit k's roll is under the chance -- units 0-3 roll
+        # -- 1. the condensation rolls of every steam cell, before the scan, in a loop of
+        # nothing else (no branch between the cells' hashes: their rounds overlap in the
+        # core, where the scan's unpredictable branches kept them apart; the hash was a third
+        # of the pass).  Bit k of a cell's mask: unit k's roll is under the chance -- units 0-3 roll
         # the bytes of one hash, units 4-7 those of another; bit 7 of a byte of ``lt`` is set
         # iff that byte < the chance, and PACK4 gathers the four bits 7 into bits 0-3.  A cell
         # rolls only at its own turn (or never, if nocalc), with the steam it held when the
@@ -219,21 +214,21 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger,
                     if s + g == 0:
                         continue
 
-            # -- 2. rise into the cell above, as much as fits, steam first (branch-free:
-            # whether gas rises is as unpredictable as where it is).
-            if has_above:
-                room = (CAP - int(sf[q]) - int(gf[q])) * (1 if solid[mf[q]] == 0 else 0)
-                ms = s if s < room else room
-                mg = g if g < room - ms else room - ms
-                sf[q] = int(sf[q]) + ms
-                gf[q] = int(gf[q]) + mg
-                s -= ms
-                g -= mg
-                sf[p] = s
-                gf[p] = g
-                wrote |= 3 if ms + mg > 0 else 0
-                if s + g == 0:
-                    continue
+            # -- 2. rise into the cell above, as much as fits, steam first.
+            if has_above and solid[mf[q]] == 0:
+                room = CAP - int(sf[q]) - int(gf[q])
+                if room > 0:
+                    ms = s if s < room else room
+                    mg = g if g < room - ms else room - ms
+                    sf[q] = int(sf[q]) + ms
+                    gf[q] = int(gf[q]) + mg
+                    s -= ms
+                    g -= mg
+                    sf[p] = s
+                    gf[p] = g
+                    wrote |= 3
+                    if s + g == 0:
+                        continue
 
             # -- 3. capped: spread sideways (open cells only), level-style.
             t = s + g
