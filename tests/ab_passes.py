@@ -112,7 +112,8 @@ def main() -> int:
     ap.add_argument("--ref-file", action="append", default=[], metavar="PASS=FILE",
                     help="time FILE as the reference version of PASS instead of REF's module")
     ap.add_argument("--no-check", action="store_true",
-                    help="time only (a deliberately inexact variant): the run follows the reference")
+                    help="time only (a deliberately inexact variant): the run follows the "
+                         "reference")
     ap.add_argument("--new-file", action="append", default=[], metavar="PASS=FILE",
                     help="time FILE as the new version of PASS instead of this tree's module")
     a = ap.parse_args()

@@ -46,7 +46,8 @@ def random_world(rng, w: int, h: int, steam_share: float, wet: bool) -> World:
     world.mat[(roll >= 0.18) & (roll < 0.2)] = M.MOSS
     open_ = ~world.solid
     tot = np.where(open_ & (rng.random((h, w)) < 0.6), rng.integers(1, 9, (h, w)), 0)
-    steam = np.where(rng.random((h, w)) < steam_share, tot, (rng.random((h, w)) * (tot + 1)).astype(int))
+    part = (rng.random((h, w)) * (tot + 1)).astype(int)
+    steam = np.where(rng.random((h, w)) < steam_share, tot, part)
     world.steam[:] = np.minimum(steam, tot)
     world.gas[:] = tot - world.steam
     if wet:
@@ -74,7 +75,8 @@ def run_against_reference(world: World, ticks: int, fn, engine: str) -> None:
         world.tick += 1
         naive.gas_tick(ref, ledger)
         where = np.argwhere(world.cells != ref.array())
-        assert where.size == 0, f"{engine} tick {t}: first difference (layer, y, x) {where[0].tolist()}"
+        assert where.size == 0, (f"{engine} tick {t}: first difference (layer, y, x) "
+                                 f"{where[0].tolist()}")
         assert led.tolist() == ledger, f"{engine} tick {t}"
 
 

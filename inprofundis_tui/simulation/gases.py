@@ -42,6 +42,26 @@ solids only ever push gas up, and liquids never touch it, so the argument holds 
 
 Returned value: the number of writes to the liquid layers (condensation), which wakes the
 water kernel; gas moves write no liquid.
+
+How the scan is made (pure speed, bit-identical; ``tests/test_gases_scan.py`` checks it against
+the naive reference).  Each awake row first makes, branch-free, the list of its words holding
+gas, of its cells holding gas and of those holding steam; then draws every steam cell's
+condensation rolls in a loop of its own (a mask of the units whose byte is under the chance:
+the hash, four mixing rounds a cell, cost a third of the pass when drawn in the scan
+between its unpredictable branches); then visits the listed cells in scan order.  Flat
+views with masked indices (as in ``water.py``).  Measured on the bench's "cave with every
+material, flowing" at 1024x512 (``bench.scenes.with_every_material``: ~36-40k gas cells and
+~21k steam cells a tick, every row awake), in one process against the previous kernel on the
+same states, interleaved, medians of 3 x 47 ticks (``python tests/ab_passes.py --passes
+gases,granular,fire,growth --rules level --repeats 3``, load average 3.8 on 2 cores):
+level 1.62 -> 1.18 ms a tick (1.38x), pressure 1.53 -> 1.12 ms (1.37x).  Of the 1.07 ms
+left (level, the same way with parts cut out): 0.46 the lists and rolls (of which ~0.13 the
+word scan, ~0.15 the hash), 0.05 visiting, 0.27 condensing and rising, 0.3 spreading.  Tried
+and dropped, measured: a branch-free rise (4-5% slower than the branches), both lists made
+from the words (7% slower than deriving the steam list from the gas list), rows' words
+read from one view of the layer (no gain), the hash's first round made once a column a tick
+(8% slower), the rolls stored straight into the per-cell masks (10% slower than a list, then
+a scatter).
 """
 
 from __future__ import annotations
@@ -129,9 +149,10 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger,
         g64 = gas[y, :tail0].view(np.int64)
         # The cells to visit, as lists made branch-free (compactions: each candidate is
         # written, the count advances by its test).  First the words holding gas, then their
-        # cells holding gas (cx), then those of cx holding steam (sx), left to right.  They are exactly
-        # the cells a full scan would process: a cell of this row gains gas before its turn
-        # only sideways, which marks it nocalc, and loses gas only at its own turn.
+        # cells holding gas (cx), then those of cx holding steam (sx), left to right.  They
+        # are exactly the cells a full scan would process: a cell of this row gains gas
+        # before its turn only sideways, which marks it nocalc, and loses gas only at its
+        # own turn.
         nocc = 0
         for k in range(nwords):
             occ[nocc & IDX] = k
@@ -163,11 +184,11 @@ def gas_tick(mat, steam, gas, water, oil, lava, solid, seed, tick, mark, ledger,
         if ncl == 0:
             continue
         # -- 1. the condensation rolls of every steam cell, before the scan, in a loop of
-        # nothing else (no branch between the cells' hashes: their rounds overlap in the
-        # core, where the scan's unpredictable branches kept them apart; the hash was a third
-        # of the pass).  Bit k of a cell's mask: unit k's roll is under the chance -- units 0-3 roll
-        # the bytes of one hash, units 4-7 those of another; bit 7 of a byte of ``lt`` is set
-        # iff that byte < the chance, and PACK4 gathers the four bits 7 into bits 0-3.  A cell
+        # nothing else (no branch between the cells' hashes; drawn in the scan, between its
+        # unpredictable branches, the hash cost a third of the pass).  Bit k of a cell's
+        # mask: unit k's roll is under the chance -- units 0-3 roll the bytes of one hash,
+        # units 4-7 those of another; bit 7 of a byte of ``lt`` is set iff that byte < the
+        # chance, and PACK4 gathers the four bits 7 into bits 0-3.  A cell
         # rolls only at its own turn (or never, if nocalc), with the steam it held when the
         # row began -- the steam its turn sees -- so the mask is the rule's draw exactly.
         for i in range(nsl):
