@@ -235,3 +235,22 @@ def test_sim_threads_json(cli, tmp_path):
     rc, out, err = cli("sim", path, "--ticks", "3", "--rules", "classic")
     s = json.loads(out)
     assert rc == 0 and s["threads_used"] == min(s["threads"], 3)  # default: every core
+
+
+def test_the_sandbox_runner_steps_its_batches_on_threads(monkeypatch):
+    """``play``/``sandbox --threads`` reach the runner's simulator: a batch of ticks of a
+    water-only world under the level rules runs on two threads, with one thread's results."""
+    from inprofundis_tui.game.clock import SimRunner
+
+    monkeypatch.setattr(Simulator, "thread_min_cells", 0)
+    monkeypatch.setattr(Simulator, "thread_quiet", 0)
+    base = flowing_cave(96, 48, seed=5)
+    runs = []
+    for n in (1, 2):
+        r = SimRunner(base.copy(), rules="level", threaded=False, region="off", partial="off",
+                      threads=n)
+        r.step_now(12)
+        runs.append(r)
+    assert runs[0].sim.threads_used == 1 and runs[1].sim.threads_used == 2
+    assert runs[1].world.same_cells(runs[0].world)
+    assert runs[1].last_changed == runs[0].last_changed

@@ -59,6 +59,10 @@ def add_common(p) -> None:
                    help="ticks per second at start (default 30)")
     p.add_argument("--rules", default=None, help="ruleset (default: the most accurate)")
     p.add_argument("--paused", action="store_true", help="start with the simulation paused")
+    p.add_argument("--threads", type=nonneg_int("--threads"), default=None,
+                   help="simulation threads (SPEC 10; default: every core; same results for "
+                        "every N): the sandbox runs batches of ticks of big water-only worlds "
+                        "under the classic and level rules on them")
     # `inprofundis` with no arguments opens the title screen (cli/main.py passes this).
     p.add_argument("--title", action="store_true", help=argparse.SUPPRESS)
 
@@ -74,6 +78,9 @@ def build_options(args, environ=None, mode: str = "game"):
     if not 1 <= fps <= MAX_FPS:
         raise CliError(f"--fps must be between 1 and {MAX_FPS}, got {fps}")
     rate = args.rate if args.rate is not None else DEFAULT_RATE
+    threads = getattr(args, "threads", None)
+    if threads is not None and threads < 1:
+        raise CliError(f"--threads must be at least 1, got {threads}")
     if not 1 <= rate <= MAX_RATE:
         raise CliError(f"--rate must be between 1 and {MAX_RATE}, got {rate}")
     if args.rules is not None:
@@ -91,6 +98,7 @@ def build_options(args, environ=None, mode: str = "game"):
         rules=args.rules,
         rate=rate,
         fps=fps,
+        threads=threads,
         cave_size=args.size or DEFAULT_CAVE,
         keymap=user_keys,
         paused=args.paused,

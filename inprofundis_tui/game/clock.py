@@ -94,6 +94,7 @@ class SimRunner:
         clock=time.monotonic,
         region: str = "auto",
         partial: str = "auto",
+        threads: int = 1,
     ):
         if region not in REGION_MODES:
             raise ValueError(f"unknown region mode {region!r} (choose from {', '.join(REGION_MODES)})")
@@ -101,7 +102,8 @@ class SimRunner:
             raise ValueError(f"unknown partial mode {partial!r} (choose from "
                              f"{', '.join(PARTIAL_MODES)})")
         self.world = world
-        self.sim = Simulator(world, rules=rules or DEFAULT_RULES, engine=engine)
+        # threads: what a batch of several ticks may use (Simulator, SPEC 10; same results).
+        self.sim = Simulator(world, rules=rules or DEFAULT_RULES, engine=engine, threads=threads)
         self.sandbox = Sandbox(world, reactions=self.reactions,
                                on_write=self.sim.invalidate_cells)
         self.lock = threading.RLock()

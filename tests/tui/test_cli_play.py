@@ -23,6 +23,8 @@ def run(argv, capsys):
         (["play", "--seed", "x"], "--seed must be a whole number"),
         (["play", "--size", "10"], "--size must look like WIDTHxHEIGHT"),
         (["play", "--rules", "nope"], "unknown rules 'nope'"),
+        (["play", "--threads", "0"], "--threads must be at least 1"),
+        (["sandbox", "--threads", "two"], "--threads must be a whole number"),
     ],
 )
 def test_bad_arguments(argv, needle, capsys):

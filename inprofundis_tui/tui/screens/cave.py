@@ -67,7 +67,8 @@ class CaveScreen(Screen):
         self.world_title = title
         self.source = source  # level path it came from, if any
         self.runner = SimRunner(world, rules=opts.rules, engine=opts.engine, rate=opts.rate,
-                                threaded=not opts.deterministic)
+                                threaded=not opts.deterministic,
+                                threads=opts.threads or os.cpu_count() or 1)
         self.tool = "rock"
         self._message = ""
         self._message_at = 0.0
