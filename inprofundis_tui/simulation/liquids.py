@@ -143,6 +143,7 @@ assert 1 <= VISC_TABLE.min() and VISC_TABLE.max() <= 4  # the wait counter holds
 FULL8 = Wk.FULL8
 LOW_BITS = Wk.LOW_BITS
 ROOM = Wk.ROOM  # room below by (its total + 256 if it is solid)
+IDX = Wk.IDX  # index mask: a masked index is provably >= 0 (no wraparound code)
 
 
 def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, base, stats):
@@ -156,6 +157,11 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
     """
     H = liq.shape[1]
     W = liq.shape[2]
+    HW = (H * W) & IDX  # flat views: the water of (y, x) at y*W + x, oil at HW + that, lava at HW2 + that
+    HW2 = (2 * HW) & IDX
+    lq = liq.reshape(3 * H * W)
+    fa = flags.reshape(H * W)
+    ma = mat.reshape(H * W)
     classic = RULES == RULES_CLASSIC  # a compile-time constant in each specialisation
     need = 1 if classic else 2
     nwords = W >> 3
@@ -175,6 +181,8 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
             continue  # asleep: nothing it reads was written since it last did nothing
         seen[y] = now
         yb = y + 1 if has_below else y  # aliases row y on the last row; has_below guards it
+        r0 = (y * W) & IDX  # row y and the row below in the flat views
+        rb0 = (yb * W) & IDX
         ww = liq[WATER, y, : nwords * 8].view(np.int64)
         ow = liq[OIL, y, : nwords * 8].view(np.int64)
         lw = liq[LAVA, y, : nwords * 8].view(np.int64)
@@ -207,8 +215,8 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                 obits &= obits - 1
         tl = 0
         for xx in range(nwords * 8, W):
-            other |= liq[OIL, y, xx] | liq[LAVA, y, xx] | liq[OIL, yb, xx]
-            tl |= liq[WATER, y, xx] | liq[OIL, y, xx] | liq[LAVA, y, xx]
+            other |= lq[HW + r0 + xx] | lq[HW2 + r0 + xx] | lq[HW + rb0 + xx]
+            tl |= lq[r0 + xx] | lq[HW + r0 + xx] | lq[HW2 + r0 + xx]
         if tl != 0:
             occ[nocc] = nwords
             nocc += 1
@@ -238,15 +246,15 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                     xl = x0 - 1
                     xr = x1
                     if fullw:
-                        okl = xl < 0 or solid[mat[y, xl]] != 0 or liq[WATER, y, xl] == CAP
-                        okr = xr >= W or solid[mat[y, xr]] != 0 or liq[WATER, y, xr] == CAP
+                        okl = xl < 0 or solid[ma[r0 + xl]] != 0 or lq[r0 + xl] == CAP
+                        okr = xr >= W or solid[ma[r0 + xr]] != 0 or lq[r0 + xr] == CAP
                     else:
-                        okl = xl < 0 or solid[mat[y, xl]] != 0 or (
-                            int(liq[WATER, y, xl]) + int(liq[OIL, y, xl])
-                            + int(liq[LAVA, y, xl]) == CAP)
-                        okr = xr >= W or solid[mat[y, xr]] != 0 or (
-                            int(liq[WATER, y, xr]) + int(liq[OIL, y, xr])
-                            + int(liq[LAVA, y, xr]) == CAP)
+                        okl = xl < 0 or solid[ma[r0 + xl]] != 0 or (
+                            int(lq[r0 + xl]) + int(lq[HW + r0 + xl])
+                            + int(lq[HW2 + r0 + xl]) == CAP)
+                        okr = xr >= W or solid[ma[r0 + xr]] != 0 or (
+                            int(lq[r0 + xr]) + int(lq[HW + r0 + xr])
+                            + int(lq[HW2 + r0 + xr]) == CAP)
                     if okl and okr:
                         continue
                 # One bit (bit 0 of each byte) per cell holding liquid: amounts are <= 8, so
@@ -257,7 +265,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
             else:
                 nz = 0
                 for xx in range(x0, x1):
-                    if liq[WATER, y, xx] != 0 or liq[OIL, y, xx] != 0 or liq[LAVA, y, xx] != 0:
+                    if lq[r0 + xx] != 0 or lq[HW + r0 + xx] != 0 or lq[HW2 + r0 + xx] != 0:
                         nz = nz | (1 << (8 * (xx - x0)))
             # Visit the cells that held liquid when the scan reached this word, in scan order:
             # exactly the cells a full scan processes (a cell gains liquid before its turn
@@ -270,29 +278,29 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                 else:
                     bpos = trailing_zeros(nz)
                     nz = nz & (nz - 1)
-                x = x0 + (bpos >> 3)
-                cw = int(liq[WATER, y, x])
-                co = int(liq[OIL, y, x])
-                cl = int(liq[LAVA, y, x])
+                x = (x0 + (bpos >> 3)) & IDX
+                cw = int(lq[r0 + x])
+                co = int(lq[HW + r0 + x])
+                cl = int(lq[HW2 + r0 + x])
                 t = cw + co + cl
                 if t == 0:
                     continue
                 if mark[x] == stamp:
                     continue  # nocalc: received liquid this tick
-                f = int(flags[y, x])
+                f = int(fa[r0 + x])
 
                 # -- steps 1 and 2: fall whole into room below, or pour what fits, heaviest
                 # first; then the density exchange with a full cell below.
                 if has_below:
-                    bw = int(liq[WATER, yb, x])
-                    bo = int(liq[OIL, yb, x])
-                    bl = int(liq[LAVA, yb, x])
+                    bw = int(lq[rb0 + x])
+                    bo = int(lq[HW + rb0 + x])
+                    bl = int(lq[HW2 + rb0 + x])
                     bt = bw + bo + bl
                     # Room below from a table (an open cell takes CAP - bt, a solid empty one
                     # nothing), not a branch; what falls is min'd branch-free, heaviest first:
                     # all of it when it fits (t <= room), else lava, then water, then oil
                     # up to the room.
-                    sbl = int(solid[mat[yb, x]] != 0)
+                    sbl = int(solid[ma[rb0 + x]] != 0)
                     room = int(ROOM[(bt + (sbl << 8)) & 511])
                     if room > 0:
                         writes += 1
@@ -309,16 +317,16 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                         cw -= mw
                         co -= mo
                         t -= ml + mw + mo
-                        liq[WATER, yb, x] = bw + mw
-                        liq[OIL, yb, x] = bo + mo
-                        liq[LAVA, yb, x] = bl + ml
-                        liq[WATER, y, x] = cw
-                        liq[OIL, y, x] = co
-                        liq[LAVA, y, x] = cl
+                        lq[rb0 + x] = bw + mw
+                        lq[HW + rb0 + x] = bo + mo
+                        lq[HW2 + rb0 + x] = bl + ml
+                        lq[r0 + x] = cw
+                        lq[HW + r0 + x] = co
+                        lq[HW2 + r0 + x] = cl
                         if t == 0:  # fell whole
                             if bt == 0:
-                                flags[yb, x] = f  # a falling body keeps its flow direction
-                            flags[y, x] = 0  # an empty cell carries no flags
+                                fa[rb0 + x] = f  # a falling body keeps its flow direction
+                            fa[r0 + x] = 0  # an empty cell carries no flags
                             continue
                         bl += ml
                         bw += mw
@@ -358,10 +366,10 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                             k = ha if ha < ga else ga
                             here_g = cw if gc == WATER else (co if gc == OIL else cl)
                             there_h = bw if hc == WATER else (bo if hc == OIL else bl)
-                            liq[hc, y, x] = ha - k
-                            liq[gc, y, x] = here_g + k
-                            liq[gc, yb, x] = ga - k
-                            liq[hc, yb, x] = there_h + k
+                            lq[(hc * HW + r0 + x) & IDX] = ha - k
+                            lq[(gc * HW + r0 + x) & IDX] = here_g + k
+                            lq[(gc * HW + rb0 + x) & IDX] = ga - k
+                            lq[(hc * HW + rb0 + x) & IDX] = there_h + k
                             mark[x] = stamp  # received risen units: the row above leaves them
                             writes += 1
                             wrote |= 3
@@ -373,19 +381,19 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                 nll = 0
                 lblock = True
                 if x > 0:
-                    nlw = int(liq[WATER, y, x - 1])
-                    nlo = int(liq[OIL, y, x - 1])
-                    nll = int(liq[LAVA, y, x - 1])
-                    lblock = (nlw + nlo + nll == 0) & (solid[mat[y, x - 1]] != 0)
+                    nlw = int(lq[(((r0 + x - 1)) & IDX)])
+                    nlo = int(lq[HW + (((r0 + x - 1)) & IDX)])
+                    nll = int(lq[HW2 + (((r0 + x - 1)) & IDX)])
+                    lblock = (nlw + nlo + nll == 0) & (solid[ma[(r0 + x - 1) & IDX]] != 0)
                 nrw = 0
                 nro = 0
                 nrl = 0
                 rblock = True
                 if x + 1 < W:
-                    nrw = int(liq[WATER, y, x + 1])
-                    nro = int(liq[OIL, y, x + 1])
-                    nrl = int(liq[LAVA, y, x + 1])
-                    rblock = (nrw + nro + nrl == 0) & (solid[mat[y, x + 1]] != 0)
+                    nrw = int(lq[(((r0 + x + 1)) & IDX)])
+                    nro = int(lq[HW + (((r0 + x + 1)) & IDX)])
+                    nrl = int(lq[HW2 + (((r0 + x + 1)) & IDX)])
+                    rblock = (nrw + nro + nrl == 0) & (solid[ma[(r0 + x + 1) & IDX]] != 0)
 
                 scan_oil = False  # the top surface's plateau scans read a cell with oil
                 for s in range(2, s_low - 1, -1):  # the top first, then S_water, S_lava
@@ -438,14 +446,14 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                             hole = -1
                             k = x + d
                             while 0 <= k < W:
-                                wk = int(liq[LAVA, y, k])
+                                wk = int(lq[HW2 + r0 + k])
                                 if s >= 1:
-                                    wk += int(liq[WATER, y, k])
+                                    wk += int(lq[r0 + k])
                                 if s == 2:
-                                    wk += int(liq[OIL, y, k])
-                                if wk == 0 and solid[mat[y, k]] != 0:
+                                    wk += int(lq[HW + r0 + k])
+                                if wk == 0 and solid[ma[r0 + k]] != 0:
                                     break
-                                if s == 2 and liq[OIL, y, k] != 0:
+                                if s == 2 and lq[HW + r0 + k] != 0:
                                     scan_oil = True
                                 if wk <= v - 2:
                                     hole = k
@@ -454,14 +462,14 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                                     break
                                 if mark[k] == stamp:
                                     break
-                                if has_below and solid[mat[yb, k]] == 0:
-                                    if s == 2 and liq[OIL, yb, k] != 0:
+                                if has_below and solid[ma[rb0 + k]] == 0:
+                                    if s == 2 and lq[HW + rb0 + k] != 0:
                                         scan_oil = True
-                                    bk = int(liq[LAVA, yb, k])
+                                    bk = int(lq[HW2 + rb0 + k])
                                     if s >= 1:
-                                        bk += int(liq[WATER, yb, k])
+                                        bk += int(lq[rb0 + k])
                                     if s == 2:
-                                        bk += int(liq[OIL, yb, k])
+                                        bk += int(lq[HW + rb0 + k])
                                     if bk < CAP:
                                         hole = k  # drains
                                         break
@@ -506,9 +514,9 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                         # A one-unit move of surface s from here to cell h: the unit just under
                         # the surface here (cu) changes places with the unit just above it there
                         # (cp: its heaviest liquid lighter than cu's surface, or its air).
-                        hw = int(liq[WATER, y, h])
-                        ho = int(liq[OIL, y, h])
-                        hla = int(liq[LAVA, y, h])
+                        hw = int(lq[r0 + h])
+                        ho = int(lq[HW + r0 + h])
+                        hla = int(lq[HW2 + r0 + h])
                         if s == 2:
                             cp = AIR
                         elif s == 1:
@@ -519,28 +527,28 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                         if vv > 1:
                             wait = (f >> WAIT_SHIFT) & 3
                             if wait < vv - 1:
-                                flags[y, x] = (f & KEEP_NOT_WAIT) | ((wait + 1) << WAIT_SHIFT)
+                                fa[r0 + x] = (f & KEEP_NOT_WAIT) | ((wait + 1) << WAIT_SHIFT)
                                 wrote |= 1
                                 break  # viscous: this turn is spent waiting
                         dflag = HAS_DIR | DIR_RIGHT if go_right else HAS_DIR
                         writes += 1
                         wrote |= 1
                         if cu == WATER:
-                            liq[WATER, y, x] = cw - 1
-                            liq[WATER, y, h] = hw + 1
+                            lq[r0 + x] = cw - 1
+                            lq[r0 + h] = hw + 1
                         elif cu == OIL:
-                            liq[OIL, y, x] = co - 1
-                            liq[OIL, y, h] = ho + 1
+                            lq[HW + r0 + x] = co - 1
+                            lq[HW + r0 + h] = ho + 1
                         else:
-                            liq[LAVA, y, x] = cl - 1
-                            liq[LAVA, y, h] = hla + 1
+                            lq[HW2 + r0 + x] = cl - 1
+                            lq[HW2 + r0 + h] = hla + 1
                         if cp != AIR:
                             # (cp is lighter than cu, so it is a different layer)
-                            liq[cp, y, h] = int(liq[cp, y, h]) - 1
-                            liq[cp, y, x] = int(liq[cp, y, x]) + 1
+                            lq[(cp * HW + r0 + h) & IDX] = int(lq[(cp * HW + r0 + h) & IDX]) - 1
+                            lq[(cp * HW + r0 + x) & IDX] = int(lq[(cp * HW + r0 + x) & IDX]) + 1
                         # (as in the water kernel: a giver left empty carries no flags)
-                        flags[y, x] = dflag if (cp != AIR or t > 1) else 0
-                        flags[y, h] = dflag
+                        fa[r0 + x] = dflag if (cp != AIR or t > 1) else 0
+                        fa[r0 + h] = dflag
                         mark[h] = stamp
                         break
 
@@ -552,7 +560,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                     if vv > 1:
                         wait = (f >> WAIT_SHIFT) & 3
                         if wait < vv - 1:
-                            flags[y, x] = (f & KEEP_NOT_WAIT) | ((wait + 1) << WAIT_SHIFT)
+                            fa[r0 + x] = (f & KEEP_NOT_WAIT) | ((wait + 1) << WAIT_SHIFT)
                             wrote |= 1
                             break
                         f = f & KEEP_NOT_WAIT
@@ -607,23 +615,23 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                                 break
                     writes += 1
                     wrote |= 1
-                    liq[cu, y, x] = amt - gl - gr
+                    lq[(cu * HW + r0 + x) & IDX] = amt - gl - gr
                     if gl > 0:
-                        liq[cu, y, x - 1] = int(liq[cu, y, x - 1]) + gl
-                        flags[y, x - 1] = HAS_DIR
+                        lq[(cu * HW + r0 + x - 1) & IDX] = int(lq[(cu * HW + r0 + x - 1) & IDX]) + gl
+                        fa[(r0 + x - 1) & IDX] = HAS_DIR
                         mark[x - 1] = stamp
                     if gr > 0:
-                        liq[cu, y, x + 1] = int(liq[cu, y, x + 1]) + gr
-                        flags[y, x + 1] = HAS_DIR | DIR_RIGHT
+                        lq[(cu * HW + r0 + x + 1) & IDX] = int(lq[(cu * HW + r0 + x + 1) & IDX]) + gr
+                        fa[(r0 + x + 1) & IDX] = HAS_DIR | DIR_RIGHT
                         mark[x + 1] = stamp
                     if v == 0:
-                        flags[y, x] = 0
+                        fa[r0 + x] = 0
                     elif gl > 0 and gr == 0:
-                        flags[y, x] = HAS_DIR
+                        fa[r0 + x] = HAS_DIR
                     elif gr > 0 and gl == 0:
-                        flags[y, x] = HAS_DIR | DIR_RIGHT
+                        fa[r0 + x] = HAS_DIR | DIR_RIGHT
                     elif vv > 1:
-                        flags[y, x] = f  # a fork keeps the cell's flag, minus the wait
+                        fa[r0 + x] = f  # a fork keeps the cell's flag, minus the wait
                     break
         if (wrote & 3) != 0:
             stats[0] += 1
