@@ -336,222 +336,70 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                         # No exchange with a cell that received liquid this tick: a decision
                         # made on this tick's marks, so the row must be visited again.
                         wrote |= 4
-                    elif bt == CAP:
-                        # heaviest here (bottom of this stack), lightest there (its top)
+                    elif bt == CAP and (2 if cl > 0 else (1 if cw > 0 else 0)) > (
+                            0 if bo > 0 else (1 if bw > 0 else 2)):
+                        # The heaviest liquid here (bottom of this stack) is heavier than the
+                        # lightest there (its top; the ranks are tested first, as selects: an
+                        # exchange is rare).
                         if cl > 0:
                             hc = LAVA
-                            hrank = 2
                             ha = cl
                         elif cw > 0:
                             hc = WATER
-                            hrank = 1
                             ha = cw
                         else:
                             hc = OIL
-                            hrank = 0
                             ha = co
                         if bo > 0:
                             gc = OIL
-                            grank = 0
                             ga = bo
                         elif bw > 0:
                             gc = WATER
-                            grank = 1
                             ga = bw
                         else:
                             gc = LAVA
-                            grank = 2
                             ga = bl
-                        if hrank > grank:
-                            k = ha if ha < ga else ga
-                            here_g = cw if gc == WATER else (co if gc == OIL else cl)
-                            there_h = bw if hc == WATER else (bo if hc == OIL else bl)
-                            lq[(hc * HW + r0 + x) & IDX] = ha - k
-                            lq[(gc * HW + r0 + x) & IDX] = here_g + k
-                            lq[(gc * HW + rb0 + x) & IDX] = ga - k
-                            lq[(hc * HW + rb0 + x) & IDX] = there_h + k
-                            mark[x] = stamp  # received risen units: the row above leaves them
-                            writes += 1
-                            wrote |= 3
-                            continue
-
-                # -- step 3: below is solid or full.  The neighbours' amounts, read once.
-                nlw = 0
-                nlo = 0
-                nll = 0
-                lblock = True
-                if x > 0:
-                    nlw = int(lq[(((r0 + x - 1)) & IDX)])
-                    nlo = int(lq[HW + (((r0 + x - 1)) & IDX)])
-                    nll = int(lq[HW2 + (((r0 + x - 1)) & IDX)])
-                    lblock = (nlw + nlo + nll == 0) & (solid[ma[(r0 + x - 1) & IDX]] != 0)
-                nrw = 0
-                nro = 0
-                nrl = 0
-                rblock = True
-                if x + 1 < W:
-                    nrw = int(lq[(((r0 + x + 1)) & IDX)])
-                    nro = int(lq[HW + (((r0 + x + 1)) & IDX)])
-                    nrl = int(lq[HW2 + (((r0 + x + 1)) & IDX)])
-                    rblock = (nrw + nro + nrl == 0) & (solid[ma[(r0 + x + 1) & IDX]] != 0)
-
-                scan_oil = False  # the top surface's plateau scans read a cell with oil
-                for s in range(2, s_low - 1, -1):  # the top first, then S_water, S_lava
-                    if s == 1 and co + cl + nlo + nro == 0 and not scan_oil:
-                        # No oil or lava here, no oil beside: S_water = S_top in every value
-                        # the top surface read (and S_lava = 0 here), so the interfaces would
-                        # find what the top found -- nothing.  Exact, and the water kernel's cost.
-                        break
-                    # This cell's surface s and the liquid of the unit just under it.
-                    if s == 2:
-                        v = t
-                        cu = OIL if co > 0 else (WATER if cw > 0 else LAVA)
-                    elif s == 1:
-                        v = cl + cw
-                        cu = WATER if cw > 0 else LAVA
-                    else:
-                        v = cl
-                        cu = LAVA
-                    if v == 0:
-                        break  # no liquid at or under this surface, nor under the lower ones
-                    lv = 99  # 99: blocked (solid or the border)
-                    if not lblock:
-                        lv = nll
-                        if s >= 1:
-                            lv += nlw
-                        if s == 2:
-                            lv += nlo
-                    rv = 99
-                    if not rblock:
-                        rv = nrl
-                        if s >= 1:
-                            rv += nrw
-                        if s == 2:
-                            rv += nro
-                    purpose = PURPOSE_TIE if s == 2 else PURPOSE_IFACE + s
-
-                    if v - lv < need and v - rv < need:
-                        if classic:
-                            continue
-                        # -- level only: plateau transfer (water.py's, on surface s).  Scan
-                        # each side over a run of cells whose surface is at v-1 for a hole: a
-                        # cell at <= v-2, or one at v-1 that drains (the cell below it has room,
-                        # or, for an interface, a lighter liquid).  The scan stops at rock, at
-                        # a higher cell, and at a cell that received liquid this tick.
-                        hl = -1
-                        hr = -1
-                        for d in (-1, 1):
-                            if (rv if d == 1 else lv) != v - 1:
-                                continue
-                            hole = -1
-                            k = x + d
-                            while 0 <= k < W:
-                                wk = int(lq[HW2 + r0 + k])
-                                if s >= 1:
-                                    wk += int(lq[r0 + k])
-                                if s == 2:
-                                    wk += int(lq[HW + r0 + k])
-                                if wk == 0 and solid[ma[r0 + k]] != 0:
-                                    break
-                                if s == 2 and lq[HW + r0 + k] != 0:
-                                    scan_oil = True
-                                if wk <= v - 2:
-                                    hole = k
-                                    break
-                                if wk != v - 1:
-                                    break
-                                if mark[k] == stamp:
-                                    break
-                                if has_below and solid[ma[rb0 + k]] == 0:
-                                    if s == 2 and lq[HW + rb0 + k] != 0:
-                                        scan_oil = True
-                                    bk = int(lq[HW2 + rb0 + k])
-                                    if s >= 1:
-                                        bk += int(lq[rb0 + k])
-                                    if s == 2:
-                                        bk += int(lq[HW + rb0 + k])
-                                    if bk < CAP:
-                                        hole = k  # drains
-                                        break
-                                k += d
-                            if d == 1:
-                                hr = hole
-                            else:
-                                hl = hole
-                        if hl < 0 and hr < 0:
-                            continue
-                        if hl >= 0 and hr >= 0:
-                            if (f & HAS_DIR) != 0:
-                                go_right = (f & DIR_RIGHT) != 0
-                            else:
-                                go_right = (hash_at(key, x, y, purpose) & 1) == 1
-                        else:
-                            go_right = hr >= 0
-                        h = hr if go_right else hl
-                    else:
-                        h = -1  # a gradient move (below)
-                        go_right = False
-
-                    if h < 0 and s < 2:
-                        # Interface, gradient move: one unit pair to the lower side that can
-                        # take it (ties: the flow flag, else the hash).
-                        okl = v - lv >= need
-                        okr = v - rv >= need
-                        if okl and okr:
-                            if lv < rv:
-                                go_right = False
-                            elif rv < lv:
-                                go_right = True
-                            elif (f & HAS_DIR) != 0:
-                                go_right = (f & DIR_RIGHT) != 0
-                            else:
-                                go_right = (hash_at(key, x, y, purpose) & 1) == 1
-                        else:
-                            go_right = okr
-                        h = x + 1 if go_right else x - 1
-
-                    if h >= 0:
-                        # A one-unit move of surface s from here to cell h: the unit just under
-                        # the surface here (cu) changes places with the unit just above it there
-                        # (cp: its heaviest liquid lighter than cu's surface, or its air).
-                        hw = int(lq[r0 + h])
-                        ho = int(lq[HW + r0 + h])
-                        hla = int(lq[HW2 + r0 + h])
-                        if s == 2:
-                            cp = AIR
-                        elif s == 1:
-                            cp = OIL if ho > 0 else AIR
-                        else:
-                            cp = WATER if hw > 0 else (OIL if ho > 0 else AIR)
-                        vv = visc[cu] if visc[cu] > visc[cp] else visc[cp]
-                        if vv > 1:
-                            wait = (f >> WAIT_SHIFT) & 3
-                            if wait < vv - 1:
-                                fa[r0 + x] = (f & KEEP_NOT_WAIT) | ((wait + 1) << WAIT_SHIFT)
-                                wrote |= 1
-                                break  # viscous: this turn is spent waiting
-                        dflag = HAS_DIR | DIR_RIGHT if go_right else HAS_DIR
+                        k = ha if ha < ga else ga
+                        here_g = cw if gc == WATER else (co if gc == OIL else cl)
+                        there_h = bw if hc == WATER else (bo if hc == OIL else bl)
+                        lq[(hc * HW + r0 + x) & IDX] = ha - k
+                        lq[(gc * HW + r0 + x) & IDX] = here_g + k
+                        lq[(gc * HW + rb0 + x) & IDX] = ga - k
+                        lq[(hc * HW + rb0 + x) & IDX] = there_h + k
+                        mark[x] = stamp  # received risen units: the row above leaves them
                         writes += 1
-                        wrote |= 1
-                        if cu == WATER:
-                            lq[r0 + x] = cw - 1
-                            lq[r0 + h] = hw + 1
-                        elif cu == OIL:
-                            lq[HW + r0 + x] = co - 1
-                            lq[HW + r0 + h] = ho + 1
-                        else:
-                            lq[HW2 + r0 + x] = cl - 1
-                            lq[HW2 + r0 + h] = hla + 1
-                        if cp != AIR:
-                            # (cp is lighter than cu, so it is a different layer)
-                            lq[(cp * HW + r0 + h) & IDX] = int(lq[(cp * HW + r0 + h) & IDX]) - 1
-                            lq[(cp * HW + r0 + x) & IDX] = int(lq[(cp * HW + r0 + x) & IDX]) + 1
-                        # (as in the water kernel: a giver left empty carries no flags)
-                        fa[r0 + x] = dflag if (cp != AIR or t > 1) else 0
-                        fa[r0 + h] = dflag
-                        mark[h] = stamp
-                        break
+                        wrote |= 3
+                        continue
 
+                # -- step 3: below is solid or full.  The neighbours' amounts, read once and
+                # without branches: at the border a cell reads itself and is blocked there (its
+                # own amounts then count only in the interface test below, which adds the
+                # cell's own oil anyway).
+                xl = (x - 1 if x > 0 else x) & IDX
+                xr = (x + 1 if x + 1 < W else x) & IDX
+                cxl = r0 + xl
+                cxr = r0 + xr
+                nlw = int(lq[cxl])
+                nlo = int(lq[HW + cxl])
+                nll = int(lq[HW2 + cxl])
+                nrw = int(lq[cxr])
+                nro = int(lq[HW + cxr])
+                nrl = int(lq[HW2 + cxr])
+                lblock = (xl == x) | ((nlw + nlo + nll == 0) & (solid[ma[cxl]] != 0))
+                rblock = (xr == x) | ((nrw + nro + nrl == 0) & (solid[ma[cxr]] != 0))
+
+                # -- the top surface first: the water kernel's step 3 on the cells' totals,
+                # moving the top (lightest) liquid cu of the cell.  A gradient move or its
+                # viscous wait ends the turn; so does a plateau transfer.
+                cu = OIL if co > 0 else (WATER if cw > 0 else LAVA)
+                v = t
+                lv = 99 if lblock else nlw + nlo + nll  # 99: blocked (solid or the border)
+                rv = 99 if rblock else nrw + nro + nrl
+                dl = v - lv
+                dr = v - rv
+                dmax = dl if dl > dr else dr
+                scan_oil = False  # the top surface's plateau scans read a cell with oil
+                if dmax >= need:
                     # -- top surface, gradient move: water.py's step 3, moving the top liquid.
                     # One unit at a time to the lower side that can take it (ties: the flow
                     # flag, else the hash); with one side the count has a closed form (classic
@@ -562,7 +410,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                         if wait < vv - 1:
                             fa[r0 + x] = (f & KEEP_NOT_WAIT) | ((wait + 1) << WAIT_SHIFT)
                             wrote |= 1
-                            break
+                            continue
                         f = f & KEEP_NOT_WAIT
                     amt = co if cu == OIL else (cw if cu == WATER else cl)
                     gl = 0
@@ -632,7 +480,219 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                         fa[r0 + x] = HAS_DIR | DIR_RIGHT
                     elif vv > 1:
                         fa[r0 + x] = f  # a fork keeps the cell's flag, minus the wait
-                    break
+                    continue
+                if not classic and dmax == 1:
+                    # -- level only: the plateau transfer (water.py's) on the top surface: scan
+                    # each side over a run of cells whose total is v-1 for a hole: a cell at
+                    # <= v-2, or one at v-1 over an open cell with room (it drains).  The scan
+                    # stops at rock, at a higher cell, and at a cell that received liquid this
+                    # tick.
+                    hl = -1
+                    hr = -1
+                    for d in (-1, 1):
+                        if (rv if d == 1 else lv) != v - 1:
+                            continue
+                        hole = -1
+                        k = x + d
+                        while 0 <= k < W:
+                            ck = (r0 + k) & IDX
+                            ko = int(lq[HW + ck])
+                            wk = int(lq[ck]) + ko + int(lq[HW2 + ck])
+                            if wk == 0 and solid[ma[ck]] != 0:
+                                break
+                            if ko != 0:
+                                scan_oil = True
+                            if wk <= v - 2:
+                                hole = k
+                                break
+                            if wk != v - 1:
+                                break
+                            if mark[k] == stamp:
+                                break
+                            if has_below:
+                                cb = (rb0 + k) & IDX
+                                if solid[ma[cb]] == 0:
+                                    bko = int(lq[HW + cb])
+                                    if bko != 0:
+                                        scan_oil = True
+                                    if int(lq[cb]) + bko + int(lq[HW2 + cb]) < CAP:
+                                        hole = k  # drains
+                                        break
+                            k += d
+                        if d == 1:
+                            hr = hole
+                        else:
+                            hl = hole
+                    if hl >= 0 or hr >= 0:
+                        if hl >= 0 and hr >= 0:
+                            if (f & HAS_DIR) != 0:
+                                go_right = (f & DIR_RIGHT) != 0
+                            else:
+                                go_right = (hash_at(key, x, y, PURPOSE_TIE) & 1) == 1
+                        else:
+                            go_right = hr >= 0
+                        h = hr if go_right else hl
+                        # One unit of the top liquid to cell h (into its air).
+                        vv = visc[cu] if visc[cu] > visc[AIR] else visc[AIR]
+                        if vv > 1:
+                            wait = (f >> WAIT_SHIFT) & 3
+                            if wait < vv - 1:
+                                fa[r0 + x] = (f & KEEP_NOT_WAIT) | ((wait + 1) << WAIT_SHIFT)
+                                wrote |= 1
+                                continue  # viscous: this turn is spent waiting
+                        dflag = HAS_DIR | DIR_RIGHT if go_right else HAS_DIR
+                        writes += 1
+                        wrote |= 1
+                        cx = (cu * HW + r0 + x) & IDX
+                        ch = (cu * HW + r0 + h) & IDX
+                        lq[cx] = int(lq[cx]) - 1
+                        lq[ch] = int(lq[ch]) + 1
+                        # (as in the water kernel: a giver left empty carries no flags)
+                        fa[r0 + x] = dflag if t > 1 else 0
+                        fa[(r0 + h) & IDX] = dflag
+                        mark[h] = stamp
+                        continue
+
+                # -- the interfaces (S_water, then S_lava), in rows holding oil or lava.  No oil
+                # or lava here and no oil beside: S_water = S_top in every value the top surface
+                # read (and S_lava = 0 here), so the interfaces would find what the top found
+                # -- nothing.  Exact, and the water kernel's cost.
+                if s_low == 2 or (co + cl + nlo + nro == 0 and not scan_oil):
+                    continue
+                for s in range(1, -1, -1):
+                    # This cell's surface s and the liquid of the unit just under it.
+                    if s == 1:
+                        v = cl + cw
+                        cu = WATER if cw > 0 else LAVA
+                    else:
+                        v = cl
+                        cu = LAVA
+                    if v == 0:
+                        break  # no liquid at or under this surface, nor under the lower ones
+                    lv = 99  # 99: blocked (solid or the border)
+                    if not lblock:
+                        lv = nll
+                        if s >= 1:
+                            lv += nlw
+                    rv = 99
+                    if not rblock:
+                        rv = nrl
+                        if s >= 1:
+                            rv += nrw
+                    purpose = PURPOSE_IFACE + s
+
+                    if v - lv < need and v - rv < need:
+                        if classic:
+                            continue
+                        # -- level only: plateau transfer (water.py's, on surface s).  Scan
+                        # each side over a run of cells whose surface is at v-1 for a hole: a
+                        # cell at <= v-2, or one at v-1 that drains (the cell below it has room,
+                        # or, for an interface, a lighter liquid).  The scan stops at rock, at
+                        # a higher cell, and at a cell that received liquid this tick.
+                        hl = -1
+                        hr = -1
+                        for d in (-1, 1):
+                            if (rv if d == 1 else lv) != v - 1:
+                                continue
+                            hole = -1
+                            k = x + d
+                            while 0 <= k < W:
+                                wk = int(lq[HW2 + r0 + k])
+                                if s >= 1:
+                                    wk += int(lq[r0 + k])
+                                if wk == 0 and solid[ma[r0 + k]] != 0:
+                                    break
+                                if wk <= v - 2:
+                                    hole = k
+                                    break
+                                if wk != v - 1:
+                                    break
+                                if mark[k] == stamp:
+                                    break
+                                if has_below and solid[ma[rb0 + k]] == 0:
+                                    bk = int(lq[HW2 + rb0 + k])
+                                    if s >= 1:
+                                        bk += int(lq[rb0 + k])
+                                    if bk < CAP:
+                                        hole = k  # drains
+                                        break
+                                k += d
+                            if d == 1:
+                                hr = hole
+                            else:
+                                hl = hole
+                        if hl < 0 and hr < 0:
+                            continue
+                        if hl >= 0 and hr >= 0:
+                            if (f & HAS_DIR) != 0:
+                                go_right = (f & DIR_RIGHT) != 0
+                            else:
+                                go_right = (hash_at(key, x, y, purpose) & 1) == 1
+                        else:
+                            go_right = hr >= 0
+                        h = hr if go_right else hl
+                    else:
+                        h = -1  # a gradient move (below)
+                        go_right = False
+
+                    if h < 0:
+                        # Interface, gradient move: one unit pair to the lower side that can
+                        # take it (ties: the flow flag, else the hash).
+                        okl = v - lv >= need
+                        okr = v - rv >= need
+                        if okl and okr:
+                            if lv < rv:
+                                go_right = False
+                            elif rv < lv:
+                                go_right = True
+                            elif (f & HAS_DIR) != 0:
+                                go_right = (f & DIR_RIGHT) != 0
+                            else:
+                                go_right = (hash_at(key, x, y, purpose) & 1) == 1
+                        else:
+                            go_right = okr
+                        h = x + 1 if go_right else x - 1
+
+                    if h >= 0:
+                        # A one-unit move of surface s from here to cell h: the unit just under
+                        # the surface here (cu) changes places with the unit just above it there
+                        # (cp: its heaviest liquid lighter than cu's surface, or its air).
+                        hw = int(lq[r0 + h])
+                        ho = int(lq[HW + r0 + h])
+                        hla = int(lq[HW2 + r0 + h])
+                        if s == 1:
+                            cp = OIL if ho > 0 else AIR
+                        else:
+                            cp = WATER if hw > 0 else (OIL if ho > 0 else AIR)
+                        vv = visc[cu] if visc[cu] > visc[cp] else visc[cp]
+                        if vv > 1:
+                            wait = (f >> WAIT_SHIFT) & 3
+                            if wait < vv - 1:
+                                fa[r0 + x] = (f & KEEP_NOT_WAIT) | ((wait + 1) << WAIT_SHIFT)
+                                wrote |= 1
+                                break  # viscous: this turn is spent waiting
+                        dflag = HAS_DIR | DIR_RIGHT if go_right else HAS_DIR
+                        writes += 1
+                        wrote |= 1
+                        if cu == WATER:
+                            lq[r0 + x] = cw - 1
+                            lq[r0 + h] = hw + 1
+                        elif cu == OIL:
+                            lq[HW + r0 + x] = co - 1
+                            lq[HW + r0 + h] = ho + 1
+                        else:
+                            lq[HW2 + r0 + x] = cl - 1
+                            lq[HW2 + r0 + h] = hla + 1
+                        if cp != AIR:
+                            # (cp is lighter than cu, so it is a different layer)
+                            lq[(cp * HW + r0 + h) & IDX] = int(lq[(cp * HW + r0 + h) & IDX]) - 1
+                            lq[(cp * HW + r0 + x) & IDX] = int(lq[(cp * HW + r0 + x) & IDX]) + 1
+                        # (as in the water kernel: a giver left empty carries no flags)
+                        fa[r0 + x] = dflag if (cp != AIR or t > 1) else 0
+                        fa[r0 + h] = dflag
+                        mark[h] = stamp
+                        break
+
         if (wrote & 3) != 0:
             stats[0] += 1
             wl[y] = now

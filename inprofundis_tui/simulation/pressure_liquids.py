@@ -80,19 +80,21 @@ written since (by any pass or editor) differs from the copy, so the skip is exac
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from inprofundis_tui.core import hashing
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import LAYER_INDEX
 from inprofundis_tui.simulation.hashjit import trailing_zeros
-from inprofundis_tui.simulation.jitconfig import kernel, rebind
+from inprofundis_tui.simulation.jitconfig import JIT_OPTIONS, kernel, rebind
 
 CAP = M.CAPACITY
 WATER = M.WATER
 OIL = M.OIL
 LAVA = M.LAVA
 LOW_BITS = 0x0101010101010101
+ALL32 = 0xFFFFFFFF
 NO_SOURCE = -1
 NO_TARGET = 1 << 60
 UNITS = 8  # units one move carries at most (as ``pressure.UNITS``)
@@ -115,6 +117,14 @@ assert QUIET_LAYERS == tuple(range(QUIET_LAYERS[0], QUIET_LAYERS[0] + 4))
 #: falling (0 resting, 1 falling).
 RUN_ROWS = 4
 BEST_ROWS = 5
+
+
+def pack8(fm):
+    """Bit 0 of each byte of ``fm`` (every other bit 0), packed into bits 0-7 (byte i to bit
+    i), by shifts: no multiply that could wrap."""
+    p = (fm | (fm >> 7)) & 0x0003000300030003
+    p = (p | (p >> 14)) & 0x0000000F0000000F
+    return (p | (p >> 28)) & 0xFF
 
 
 def column(liq, mat, solid, L, x, y0, rank):
@@ -145,7 +155,15 @@ def column(liq, mat, solid, L, x, y0, rank):
         y = yy
 
 
-column_jit = kernel(column)
+def inlined(fn):
+    """``fn`` compiled to be inlined into its compiled callers (numba's IR inlining): the
+    pass calls these helpers once per candidate cell, and a call taking arrays costs their
+    reference counting (measured: the pass 1.4x faster on the living cave, bit for bit)."""
+    return numba.njit(inline="always", **{k: v for k, v in JIT_OPTIONS.items() if k != "cache"})(fn)
+
+
+column_jit = inlined(column)
+pack8_jit = inlined(pack8)
 
 
 def heavier(liq, L, x, y, rank):
@@ -158,7 +176,7 @@ def heavier(liq, L, x, y, rank):
     return hv
 
 
-heavier_jit = kernel(heavier)
+heavier_jit = inlined(heavier)
 
 
 def restack(liq, flags, L, x, y0, ytop, newl, rank, seq):
@@ -203,7 +221,7 @@ def restack(liq, flags, L, x, y0, ytop, newl, rank, seq):
             flags[yy, x] = 0
 
 
-restack_jit = kernel(restack)
+restack_jit = inlined(restack)
 
 
 def layer_pass(mat, liq, flags, solid, L, units, rank, runs, best, seq):
@@ -220,6 +238,8 @@ def layer_pass(mat, liq, flags, solid, L, units, rank, runs, best, seq):
     parent = runs[3]
     nwords = W >> 3
     ntail = W - nwords * 8
+    nch = (nwords + (1 if ntail > 0 else 0) + 3) >> 2  # 32-cell chunks of a row
+    pk = np.zeros(4 * nch, np.int64)  # a row's full-cell bits, one byte per word
     # -- 1. Runs of cells full of L, row by row; each joined to the overlapping runs above.
     nr = 0
     prev_lo = 0
@@ -236,27 +256,32 @@ def layer_pass(mat, liq, flags, solid, L, units, rank, runs, best, seq):
             prev_lo = nr
             prev_hi = nr
             continue
+        # The row's full cells as bits, 32 a chunk (4 words; 32 bits keep every shift on
+        # non-negative values): bit 0 of each byte of a word says "cell full" (amounts are
+        # <= 8), packed into one byte of pk per word.  Runs are read from the chunks'
+        # transitions, so a row costs a few operations per 32 cells plus its runs.
+        for k in range(nwords):
+            pk[k] = pack8((lw[k] >> 3) & LOW_BITS)
+        if ntail > 0:
+            wv = 0
+            for i in range(ntail):
+                wv |= int(liq[L, y, 8 * nwords + i]) << (8 * i)
+            pk[nwords] = pack8((wv >> 3) & LOW_BITS)
         start = -1  # the open run's first x, if any
-        for k in range(nwords + (1 if ntail > 0 else 0)):
-            if k < nwords:
-                wv = lw[k]
-            else:  # the row's last, partial word
-                wv = 0
-                for i in range(ntail):
-                    wv |= int(liq[L, y, 8 * k + i]) << (8 * i)
-            fm = (wv >> 3) & LOW_BITS  # bit 0 of byte i: cell 8k+i is full (amounts <= 8)
-            if (start < 0 and fm == 0) or (start >= 0 and fm == LOW_BITS):
-                continue  # no run starts or ends in these 8 cells
-            i = 0  # the scan's bit position in the word (a multiple of 8)
+        for c in range(nch):
+            fm = pk[4 * c] | (pk[4 * c + 1] << 8) | (pk[4 * c + 2] << 16) | (pk[4 * c + 3] << 24)
+            if (start < 0 and fm == 0) or (start >= 0 and fm == ALL32):
+                continue  # no run starts or ends in these 32 cells
+            i = 0  # the scan's bit position in the chunk
             while True:
                 if start < 0:
                     rest = fm >> i
                     if rest == 0:
                         break
                     i += trailing_zeros(rest)
-                    start = 8 * k + (i >> 3)
+                    start = 32 * c + i
                 else:
-                    rest = ((~fm) & LOW_BITS) >> i
+                    rest = ((~fm) & ALL32) >> i
                     if rest == 0:
                         break
                     i += trailing_zeros(rest)
@@ -264,7 +289,7 @@ def layer_pass(mat, liq, flags, solid, L, units, rank, runs, best, seq):
                         return -1
                     ry[nr] = y
                     rx0[nr] = start
-                    rx1[nr] = 8 * k + (i >> 3) - 1
+                    rx1[nr] = 32 * c + i - 1
                     parent[nr] = nr
                     nr += 1
                     start = -1
@@ -432,7 +457,7 @@ def layer_pass(mat, liq, flags, solid, L, units, rank, runs, best, seq):
     return written
 
 
-layer_pass_jit = kernel(rebind(layer_pass, "layer_pass_jit", column=column_jit,
+layer_pass_jit = kernel(rebind(layer_pass, "layer_pass_jit", column=column_jit, pack8=pack8_jit,
                                heavier=heavier_jit, restack=restack_jit))
 _layer_pass_py = rebind(layer_pass, "layer_pass_py", trailing_zeros=hashing.trailing_zeros64)
 
