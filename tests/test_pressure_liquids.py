@@ -20,6 +20,7 @@ from hypothesis import strategies as st
 import naive
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.levelfile import parse_level, read_level
+from inprofundis_tui.core.world import World
 from inprofundis_tui.simulation import liquids
 from inprofundis_tui.simulation import pressure as PR
 from inprofundis_tui.simulation import pressure_liquids as PL
@@ -222,6 +223,34 @@ def test_on_water_only_worlds_it_is_the_water_pass(world):
                           np.zeros(a.water.shape, np.uint8))
         PL.pressure_liquids(b.mat, liquids.liquid_layers(b), b.flags, M.SOLID, "numba")
         assert a.same_cells(b)
+
+
+@settings(FAST, max_examples=80)
+@given(st.sampled_from([63, 64, 65, 95, 96, 127, 128, 129, 200]), st.integers(1, 5),
+       st.integers(0, 2**32 - 1), st.sampled_from([0.0, 0.02, 0.1]), st.sampled_from(["numba", "python"]))
+def test_wide_rows_runs_over_whole_chunks_match_the_reference(w, h, seed, rock, engine):
+    """Rows wider than the 32-cell chunks the pass reads its runs of full cells from: long runs
+    (whole chunks full, runs ending on and across chunk edges), broken by rock and by cells
+    holding less; pass after pass, the same as the naive reference (tests/naive.py)."""
+    from test_naive_materials import first_difference
+
+    rng = np.random.default_rng(seed)
+    world = World.empty(w, h, seed=1)
+    world.mat[rng.random((h, w)) < rock] = M.ROCK
+    open_ = ~world.solid
+    main = rng.choice([M.WATER, M.WATER, M.OIL, M.LAVA], (h, 1))  # each row mostly one liquid
+    full = open_ & (rng.random((h, w)) < rng.choice([0.5, 0.9, 1.0]))
+    for f in M.LIQUIDS:
+        world.fluid(f)[:] = np.where(full & (main == f), CAP, 0)
+    part = open_ & ~full & (rng.random((h, w)) < 0.7)
+    world.fluid(int(rng.choice(M.LIQUIDS)))[part] = rng.integers(1, CAP, (h, w))[part]
+    world.validate()
+    ref = naive.Layers.from_world(world)
+    liq = liquids.liquid_layers(world)
+    for t in range(4):
+        PL.pressure_liquids(world.mat, liq, world.flags, M.SOLID, engine)
+        naive.pressure_liquids_pass(ref)
+        assert not first_difference(world, ref), f"pass {t}: {first_difference(world, ref)}"
 
 
 def test_scratch_grows_when_the_runs_do_not_fit():
