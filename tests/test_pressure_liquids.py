@@ -27,6 +27,7 @@ from inprofundis_tui.simulation import pressure_liquids as PL
 from inprofundis_tui.simulation.engine import Simulator
 
 from test_liquids import FAST, LiquidsOnly, potential, units, worlds
+from test_naive_materials import first_difference
 
 LEVELS = Path(__file__).resolve().parents[1] / "levels"
 CAP = M.CAPACITY
@@ -232,8 +233,6 @@ def test_wide_rows_runs_over_whole_chunks_match_the_reference(w, h, seed, rock, 
     """Rows wider than the 32-cell chunks the pass reads its runs of full cells from: long runs
     (whole chunks full, runs ending on and across chunk edges), broken by rock and by cells
     holding less; pass after pass, the same as the naive reference (tests/naive.py)."""
-    from test_naive_materials import first_difference
-
     rng = np.random.default_rng(seed)
     world = World.empty(w, h, seed=1)
     world.mat[rng.random((h, w)) < rock] = M.ROCK
