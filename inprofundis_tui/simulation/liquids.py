@@ -494,19 +494,10 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                             continue
                         hole = -1
                         k = x + d
-                        while 0 <= k < W:
-                            ck = (r0 + k) & IDX
-                            ko = int(lq[HW + ck])
-                            wk = int(lq[ck]) + ko + int(lq[HW2 + ck])
-                            if wk == 0 and solid[ma[ck]] != 0:
-                                break
-                            if ko != 0:
-                                scan_oil = True
-                            if wk <= v - 2:
-                                hole = k
-                                break
-                            if wk != v - 1:
-                                break
+                        # The first cell is the neighbour, read above: open, at v-1.
+                        if (nro if d == 1 else nlo) != 0:
+                            scan_oil = True
+                        while True:
                             if mark[k] == stamp:
                                 break
                             if has_below:
@@ -519,6 +510,20 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                                         hole = k  # drains
                                         break
                             k += d
+                            if k < 0 or k >= W:
+                                break
+                            ck = (r0 + k) & IDX
+                            ko = int(lq[HW + ck])
+                            wk = int(lq[ck]) + ko + int(lq[HW2 + ck])
+                            if wk == 0 and solid[ma[ck]] != 0:
+                                break
+                            if ko != 0:
+                                scan_oil = True
+                            if wk <= v - 2:
+                                hole = k
+                                break
+                            if wk != v - 1:
+                                break
                         if d == 1:
                             hr = hole
                         else:
