@@ -226,7 +226,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
         wrote = 0  # bit 0: row y written, bit 1: row y + 1, bit 2: decided on a mark
         rtl = ((y + tick) & 1) == 1
         for wi in range(nocc):
-            wj = occ[nocc - 1 - wi] if rtl else occ[wi]
+            wj = (occ[(nocc - 1 - wi) & IDX] if rtl else occ[wi]) & IDX
             x0 = 8 * wj
             x1 = x0 + 8 if x0 + 8 < W else W
             if x1 - x0 == 8:
@@ -467,11 +467,11 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                     if gl > 0:
                         lq[(cu * HW + r0 + x - 1) & IDX] = int(lq[(cu * HW + r0 + x - 1) & IDX]) + gl
                         fa[(r0 + x - 1) & IDX] = HAS_DIR
-                        mark[x - 1] = stamp
+                        mark[(x - 1) & IDX] = stamp
                     if gr > 0:
                         lq[(cu * HW + r0 + x + 1) & IDX] = int(lq[(cu * HW + r0 + x + 1) & IDX]) + gr
                         fa[(r0 + x + 1) & IDX] = HAS_DIR | DIR_RIGHT
-                        mark[x + 1] = stamp
+                        mark[(x + 1) & IDX] = stamp
                     if v == 0:
                         fa[r0 + x] = 0
                     elif gl > 0 and gr == 0:
@@ -498,7 +498,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                         if (nro if d == 1 else nlo) != 0:
                             scan_oil = True
                         while True:
-                            if mark[k] == stamp:
+                            if mark[k & IDX] == stamp:
                                 break
                             if has_below:
                                 cb = (rb0 + k) & IDX
@@ -555,7 +555,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                         # (as in the water kernel: a giver left empty carries no flags)
                         fa[r0 + x] = dflag if t > 1 else 0
                         fa[(r0 + h) & IDX] = dflag
-                        mark[h] = stamp
+                        mark[h & IDX] = stamp
                         continue
 
                 # -- the interfaces (S_water, then S_lava), in rows holding oil or lava.  No oil
@@ -602,22 +602,22 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                             hole = -1
                             k = x + d
                             while 0 <= k < W:
-                                wk = int(lq[HW2 + r0 + k])
+                                wk = int(lq[HW2 + ((r0 + k) & IDX)])
                                 if s >= 1:
-                                    wk += int(lq[r0 + k])
-                                if wk == 0 and solid[ma[r0 + k]] != 0:
+                                    wk += int(lq[((r0 + k) & IDX)])
+                                if wk == 0 and solid[ma[((r0 + k) & IDX)]] != 0:
                                     break
                                 if wk <= v - 2:
                                     hole = k
                                     break
                                 if wk != v - 1:
                                     break
-                                if mark[k] == stamp:
+                                if mark[k & IDX] == stamp:
                                     break
-                                if has_below and solid[ma[rb0 + k]] == 0:
-                                    bk = int(lq[HW2 + rb0 + k])
+                                if has_below and solid[ma[((rb0 + k) & IDX)]] == 0:
+                                    bk = int(lq[HW2 + ((rb0 + k) & IDX)])
                                     if s >= 1:
-                                        bk += int(lq[rb0 + k])
+                                        bk += int(lq[((rb0 + k) & IDX)])
                                     if bk < CAP:
                                         hole = k  # drains
                                         break
@@ -662,9 +662,9 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                         # A one-unit move of surface s from here to cell h: the unit just under
                         # the surface here (cu) changes places with the unit just above it there
                         # (cp: its heaviest liquid lighter than cu's surface, or its air).
-                        hw = int(lq[r0 + h])
-                        ho = int(lq[HW + r0 + h])
-                        hla = int(lq[HW2 + r0 + h])
+                        hw = int(lq[((r0 + h) & IDX)])
+                        ho = int(lq[HW + ((r0 + h) & IDX)])
+                        hla = int(lq[HW2 + ((r0 + h) & IDX)])
                         if s == 1:
                             cp = OIL if ho > 0 else AIR
                         else:
@@ -681,21 +681,21 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                         wrote |= 1
                         if cu == WATER:
                             lq[r0 + x] = cw - 1
-                            lq[r0 + h] = hw + 1
+                            lq[((r0 + h) & IDX)] = hw + 1
                         elif cu == OIL:
                             lq[HW + r0 + x] = co - 1
-                            lq[HW + r0 + h] = ho + 1
+                            lq[HW + ((r0 + h) & IDX)] = ho + 1
                         else:
                             lq[HW2 + r0 + x] = cl - 1
-                            lq[HW2 + r0 + h] = hla + 1
+                            lq[HW2 + ((r0 + h) & IDX)] = hla + 1
                         if cp != AIR:
                             # (cp is lighter than cu, so it is a different layer)
                             lq[(cp * HW + r0 + h) & IDX] = int(lq[(cp * HW + r0 + h) & IDX]) - 1
                             lq[(cp * HW + r0 + x) & IDX] = int(lq[(cp * HW + r0 + x) & IDX]) + 1
                         # (as in the water kernel: a giver left empty carries no flags)
                         fa[r0 + x] = dflag if (cp != AIR or t > 1) else 0
-                        fa[r0 + h] = dflag
-                        mark[h] = stamp
+                        fa[((r0 + h) & IDX)] = dflag
+                        mark[h & IDX] = stamp
                         break
 
         if (wrote & 3) != 0:
