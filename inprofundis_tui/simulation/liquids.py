@@ -170,6 +170,13 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
     for i in range(W):
         mark[i] = 0
     occ = np.zeros(nw + 1, np.int64)  # a row's words holding liquid (indices)
+    vy = -2  # the row whose word views ww, ow, lw hold (none yet)
+    ww = liq[WATER, 0, : nwords * 8].view(np.int64)
+    ow = ww
+    lw = ww
+    bww = ww
+    bow = ww
+    blw = ww
     stamp = 0
     key = hash_key(seed, tick)
     for y in range(H - 1, -1, -1):
@@ -183,12 +190,18 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
         yb = y + 1 if has_below else y  # aliases row y on the last row; has_below guards it
         r0 = (y * W) & IDX  # row y and the row below in the flat views
         rb0 = (yb * W) & IDX
+        if vy == y + 1:  # the row below is the last row viewed: its word views serve again
+            bww = ww
+            bow = ow
+            blw = lw
         ww = liq[WATER, y, : nwords * 8].view(np.int64)
         ow = liq[OIL, y, : nwords * 8].view(np.int64)
         lw = liq[LAVA, y, : nwords * 8].view(np.int64)
-        bww = liq[WATER, yb, : nwords * 8].view(np.int64)
-        bow = liq[OIL, yb, : nwords * 8].view(np.int64)
-        blw = liq[LAVA, yb, : nwords * 8].view(np.int64)
+        if vy != y + 1:  # (each view costs reference counting)
+            bww = liq[WATER, yb, : nwords * 8].view(np.int64)
+            bow = liq[OIL, yb, : nwords * 8].view(np.int64)
+            blw = liq[LAVA, yb, : nwords * 8].view(np.int64)
+        vy = y
         # A "pure" row: no oil or lava in it and no oil in the row below.  There every surface
         # of every cell coincides with the top one (S_water = total) for every read the rule
         # makes (the plateau's "drains" test reads the row below), no exchange is possible
