@@ -96,6 +96,36 @@ a cell with room, no heavier liquid sits on a full cell holding a lighter one, a
 row every surface is level within one unit with no 1-unit step leading down across a plateau
 (the same argument as the water kernel's): the liquids lie in layers, oil over water over lava.
 The property tests check PE never rising and rest being reached.
+
+Speed (issue 7, the living cave).  Written, like the water kernel, for the machine code numba
+makes of it; every change bit-identical (the naive reference, python == numba, the golden
+hashes).  Flat views of the three liquid layers (water at y*W + x, oil at HW + that, lava at
+HW2 + that), of the flags and of mat, indices masked with ``IDX`` (no negative-index
+wraparound code, and fewer arrays whose pointers and sizes stay live); the row below's word
+views are the row viewed before (three views a row, not six).  Step 3 starts with the top
+surface as straight-line code -- the water kernel's ``dmax`` test on the cells' totals before
+any plateau scan, the scan starting from the neighbour's amounts already read -- and only then
+the interfaces, in rows holding oil or lava and only for cells whose stack or neighbours can
+need them; the density exchange tests the two ranks (selects) before choosing its liquids.
+Where the time goes (``perf record`` on a debug-info build, samples mapped to lines through the
+kernel's cached object code, living cave, level): the fall ~26% of the kernel, fetching a
+cell ~15%, the top plateau scans ~12%, the word loop ~11%, the row prelude ~8%, the neighbours
+~8%, the interfaces ~6%, the top gradient ~5%, the exchange ~5%.  cachegrind counts ~350
+instructions and ~2.6 (simulated) mispredicted branches per visited cell: the loop is
+instruction-bound (its stack frame is ~1.8 KB of spills), not branch-bound.  Tried and
+dropped (measured in one process against the kept code): a branch-free fall (writing the
+unchanged cell when nothing falls) 5% slower; the fall's flags through a table mask, no gain.
+Measured (``/tmp``-style A/B in one process: main's module loaded under another name, both run
+on the same pre-pass states of the pipeline, three runs each a tick, fastest kept, medians over
+50 ticks; the results compared bit for bit every tick), 1024x512, load average ~3.6-4 on the
+2 shared cores, ms per tick, main -> this:
+  living cave (every material), level:    kernel 2.40 -> 2.03
+  living cave (every material), pressure: kernel 2.62 -> 2.20, pressure pass 2.02 -> 1.47
+  oil and lava cave, level:               kernel 2.21 -> 1.84
+  oil and lava cave, pressure:            kernel 2.13 -> 1.73, pressure pass 1.80 -> 1.29
+(whole pass 1.18-1.29x; the tick's passes 5.46 -> 5.10, 8.05 -> 7.05, 3.03 -> 2.66 and
+4.70 -> 3.82 ms).  The 2.5e8 cell-updates/s target of the living cave (2.1 ms a tick) is out of
+this pass's reach alone: its other passes take ~3 ms.
 """
 
 from __future__ import annotations

@@ -76,6 +76,12 @@ keeps one thing between ticks, a quiet certificate (``run``): a copy of what it 
 last moved nothing, so a world at rest pays one memory compare a tick, not a pass; anything
 written since (by any pass or editor) differs from the copy, so the skip is exact and
 ``step(n)`` == n x ``step(1)``.
+
+Speed: the per-cell helpers (``heavier``, ``column``, ``restack``) are inlined into the
+compiled pass (numba's IR inlining: a call taking arrays costs their reference counting), and
+a row's runs of full cells are read from 32-cell chunks of packed full-cell bits (``pack8``)
+instead of word by word: on the 1024x512 living cave 2.02 -> 1.47 ms a tick, the oil and lava
+cave 1.80 -> 1.29 ms (measured with the liquids pass's numbers, ``liquids.py``).
 """
 
 from __future__ import annotations
