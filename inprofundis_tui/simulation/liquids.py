@@ -114,18 +114,20 @@ cell ~15%, the top plateau scans ~12%, the word loop ~11%, the row prelude ~8%, 
 instructions and ~2.6 (simulated) mispredicted branches per visited cell: the loop is
 instruction-bound (its stack frame is ~1.8 KB of spills), not branch-bound.  Tried and
 dropped (measured in one process against the kept code): a branch-free fall (writing the
-unchanged cell when nothing falls) 5% slower; the fall's flags through a table mask, no gain.
-Measured (``/tmp``-style A/B in one process: main's module loaded under another name, both run
-on the same pre-pass states of the pipeline, three runs each a tick, fastest kept, medians over
-50 ticks; the results compared bit for bit every tick), 1024x512, load average ~3.6-4 on the
-2 shared cores, ms per tick, main -> this:
-  living cave (every material), level:    kernel 2.40 -> 2.03
-  living cave (every material), pressure: kernel 2.62 -> 2.20, pressure pass 2.02 -> 1.47
-  oil and lava cave, level:               kernel 2.21 -> 1.84
-  oil and lava cave, pressure:            kernel 2.13 -> 1.73, pressure pass 1.80 -> 1.29
-(whole pass 1.18-1.29x; the tick's passes 5.46 -> 5.10, 8.05 -> 7.05, 3.03 -> 2.66 and
-4.70 -> 3.82 ms).  The 2.5e8 cell-updates/s target of the living cave (2.1 ms a tick) is out of
-this pass's reach alone: its other passes take ~3 ms.
+unchanged cell when nothing falls) 5% slower; the fall's flags through a table mask, no gain;
+the row's "other" and occupancy words found in one pass, no gain.
+Measured with ``python tests/ab_liquids.py --scene every|oillava --rules level|pressure``
+(main's two modules imported under other names, both passes run on the same pre-pass state of
+every tick, the fastest of three runs kept, the results compared bit for bit, medians over 50
+ticks; 2026-12-22, load average 3.6-4.2 on the 2 shared cores), 1024x512, ms a tick, main ->
+this:
+  living cave, level:         pass 2.53 -> 2.04 (x1.24)
+  living cave, pressure:      pass 4.14 -> 3.25 (x1.27): kernel 2.34 -> 1.97, pressure 1.81 -> 1.30
+  oil and lava cave, level:   pass 2.05 -> 1.71 (x1.20)
+  oil and lava cave, pressure: pass 3.80 -> 2.96 (x1.28): kernel 2.05 -> 1.70, pressure 1.74 -> 1.26
+The tick's passes: 5.63 -> 5.15, 7.54 -> 6.65, 2.73 -> 2.40 and 4.57 -> 3.73 ms (the living
+cave, level: 9.3e7 -> 1.0e8 cell-updates/s).  Its 2.5e8 target (2.1 ms a tick) is out of this
+pass's reach alone: the other passes take ~3.1 ms there.
 """
 
 from __future__ import annotations

@@ -80,8 +80,8 @@ written since (by any pass or editor) differs from the copy, so the skip is exac
 Speed: the per-cell helpers (``heavier``, ``column``, ``restack``) are inlined into the
 compiled pass (numba's IR inlining: a call taking arrays costs their reference counting), and
 a row's runs of full cells are read from 32-cell chunks of packed full-cell bits (``pack8``)
-instead of word by word: on the 1024x512 living cave 2.02 -> 1.47 ms a tick, the oil and lava
-cave 1.80 -> 1.29 ms (measured with the liquids pass's numbers, ``liquids.py``).
+instead of word by word: on the 1024x512 living cave 1.81 -> 1.30 ms a tick, the oil and lava
+cave 1.74 -> 1.26 ms (``tests/ab_liquids.py --rules pressure``; see ``liquids.py``).
 """
 
 from __future__ import annotations
