@@ -131,9 +131,10 @@ def main() -> int:
                     best = out.get(v, (None, None, dt, timed[v].t))
                     out[v] = (n, snap(), min(best[2], dt), min(best[3], timed[v].t))
             (na, sa, da, pa), (nb, sb, db, pb) = out["ref"], out["new"]
-            same = na == nb and sa[6] == sb[6] and all(
-                np.array_equal(sa[j], sb[j]) for j in (0, 1, 2, 3, 5)) and sa[4].keys() == sb[4].keys() and all(
-                np.array_equal(sa[4][k], sb[4][k]) for k in sa[4])
+            same = (na == nb and sa[6] == sb[6]
+                    and all(np.array_equal(sa[j], sb[j]) for j in (0, 1, 2, 3, 5))
+                    and sa[4].keys() == sb[4].keys()
+                    and all(np.array_equal(sa[4][k], sb[4][k]) for k in sa[4]))
             if not same:
                 print(f"tick {i}: the two passes differ", file=sys.stderr)
                 return 1
@@ -152,7 +153,8 @@ def main() -> int:
     cells = a.width * a.height
     print(f"{a.scene} {a.rules} {a.width}x{a.height}, medians of {a.ticks} ticks (fastest of "
           f"{a.reps} runs each), {a.ref} -> working tree, results identical every tick")
-    print(f"  liquids pass   {med['ref']:7.3f} -> {med['new']:7.3f} ms  (x{med['ref'] / med['new']:.2f})")
+    print(f"  liquids pass   {med['ref']:7.3f} -> {med['new']:7.3f} ms  "
+          f"(x{med['ref'] / med['new']:.2f})")
     print(f"    pressure     {med['pref']:7.3f} -> {med['pnew']:7.3f} ms")
     print(f"    kernel       {kref:7.3f} -> {knew:7.3f} ms")
     print(f"  other passes   {med['other']:7.3f} ms")

@@ -228,7 +228,8 @@ def test_on_water_only_worlds_it_is_the_water_pass(world):
 
 @settings(FAST, max_examples=80)
 @given(st.sampled_from([63, 64, 65, 95, 96, 127, 128, 129, 200]), st.integers(1, 5),
-       st.integers(0, 2**32 - 1), st.sampled_from([0.0, 0.02, 0.1]), st.sampled_from(["numba", "python"]))
+       st.integers(0, 2**32 - 1), st.sampled_from([0.0, 0.02, 0.1]),
+       st.sampled_from(["numba", "python"]))
 def test_wide_rows_runs_over_whole_chunks_match_the_reference(w, h, seed, rock, engine):
     """Rows wider than the 32-cell chunks the pass reads its runs of full cells from: long runs
     (whole chunks full, runs ending on and across chunk edges), broken by rock and by cells

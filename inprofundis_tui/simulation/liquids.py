@@ -189,7 +189,8 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
     """
     H = liq.shape[1]
     W = liq.shape[2]
-    HW = (H * W) & IDX  # flat views: the water of (y, x) at y*W + x, oil at HW + that, lava at HW2 + that
+    # Flat views: the water of (y, x) at y*W + x, its oil at HW + that, its lava at HW2 + that.
+    HW = (H * W) & IDX
     HW2 = (2 * HW) & IDX
     lq = liq.reshape(3 * H * W)
     fa = flags.reshape(H * W)
@@ -510,11 +511,13 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                     wrote |= 1
                     lq[(cu * HW + r0 + x) & IDX] = amt - gl - gr
                     if gl > 0:
-                        lq[(cu * HW + r0 + x - 1) & IDX] = int(lq[(cu * HW + r0 + x - 1) & IDX]) + gl
+                        cn = (cu * HW + r0 + x - 1) & IDX
+                        lq[cn] = int(lq[cn]) + gl
                         fa[(r0 + x - 1) & IDX] = HAS_DIR
                         mark[(x - 1) & IDX] = stamp
                     if gr > 0:
-                        lq[(cu * HW + r0 + x + 1) & IDX] = int(lq[(cu * HW + r0 + x + 1) & IDX]) + gr
+                        cn = (cu * HW + r0 + x + 1) & IDX
+                        lq[cn] = int(lq[cn]) + gr
                         fa[(r0 + x + 1) & IDX] = HAS_DIR | DIR_RIGHT
                         mark[(x + 1) & IDX] = stamp
                     if v == 0:
