@@ -96,6 +96,38 @@ a cell with room, no heavier liquid sits on a full cell holding a lighter one, a
 row every surface is level within one unit with no 1-unit step leading down across a plateau
 (the same argument as the water kernel's): the liquids lie in layers, oil over water over lava.
 The property tests check PE never rising and rest being reached.
+
+Speed (issue 7, the living cave).  Written, like the water kernel, for the machine code numba
+makes of it; every change bit-identical (the naive reference, python == numba, the golden
+hashes).  Flat views of the three liquid layers (water at y*W + x, oil at HW + that, lava at
+HW2 + that), of the flags and of mat, indices masked with ``IDX`` (no negative-index
+wraparound code, and fewer arrays whose pointers and sizes stay live); the row below's word
+views are the row viewed before (three views a row, not six).  Step 3 starts with the top
+surface as straight-line code -- the water kernel's ``dmax`` test on the cells' totals before
+any plateau scan, the scan starting from the neighbour's amounts already read -- and only then
+the interfaces, in rows holding oil or lava and only for cells whose stack or neighbours can
+need them; the density exchange tests the two ranks (selects) before choosing its liquids.
+Where the time goes (``perf record`` on a debug-info build, samples mapped to lines through the
+kernel's cached object code, living cave, level): the fall ~26% of the kernel, fetching a
+cell ~15%, the top plateau scans ~12%, the word loop ~11%, the row prelude ~8%, the neighbours
+~8%, the interfaces ~6%, the top gradient ~5%, the exchange ~5%.  cachegrind counts ~350
+instructions and ~2.6 (simulated) mispredicted branches per visited cell: the loop is
+instruction-bound (its stack frame is ~1.8 KB of spills), not branch-bound.  Tried and
+dropped (measured in one process against the kept code): a branch-free fall (writing the
+unchanged cell when nothing falls) 5% slower; the fall's flags through a table mask, no gain;
+the row's "other" and occupancy words found in one pass, no gain.
+Measured with ``python tests/ab_liquids.py --scene every|oillava --rules level|pressure``
+(main's two modules imported under other names, both passes run on the same pre-pass state of
+every tick, the fastest of three runs kept, the results compared bit for bit, medians over 50
+ticks; 2026-12-22, load average 3.6-4.2 on the 2 shared cores), 1024x512, ms a tick, main ->
+this:
+  living cave, level:         pass 2.53 -> 2.04 (x1.24)
+  living cave, pressure:      pass 4.14 -> 3.25 (x1.27): kernel 2.34 -> 1.97, pressure 1.81 -> 1.30
+  oil and lava cave, level:   pass 2.05 -> 1.71 (x1.20)
+  oil and lava cave, pressure: pass 3.80 -> 2.96 (x1.28): kernel 2.05 -> 1.70, pressure 1.74 -> 1.26
+The tick's passes: 5.63 -> 5.15, 7.54 -> 6.65, 2.73 -> 2.40 and 4.57 -> 3.73 ms (the living
+cave, level: 9.3e7 -> 1.0e8 cell-updates/s).  Its 2.5e8 target (2.1 ms a tick) is out of this
+pass's reach alone: the other passes take ~3.1 ms there.
 """
 
 from __future__ import annotations
@@ -143,6 +175,7 @@ assert 1 <= VISC_TABLE.min() and VISC_TABLE.max() <= 4  # the wait counter holds
 FULL8 = Wk.FULL8
 LOW_BITS = Wk.LOW_BITS
 ROOM = Wk.ROOM  # room below by (its total + 256 if it is solid)
+IDX = Wk.IDX  # index mask: a masked index is provably >= 0 (no wraparound code)
 
 
 def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, base, stats):
@@ -156,6 +189,12 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
     """
     H = liq.shape[1]
     W = liq.shape[2]
+    # Flat views: the water of (y, x) at y*W + x, its oil at HW + that, its lava at HW2 + that.
+    HW = (H * W) & IDX
+    HW2 = (2 * HW) & IDX
+    lq = liq.reshape(3 * H * W)
+    fa = flags.reshape(H * W)
+    ma = mat.reshape(H * W)
     classic = RULES == RULES_CLASSIC  # a compile-time constant in each specialisation
     need = 1 if classic else 2
     nwords = W >> 3
@@ -164,6 +203,13 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
     for i in range(W):
         mark[i] = 0
     occ = np.zeros(nw + 1, np.int64)  # a row's words holding liquid (indices)
+    vy = -2  # the row whose word views ww, ow, lw hold (none yet)
+    ww = liq[WATER, 0, : nwords * 8].view(np.int64)
+    ow = ww
+    lw = ww
+    bww = ww
+    bow = ww
+    blw = ww
     stamp = 0
     key = hash_key(seed, tick)
     for y in range(H - 1, -1, -1):
@@ -175,12 +221,20 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
             continue  # asleep: nothing it reads was written since it last did nothing
         seen[y] = now
         yb = y + 1 if has_below else y  # aliases row y on the last row; has_below guards it
+        r0 = (y * W) & IDX  # row y and the row below in the flat views
+        rb0 = (yb * W) & IDX
+        if vy == y + 1:  # the row below is the last row viewed: its word views serve again
+            bww = ww
+            bow = ow
+            blw = lw
         ww = liq[WATER, y, : nwords * 8].view(np.int64)
         ow = liq[OIL, y, : nwords * 8].view(np.int64)
         lw = liq[LAVA, y, : nwords * 8].view(np.int64)
-        bww = liq[WATER, yb, : nwords * 8].view(np.int64)
-        bow = liq[OIL, yb, : nwords * 8].view(np.int64)
-        blw = liq[LAVA, yb, : nwords * 8].view(np.int64)
+        if vy != y + 1:  # (each view costs reference counting)
+            bww = liq[WATER, yb, : nwords * 8].view(np.int64)
+            bow = liq[OIL, yb, : nwords * 8].view(np.int64)
+            blw = liq[LAVA, yb, : nwords * 8].view(np.int64)
+        vy = y
         # A "pure" row: no oil or lava in it and no oil in the row below.  There every surface
         # of every cell coincides with the top one (S_water = total) for every read the rule
         # makes (the plateau's "drains" test reads the row below), no exchange is possible
@@ -207,8 +261,8 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                 obits &= obits - 1
         tl = 0
         for xx in range(nwords * 8, W):
-            other |= liq[OIL, y, xx] | liq[LAVA, y, xx] | liq[OIL, yb, xx]
-            tl |= liq[WATER, y, xx] | liq[OIL, y, xx] | liq[LAVA, y, xx]
+            other |= lq[HW + r0 + xx] | lq[HW2 + r0 + xx] | lq[HW + rb0 + xx]
+            tl |= lq[r0 + xx] | lq[HW + r0 + xx] | lq[HW2 + r0 + xx]
         if tl != 0:
             occ[nocc] = nwords
             nocc += 1
@@ -218,7 +272,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
         wrote = 0  # bit 0: row y written, bit 1: row y + 1, bit 2: decided on a mark
         rtl = ((y + tick) & 1) == 1
         for wi in range(nocc):
-            wj = occ[nocc - 1 - wi] if rtl else occ[wi]
+            wj = (occ[(nocc - 1 - wi) & IDX] if rtl else occ[wi]) & IDX
             x0 = 8 * wj
             x1 = x0 + 8 if x0 + 8 < W else W
             if x1 - x0 == 8:
@@ -238,15 +292,15 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                     xl = x0 - 1
                     xr = x1
                     if fullw:
-                        okl = xl < 0 or solid[mat[y, xl]] != 0 or liq[WATER, y, xl] == CAP
-                        okr = xr >= W or solid[mat[y, xr]] != 0 or liq[WATER, y, xr] == CAP
+                        okl = xl < 0 or solid[ma[r0 + xl]] != 0 or lq[r0 + xl] == CAP
+                        okr = xr >= W or solid[ma[r0 + xr]] != 0 or lq[r0 + xr] == CAP
                     else:
-                        okl = xl < 0 or solid[mat[y, xl]] != 0 or (
-                            int(liq[WATER, y, xl]) + int(liq[OIL, y, xl])
-                            + int(liq[LAVA, y, xl]) == CAP)
-                        okr = xr >= W or solid[mat[y, xr]] != 0 or (
-                            int(liq[WATER, y, xr]) + int(liq[OIL, y, xr])
-                            + int(liq[LAVA, y, xr]) == CAP)
+                        okl = xl < 0 or solid[ma[r0 + xl]] != 0 or (
+                            int(lq[r0 + xl]) + int(lq[HW + r0 + xl])
+                            + int(lq[HW2 + r0 + xl]) == CAP)
+                        okr = xr >= W or solid[ma[r0 + xr]] != 0 or (
+                            int(lq[r0 + xr]) + int(lq[HW + r0 + xr])
+                            + int(lq[HW2 + r0 + xr]) == CAP)
                     if okl and okr:
                         continue
                 # One bit (bit 0 of each byte) per cell holding liquid: amounts are <= 8, so
@@ -257,7 +311,7 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
             else:
                 nz = 0
                 for xx in range(x0, x1):
-                    if liq[WATER, y, xx] != 0 or liq[OIL, y, xx] != 0 or liq[LAVA, y, xx] != 0:
+                    if lq[r0 + xx] != 0 or lq[HW + r0 + xx] != 0 or lq[HW2 + r0 + xx] != 0:
                         nz = nz | (1 << (8 * (xx - x0)))
             # Visit the cells that held liquid when the scan reached this word, in scan order:
             # exactly the cells a full scan processes (a cell gains liquid before its turn
@@ -270,29 +324,29 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                 else:
                     bpos = trailing_zeros(nz)
                     nz = nz & (nz - 1)
-                x = x0 + (bpos >> 3)
-                cw = int(liq[WATER, y, x])
-                co = int(liq[OIL, y, x])
-                cl = int(liq[LAVA, y, x])
+                x = (x0 + (bpos >> 3)) & IDX
+                cw = int(lq[r0 + x])
+                co = int(lq[HW + r0 + x])
+                cl = int(lq[HW2 + r0 + x])
                 t = cw + co + cl
                 if t == 0:
                     continue
                 if mark[x] == stamp:
                     continue  # nocalc: received liquid this tick
-                f = int(flags[y, x])
+                f = int(fa[r0 + x])
 
                 # -- steps 1 and 2: fall whole into room below, or pour what fits, heaviest
                 # first; then the density exchange with a full cell below.
                 if has_below:
-                    bw = int(liq[WATER, yb, x])
-                    bo = int(liq[OIL, yb, x])
-                    bl = int(liq[LAVA, yb, x])
+                    bw = int(lq[rb0 + x])
+                    bo = int(lq[HW + rb0 + x])
+                    bl = int(lq[HW2 + rb0 + x])
                     bt = bw + bo + bl
                     # Room below from a table (an open cell takes CAP - bt, a solid empty one
                     # nothing), not a branch; what falls is min'd branch-free, heaviest first:
                     # all of it when it fits (t <= room), else lava, then water, then oil
                     # up to the room.
-                    sbl = int(solid[mat[yb, x]] != 0)
+                    sbl = int(solid[ma[rb0 + x]] != 0)
                     room = int(ROOM[(bt + (sbl << 8)) & 511])
                     if room > 0:
                         writes += 1
@@ -309,16 +363,16 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                         cw -= mw
                         co -= mo
                         t -= ml + mw + mo
-                        liq[WATER, yb, x] = bw + mw
-                        liq[OIL, yb, x] = bo + mo
-                        liq[LAVA, yb, x] = bl + ml
-                        liq[WATER, y, x] = cw
-                        liq[OIL, y, x] = co
-                        liq[LAVA, y, x] = cl
+                        lq[rb0 + x] = bw + mw
+                        lq[HW + rb0 + x] = bo + mo
+                        lq[HW2 + rb0 + x] = bl + ml
+                        lq[r0 + x] = cw
+                        lq[HW + r0 + x] = co
+                        lq[HW2 + r0 + x] = cl
                         if t == 0:  # fell whole
                             if bt == 0:
-                                flags[yb, x] = f  # a falling body keeps its flow direction
-                            flags[y, x] = 0  # an empty cell carries no flags
+                                fa[rb0 + x] = f  # a falling body keeps its flow direction
+                            fa[r0 + x] = 0  # an empty cell carries no flags
                             continue
                         bl += ml
                         bw += mw
@@ -328,222 +382,70 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                         # No exchange with a cell that received liquid this tick: a decision
                         # made on this tick's marks, so the row must be visited again.
                         wrote |= 4
-                    elif bt == CAP:
-                        # heaviest here (bottom of this stack), lightest there (its top)
+                    elif bt == CAP and (2 if cl > 0 else (1 if cw > 0 else 0)) > (
+                            0 if bo > 0 else (1 if bw > 0 else 2)):
+                        # The heaviest liquid here (bottom of this stack) is heavier than the
+                        # lightest there (its top; the ranks are tested first, as selects: an
+                        # exchange is rare).
                         if cl > 0:
                             hc = LAVA
-                            hrank = 2
                             ha = cl
                         elif cw > 0:
                             hc = WATER
-                            hrank = 1
                             ha = cw
                         else:
                             hc = OIL
-                            hrank = 0
                             ha = co
                         if bo > 0:
                             gc = OIL
-                            grank = 0
                             ga = bo
                         elif bw > 0:
                             gc = WATER
-                            grank = 1
                             ga = bw
                         else:
                             gc = LAVA
-                            grank = 2
                             ga = bl
-                        if hrank > grank:
-                            k = ha if ha < ga else ga
-                            here_g = cw if gc == WATER else (co if gc == OIL else cl)
-                            there_h = bw if hc == WATER else (bo if hc == OIL else bl)
-                            liq[hc, y, x] = ha - k
-                            liq[gc, y, x] = here_g + k
-                            liq[gc, yb, x] = ga - k
-                            liq[hc, yb, x] = there_h + k
-                            mark[x] = stamp  # received risen units: the row above leaves them
-                            writes += 1
-                            wrote |= 3
-                            continue
-
-                # -- step 3: below is solid or full.  The neighbours' amounts, read once.
-                nlw = 0
-                nlo = 0
-                nll = 0
-                lblock = True
-                if x > 0:
-                    nlw = int(liq[WATER, y, x - 1])
-                    nlo = int(liq[OIL, y, x - 1])
-                    nll = int(liq[LAVA, y, x - 1])
-                    lblock = (nlw + nlo + nll == 0) & (solid[mat[y, x - 1]] != 0)
-                nrw = 0
-                nro = 0
-                nrl = 0
-                rblock = True
-                if x + 1 < W:
-                    nrw = int(liq[WATER, y, x + 1])
-                    nro = int(liq[OIL, y, x + 1])
-                    nrl = int(liq[LAVA, y, x + 1])
-                    rblock = (nrw + nro + nrl == 0) & (solid[mat[y, x + 1]] != 0)
-
-                scan_oil = False  # the top surface's plateau scans read a cell with oil
-                for s in range(2, s_low - 1, -1):  # the top first, then S_water, S_lava
-                    if s == 1 and co + cl + nlo + nro == 0 and not scan_oil:
-                        # No oil or lava here, no oil beside: S_water = S_top in every value
-                        # the top surface read (and S_lava = 0 here), so the interfaces would
-                        # find what the top found -- nothing.  Exact, and the water kernel's cost.
-                        break
-                    # This cell's surface s and the liquid of the unit just under it.
-                    if s == 2:
-                        v = t
-                        cu = OIL if co > 0 else (WATER if cw > 0 else LAVA)
-                    elif s == 1:
-                        v = cl + cw
-                        cu = WATER if cw > 0 else LAVA
-                    else:
-                        v = cl
-                        cu = LAVA
-                    if v == 0:
-                        break  # no liquid at or under this surface, nor under the lower ones
-                    lv = 99  # 99: blocked (solid or the border)
-                    if not lblock:
-                        lv = nll
-                        if s >= 1:
-                            lv += nlw
-                        if s == 2:
-                            lv += nlo
-                    rv = 99
-                    if not rblock:
-                        rv = nrl
-                        if s >= 1:
-                            rv += nrw
-                        if s == 2:
-                            rv += nro
-                    purpose = PURPOSE_TIE if s == 2 else PURPOSE_IFACE + s
-
-                    if v - lv < need and v - rv < need:
-                        if classic:
-                            continue
-                        # -- level only: plateau transfer (water.py's, on surface s).  Scan
-                        # each side over a run of cells whose surface is at v-1 for a hole: a
-                        # cell at <= v-2, or one at v-1 that drains (the cell below it has room,
-                        # or, for an interface, a lighter liquid).  The scan stops at rock, at
-                        # a higher cell, and at a cell that received liquid this tick.
-                        hl = -1
-                        hr = -1
-                        for d in (-1, 1):
-                            if (rv if d == 1 else lv) != v - 1:
-                                continue
-                            hole = -1
-                            k = x + d
-                            while 0 <= k < W:
-                                wk = int(liq[LAVA, y, k])
-                                if s >= 1:
-                                    wk += int(liq[WATER, y, k])
-                                if s == 2:
-                                    wk += int(liq[OIL, y, k])
-                                if wk == 0 and solid[mat[y, k]] != 0:
-                                    break
-                                if s == 2 and liq[OIL, y, k] != 0:
-                                    scan_oil = True
-                                if wk <= v - 2:
-                                    hole = k
-                                    break
-                                if wk != v - 1:
-                                    break
-                                if mark[k] == stamp:
-                                    break
-                                if has_below and solid[mat[yb, k]] == 0:
-                                    if s == 2 and liq[OIL, yb, k] != 0:
-                                        scan_oil = True
-                                    bk = int(liq[LAVA, yb, k])
-                                    if s >= 1:
-                                        bk += int(liq[WATER, yb, k])
-                                    if s == 2:
-                                        bk += int(liq[OIL, yb, k])
-                                    if bk < CAP:
-                                        hole = k  # drains
-                                        break
-                                k += d
-                            if d == 1:
-                                hr = hole
-                            else:
-                                hl = hole
-                        if hl < 0 and hr < 0:
-                            continue
-                        if hl >= 0 and hr >= 0:
-                            if (f & HAS_DIR) != 0:
-                                go_right = (f & DIR_RIGHT) != 0
-                            else:
-                                go_right = (hash_at(key, x, y, purpose) & 1) == 1
-                        else:
-                            go_right = hr >= 0
-                        h = hr if go_right else hl
-                    else:
-                        h = -1  # a gradient move (below)
-                        go_right = False
-
-                    if h < 0 and s < 2:
-                        # Interface, gradient move: one unit pair to the lower side that can
-                        # take it (ties: the flow flag, else the hash).
-                        okl = v - lv >= need
-                        okr = v - rv >= need
-                        if okl and okr:
-                            if lv < rv:
-                                go_right = False
-                            elif rv < lv:
-                                go_right = True
-                            elif (f & HAS_DIR) != 0:
-                                go_right = (f & DIR_RIGHT) != 0
-                            else:
-                                go_right = (hash_at(key, x, y, purpose) & 1) == 1
-                        else:
-                            go_right = okr
-                        h = x + 1 if go_right else x - 1
-
-                    if h >= 0:
-                        # A one-unit move of surface s from here to cell h: the unit just under
-                        # the surface here (cu) changes places with the unit just above it there
-                        # (cp: its heaviest liquid lighter than cu's surface, or its air).
-                        hw = int(liq[WATER, y, h])
-                        ho = int(liq[OIL, y, h])
-                        hla = int(liq[LAVA, y, h])
-                        if s == 2:
-                            cp = AIR
-                        elif s == 1:
-                            cp = OIL if ho > 0 else AIR
-                        else:
-                            cp = WATER if hw > 0 else (OIL if ho > 0 else AIR)
-                        vv = visc[cu] if visc[cu] > visc[cp] else visc[cp]
-                        if vv > 1:
-                            wait = (f >> WAIT_SHIFT) & 3
-                            if wait < vv - 1:
-                                flags[y, x] = (f & KEEP_NOT_WAIT) | ((wait + 1) << WAIT_SHIFT)
-                                wrote |= 1
-                                break  # viscous: this turn is spent waiting
-                        dflag = HAS_DIR | DIR_RIGHT if go_right else HAS_DIR
+                        k = ha if ha < ga else ga
+                        here_g = cw if gc == WATER else (co if gc == OIL else cl)
+                        there_h = bw if hc == WATER else (bo if hc == OIL else bl)
+                        lq[(hc * HW + r0 + x) & IDX] = ha - k
+                        lq[(gc * HW + r0 + x) & IDX] = here_g + k
+                        lq[(gc * HW + rb0 + x) & IDX] = ga - k
+                        lq[(hc * HW + rb0 + x) & IDX] = there_h + k
+                        mark[x] = stamp  # received risen units: the row above leaves them
                         writes += 1
-                        wrote |= 1
-                        if cu == WATER:
-                            liq[WATER, y, x] = cw - 1
-                            liq[WATER, y, h] = hw + 1
-                        elif cu == OIL:
-                            liq[OIL, y, x] = co - 1
-                            liq[OIL, y, h] = ho + 1
-                        else:
-                            liq[LAVA, y, x] = cl - 1
-                            liq[LAVA, y, h] = hla + 1
-                        if cp != AIR:
-                            # (cp is lighter than cu, so it is a different layer)
-                            liq[cp, y, h] = int(liq[cp, y, h]) - 1
-                            liq[cp, y, x] = int(liq[cp, y, x]) + 1
-                        # (as in the water kernel: a giver left empty carries no flags)
-                        flags[y, x] = dflag if (cp != AIR or t > 1) else 0
-                        flags[y, h] = dflag
-                        mark[h] = stamp
-                        break
+                        wrote |= 3
+                        continue
 
+                # -- step 3: below is solid or full.  The neighbours' amounts, read once and
+                # without branches: at the border a cell reads itself and is blocked there (its
+                # own amounts then count only in the interface test below, which adds the
+                # cell's own oil anyway).
+                xl = (x - 1 if x > 0 else x) & IDX
+                xr = (x + 1 if x + 1 < W else x) & IDX
+                cxl = r0 + xl
+                cxr = r0 + xr
+                nlw = int(lq[cxl])
+                nlo = int(lq[HW + cxl])
+                nll = int(lq[HW2 + cxl])
+                nrw = int(lq[cxr])
+                nro = int(lq[HW + cxr])
+                nrl = int(lq[HW2 + cxr])
+                lblock = (xl == x) | ((nlw + nlo + nll == 0) & (solid[ma[cxl]] != 0))
+                rblock = (xr == x) | ((nrw + nro + nrl == 0) & (solid[ma[cxr]] != 0))
+
+                # -- the top surface first: the water kernel's step 3 on the cells' totals,
+                # moving the top (lightest) liquid cu of the cell.  A gradient move or its
+                # viscous wait ends the turn; so does a plateau transfer.
+                cu = OIL if co > 0 else (WATER if cw > 0 else LAVA)
+                v = t
+                lv = 99 if lblock else nlw + nlo + nll  # 99: blocked (solid or the border)
+                rv = 99 if rblock else nrw + nro + nrl
+                dl = v - lv
+                dr = v - rv
+                dmax = dl if dl > dr else dr
+                scan_oil = False  # the top surface's plateau scans read a cell with oil
+                if dmax >= need:
                     # -- top surface, gradient move: water.py's step 3, moving the top liquid.
                     # One unit at a time to the lower side that can take it (ties: the flow
                     # flag, else the hash); with one side the count has a closed form (classic
@@ -552,9 +454,9 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                     if vv > 1:
                         wait = (f >> WAIT_SHIFT) & 3
                         if wait < vv - 1:
-                            flags[y, x] = (f & KEEP_NOT_WAIT) | ((wait + 1) << WAIT_SHIFT)
+                            fa[r0 + x] = (f & KEEP_NOT_WAIT) | ((wait + 1) << WAIT_SHIFT)
                             wrote |= 1
-                            break
+                            continue
                         f = f & KEEP_NOT_WAIT
                     amt = co if cu == OIL else (cw if cu == WATER else cl)
                     gl = 0
@@ -607,24 +509,243 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                                 break
                     writes += 1
                     wrote |= 1
-                    liq[cu, y, x] = amt - gl - gr
+                    lq[(cu * HW + r0 + x) & IDX] = amt - gl - gr
                     if gl > 0:
-                        liq[cu, y, x - 1] = int(liq[cu, y, x - 1]) + gl
-                        flags[y, x - 1] = HAS_DIR
-                        mark[x - 1] = stamp
+                        cn = (cu * HW + r0 + x - 1) & IDX
+                        lq[cn] = int(lq[cn]) + gl
+                        fa[(r0 + x - 1) & IDX] = HAS_DIR
+                        mark[(x - 1) & IDX] = stamp
                     if gr > 0:
-                        liq[cu, y, x + 1] = int(liq[cu, y, x + 1]) + gr
-                        flags[y, x + 1] = HAS_DIR | DIR_RIGHT
-                        mark[x + 1] = stamp
+                        cn = (cu * HW + r0 + x + 1) & IDX
+                        lq[cn] = int(lq[cn]) + gr
+                        fa[(r0 + x + 1) & IDX] = HAS_DIR | DIR_RIGHT
+                        mark[(x + 1) & IDX] = stamp
                     if v == 0:
-                        flags[y, x] = 0
+                        fa[r0 + x] = 0
                     elif gl > 0 and gr == 0:
-                        flags[y, x] = HAS_DIR
+                        fa[r0 + x] = HAS_DIR
                     elif gr > 0 and gl == 0:
-                        flags[y, x] = HAS_DIR | DIR_RIGHT
+                        fa[r0 + x] = HAS_DIR | DIR_RIGHT
                     elif vv > 1:
-                        flags[y, x] = f  # a fork keeps the cell's flag, minus the wait
-                    break
+                        fa[r0 + x] = f  # a fork keeps the cell's flag, minus the wait
+                    continue
+                if not classic and dmax == 1:
+                    # -- level only: the plateau transfer (water.py's) on the top surface: scan
+                    # each side over a run of cells whose total is v-1 for a hole: a cell at
+                    # <= v-2, or one at v-1 over an open cell with room (it drains).  The scan
+                    # stops at rock, at a higher cell, and at a cell that received liquid this
+                    # tick.
+                    hl = -1
+                    hr = -1
+                    for d in (-1, 1):
+                        if (rv if d == 1 else lv) != v - 1:
+                            continue
+                        hole = -1
+                        k = x + d
+                        # The first cell is the neighbour, read above: open, at v-1.
+                        if (nro if d == 1 else nlo) != 0:
+                            scan_oil = True
+                        while True:
+                            if mark[k & IDX] == stamp:
+                                break
+                            if has_below:
+                                cb = (rb0 + k) & IDX
+                                if solid[ma[cb]] == 0:
+                                    bko = int(lq[HW + cb])
+                                    if bko != 0:
+                                        scan_oil = True
+                                    if int(lq[cb]) + bko + int(lq[HW2 + cb]) < CAP:
+                                        hole = k  # drains
+                                        break
+                            k += d
+                            if k < 0 or k >= W:
+                                break
+                            ck = (r0 + k) & IDX
+                            ko = int(lq[HW + ck])
+                            wk = int(lq[ck]) + ko + int(lq[HW2 + ck])
+                            if wk == 0 and solid[ma[ck]] != 0:
+                                break
+                            if ko != 0:
+                                scan_oil = True
+                            if wk <= v - 2:
+                                hole = k
+                                break
+                            if wk != v - 1:
+                                break
+                        if d == 1:
+                            hr = hole
+                        else:
+                            hl = hole
+                    if hl >= 0 or hr >= 0:
+                        if hl >= 0 and hr >= 0:
+                            if (f & HAS_DIR) != 0:
+                                go_right = (f & DIR_RIGHT) != 0
+                            else:
+                                go_right = (hash_at(key, x, y, PURPOSE_TIE) & 1) == 1
+                        else:
+                            go_right = hr >= 0
+                        h = hr if go_right else hl
+                        # One unit of the top liquid to cell h (into its air).
+                        vv = visc[cu] if visc[cu] > visc[AIR] else visc[AIR]
+                        if vv > 1:
+                            wait = (f >> WAIT_SHIFT) & 3
+                            if wait < vv - 1:
+                                fa[r0 + x] = (f & KEEP_NOT_WAIT) | ((wait + 1) << WAIT_SHIFT)
+                                wrote |= 1
+                                continue  # viscous: this turn is spent waiting
+                        dflag = HAS_DIR | DIR_RIGHT if go_right else HAS_DIR
+                        writes += 1
+                        wrote |= 1
+                        cx = (cu * HW + r0 + x) & IDX
+                        ch = (cu * HW + r0 + h) & IDX
+                        lq[cx] = int(lq[cx]) - 1
+                        lq[ch] = int(lq[ch]) + 1
+                        # (as in the water kernel: a giver left empty carries no flags)
+                        fa[r0 + x] = dflag if t > 1 else 0
+                        fa[(r0 + h) & IDX] = dflag
+                        mark[h & IDX] = stamp
+                        continue
+
+                # -- the interfaces (S_water, then S_lava), in rows holding oil or lava.  No oil
+                # or lava here and no oil beside: S_water = S_top in every value the top surface
+                # read (and S_lava = 0 here), so the interfaces would find what the top found
+                # -- nothing.  Exact, and the water kernel's cost.
+                if s_low == 2 or (co + cl + nlo + nro == 0 and not scan_oil):
+                    continue
+                for s in range(1, -1, -1):
+                    # This cell's surface s and the liquid of the unit just under it.
+                    if s == 1:
+                        v = cl + cw
+                        cu = WATER if cw > 0 else LAVA
+                    else:
+                        v = cl
+                        cu = LAVA
+                    if v == 0:
+                        break  # no liquid at or under this surface, nor under the lower ones
+                    lv = 99  # 99: blocked (solid or the border)
+                    if not lblock:
+                        lv = nll
+                        if s >= 1:
+                            lv += nlw
+                    rv = 99
+                    if not rblock:
+                        rv = nrl
+                        if s >= 1:
+                            rv += nrw
+                    purpose = PURPOSE_IFACE + s
+
+                    if v - lv < need and v - rv < need:
+                        if classic:
+                            continue
+                        # -- level only: plateau transfer (water.py's, on surface s).  Scan
+                        # each side over a run of cells whose surface is at v-1 for a hole: a
+                        # cell at <= v-2, or one at v-1 that drains (the cell below it has room,
+                        # or, for an interface, a lighter liquid).  The scan stops at rock, at
+                        # a higher cell, and at a cell that received liquid this tick.
+                        hl = -1
+                        hr = -1
+                        for d in (-1, 1):
+                            if (rv if d == 1 else lv) != v - 1:
+                                continue
+                            hole = -1
+                            k = x + d
+                            while 0 <= k < W:
+                                wk = int(lq[HW2 + ((r0 + k) & IDX)])
+                                if s >= 1:
+                                    wk += int(lq[((r0 + k) & IDX)])
+                                if wk == 0 and solid[ma[((r0 + k) & IDX)]] != 0:
+                                    break
+                                if wk <= v - 2:
+                                    hole = k
+                                    break
+                                if wk != v - 1:
+                                    break
+                                if mark[k & IDX] == stamp:
+                                    break
+                                if has_below and solid[ma[((rb0 + k) & IDX)]] == 0:
+                                    bk = int(lq[HW2 + ((rb0 + k) & IDX)])
+                                    if s >= 1:
+                                        bk += int(lq[((rb0 + k) & IDX)])
+                                    if bk < CAP:
+                                        hole = k  # drains
+                                        break
+                                k += d
+                            if d == 1:
+                                hr = hole
+                            else:
+                                hl = hole
+                        if hl < 0 and hr < 0:
+                            continue
+                        if hl >= 0 and hr >= 0:
+                            if (f & HAS_DIR) != 0:
+                                go_right = (f & DIR_RIGHT) != 0
+                            else:
+                                go_right = (hash_at(key, x, y, purpose) & 1) == 1
+                        else:
+                            go_right = hr >= 0
+                        h = hr if go_right else hl
+                    else:
+                        h = -1  # a gradient move (below)
+                        go_right = False
+
+                    if h < 0:
+                        # Interface, gradient move: one unit pair to the lower side that can
+                        # take it (ties: the flow flag, else the hash).
+                        okl = v - lv >= need
+                        okr = v - rv >= need
+                        if okl and okr:
+                            if lv < rv:
+                                go_right = False
+                            elif rv < lv:
+                                go_right = True
+                            elif (f & HAS_DIR) != 0:
+                                go_right = (f & DIR_RIGHT) != 0
+                            else:
+                                go_right = (hash_at(key, x, y, purpose) & 1) == 1
+                        else:
+                            go_right = okr
+                        h = x + 1 if go_right else x - 1
+
+                    if h >= 0:
+                        # A one-unit move of surface s from here to cell h: the unit just under
+                        # the surface here (cu) changes places with the unit just above it there
+                        # (cp: its heaviest liquid lighter than cu's surface, or its air).
+                        hw = int(lq[((r0 + h) & IDX)])
+                        ho = int(lq[HW + ((r0 + h) & IDX)])
+                        hla = int(lq[HW2 + ((r0 + h) & IDX)])
+                        if s == 1:
+                            cp = OIL if ho > 0 else AIR
+                        else:
+                            cp = WATER if hw > 0 else (OIL if ho > 0 else AIR)
+                        vv = visc[cu] if visc[cu] > visc[cp] else visc[cp]
+                        if vv > 1:
+                            wait = (f >> WAIT_SHIFT) & 3
+                            if wait < vv - 1:
+                                fa[r0 + x] = (f & KEEP_NOT_WAIT) | ((wait + 1) << WAIT_SHIFT)
+                                wrote |= 1
+                                break  # viscous: this turn is spent waiting
+                        dflag = HAS_DIR | DIR_RIGHT if go_right else HAS_DIR
+                        writes += 1
+                        wrote |= 1
+                        if cu == WATER:
+                            lq[r0 + x] = cw - 1
+                            lq[((r0 + h) & IDX)] = hw + 1
+                        elif cu == OIL:
+                            lq[HW + r0 + x] = co - 1
+                            lq[HW + ((r0 + h) & IDX)] = ho + 1
+                        else:
+                            lq[HW2 + r0 + x] = cl - 1
+                            lq[HW2 + ((r0 + h) & IDX)] = hla + 1
+                        if cp != AIR:
+                            # (cp is lighter than cu, so it is a different layer)
+                            lq[(cp * HW + r0 + h) & IDX] = int(lq[(cp * HW + r0 + h) & IDX]) - 1
+                            lq[(cp * HW + r0 + x) & IDX] = int(lq[(cp * HW + r0 + x) & IDX]) + 1
+                        # (as in the water kernel: a giver left empty carries no flags)
+                        fa[r0 + x] = dflag if (cp != AIR or t > 1) else 0
+                        fa[((r0 + h) & IDX)] = dflag
+                        mark[h & IDX] = stamp
+                        break
+
         if (wrote & 3) != 0:
             stats[0] += 1
             wl[y] = now
