@@ -21,6 +21,41 @@ if os.environ.get("CI"):
     settings.load_profile("ci")
 
 REPO = Path(__file__).resolve().parents[1]
+
+# The coverage run (README, Tests; .ci/run) sets NUMBA_DISABLE_JIT=1, so every kernel runs as
+# plain Python, about a hundred times slower.  It measures which lines run, not how many
+# examples pass, so there: (a) property tests draw a tenth of their examples (at least
+# UNCOMPILED_MIN_EXAMPLES; the test command, compiled, draws them all), and (b) tests marked
+# ``needs_jit`` (long games, the seed catalog, big golden levels: lines the rest already runs)
+# are skipped.
+UNCOMPILED = os.environ.get("NUMBA_DISABLE_JIT", "") not in ("", "0")
+UNCOMPILED_EXAMPLES_DIVISOR = 10
+UNCOMPILED_MIN_EXAMPLES = 5
+
+
+def uncompiled_settings(s: settings) -> settings:
+    """``s`` with the coverage run's share of its examples."""
+    n = max(UNCOMPILED_MIN_EXAMPLES, s.max_examples // UNCOMPILED_EXAMPLES_DIVISOR)
+    return settings(s, max_examples=min(n, s.max_examples))
+
+
+def pytest_collection_modifyitems(config, items):
+    if not UNCOMPILED:
+        return
+    skip = pytest.mark.skip(reason="needs_jit: too slow with numba's JIT off (the test command "
+                                   "runs it compiled)")
+    scaled = set()
+    for item in items:
+        if item.get_closest_marker("needs_jit"):
+            item.add_marker(skip)
+            continue
+        fn = getattr(item, "obj", None)
+        # Hypothesis keeps a test's settings here (hypothesis is pinned in pyproject.toml; a test
+        # in tests/test_conftest_budget.py fails if this stops working).
+        s = getattr(fn, "_hypothesis_internal_use_settings", None)
+        if s is not None and id(fn) not in scaled:
+            scaled.add(id(fn))
+            fn._hypothesis_internal_use_settings = uncompiled_settings(s)
 LEVELS_DIR = REPO / "levels"
 LEVEL_PATHS = sorted(LEVELS_DIR.glob("*.txt"))
 

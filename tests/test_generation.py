@@ -26,7 +26,10 @@ from inprofundis_tui.simulation.engine import Simulator
 
 from conftest import REPO, rest_violations
 
-SIZES = [(80, 24), (81, 25), (133, 47), (256, 128), (640, 200), (1024, 512)]
+# The two big sizes take minutes with numba's JIT off: the coverage run skips them (conftest).
+SIZES = [(80, 24), (81, 25), (133, 47), (256, 128),
+         pytest.param((640, 200), marks=pytest.mark.needs_jit),
+         pytest.param((1024, 512), marks=pytest.mark.needs_jit)]
 
 
 def _reachable(world) -> bool:
@@ -62,6 +65,7 @@ def test_different_seeds_and_depths_differ():
     assert generate_cave(1, 120, 40, depth=1).state_hash() != generate_cave(1, 120, 40, depth=9).state_hash()
 
 
+@pytest.mark.needs_jit  # uncompiled, seed 1 of the living caves below covers every depth
 def test_depth_makes_caves_tighter_and_wetter():
     shallow, deep = mix_for_depth(1), mix_for_depth(12)
     assert deep.open_base < shallow.open_base and deep.water_permille > shallow.water_permille
@@ -146,6 +150,7 @@ def test_out_of_range_arguments_raise_a_clear_value_error(kwargs):
 
 
 # ----------------------------------------------------------------------- seed catalog
+@pytest.mark.needs_jit
 def test_seed_catalog():
     """Generation changes only deliberately: regenerate with tests/regen_seed_catalog.py."""
     sys.path.insert(0, str(REPO / "tests"))
@@ -241,6 +246,7 @@ def _counts(world) -> dict:
     return out
 
 
+@pytest.mark.needs_jit  # uncompiled, seed 1 of the living caves below covers every depth
 def test_materials_appear_by_depth_as_the_table_says():
     """docs/generation.md: depth 1 gentle (sand, wood, moss, boulders; no gas, oil, lava), gas
     and oil from depth 2, lava from depth 3, more danger deeper down."""
@@ -261,6 +267,7 @@ def test_materials_appear_by_depth_as_the_table_says():
     assert danger[1] < danger[2] < danger[3] < danger[4] < danger[5]
 
 
+@pytest.mark.needs_jit
 def test_lava_and_gas_grow_with_depth_in_a_big_cave():
     counts = [_counts(_living(1, d, (512, 256))) for d in (2, 3, 5)]
     assert counts[0]["lava_units"] == 0 < counts[1]["lava_units"] < counts[2]["lava_units"]
@@ -305,7 +312,8 @@ def _check_living_cave(world):
     assert not (moss_eligible(world) & near).any()
 
 
-@pytest.mark.parametrize("seed", (1, 2, 3, 4))
+# Uncompiled (the coverage run) seed 1 alone, at every depth.
+@pytest.mark.parametrize("seed", (1, *(pytest.param(s, marks=pytest.mark.needs_jit) for s in (2, 3, 4))))
 @pytest.mark.parametrize("depth", (1, 2, 3, 4, 5))
 def test_every_living_cave_is_at_rest_dry_and_unburnt(seed, depth):
     world = make_cave(seed, 120, 48, depth)
@@ -327,6 +335,7 @@ def read_level_text(text):
         return read_level(p)
 
 
+@pytest.mark.needs_jit
 def test_a_big_deep_cave_holds_every_material_at_rest():
     world = _living(1, 5, (512, 256))
     c = _counts(world)

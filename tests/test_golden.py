@@ -34,6 +34,9 @@ def test_golden_file_covers_exactly_the_shipped_levels():
         assert sorted(by_rules) == sorted(RULESETS), name
 
 
+# With the JIT off (the coverage run) "numba" is the python engine again: the python test below
+# covers the same lines.
+@pytest.mark.needs_jit
 @pytest.mark.parametrize("rules", sorted(RULESETS))
 @pytest.mark.parametrize("name", LEVEL_NAMES)
 def test_golden_end_state_numba(name, rules):

@@ -116,6 +116,7 @@ def test_random_soups_match_the_reference_tick_by_tick(size, kernel, wrap):
         assert np.array_equal(k.board(), ref), (size, wrap, t)
 
 
+@pytest.mark.needs_jit  # uncompiled, the small soups above run the same lines
 @pytest.mark.parametrize("wrap", [False, True], ids=["dead", "wrap"])
 @pytest.mark.parametrize("density", [0.15, 0.5, 0.85])
 def test_larger_soups_many_ticks_in_one_call(wrap, density):

@@ -70,6 +70,7 @@ def check_split(base, rules: str, engine: str, ticks: int, sizes, oracle: bool =
             assert np.array_equal(sc.ledger, sa.ledger)
 
 
+@pytest.mark.needs_jit  # uncompiled, test_python_engine_splits_exactly_and_equals_numba covers it
 @pytest.mark.parametrize("layout", MATERIAL_LAYOUTS)
 @pytest.mark.parametrize("rules", RULES)
 def test_every_layout_split_equals_whole_ticks(layout, rules):

@@ -92,6 +92,8 @@ def check_same(base: World, rules: str, engine: str, calls: list[int]) -> None:
     assert sorted(got_hits) == sorted(hits)
 
 
+# Uncompiled (the coverage run) the python-engine test below runs the same lines.
+@pytest.mark.needs_jit
 @pytest.mark.parametrize("layout", MATERIAL_LAYOUTS)
 @pytest.mark.parametrize("rules", RULES)
 def test_every_layout_sleeps_exactly(layout, rules):
@@ -99,6 +101,7 @@ def test_every_layout_sleeps_exactly(layout, rules):
     check_same(world, rules, "numba", [1, 7, 30, 2, 60])
 
 
+@pytest.mark.needs_jit
 @pytest.mark.parametrize("rules", RULES)
 def test_living_cave_sleeps_exactly(rules):
     check_same(cave_world(3), rules, "numba", [5, 1, 40, 1, 1, 80])

@@ -208,7 +208,8 @@ def _sleep_equal(world, engine, ticks):
     return ca
 
 
-@pytest.mark.parametrize("size,seed", [((97, 41), 1), ((130, 64), 2), ((33, 9), 3)])
+@pytest.mark.parametrize("size,seed", [((97, 41), 1), pytest.param((130, 64), 2, marks=pytest.mark.needs_jit),
+                                       ((33, 9), 3)])
 def test_sleeping_with_pressure_matches_full_scan(size, seed):
     _sleep_equal(flowing_cave(*size, seed=seed), "numba", 300)
 

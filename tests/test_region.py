@@ -111,6 +111,7 @@ def test_mass_exact_frozen_part_untouched_world_valid(cave, strategy):
     assert not rs.total_ledger().any()  # water only: no reaction made or used up fluid
 
 
+@pytest.mark.needs_jit
 def test_moving_view_is_deterministic_and_engines_agree(cave):
     path = _path(np.random.default_rng(11), 25)
     a = cave.copy()
@@ -189,6 +190,7 @@ def test_bad_arguments():
         RegionSimulator(w, rules="nope")
 
 
+@pytest.mark.needs_jit
 def test_bench_table_plot_and_svg(tmp_path):
     import xml.dom.minidom
 
@@ -214,6 +216,7 @@ def test_bench_table_plot_and_svg(tmp_path):
     assert len(doc.getElementsByTagName("polyline")) == len(B.MOVING) + len(B.STATIC)
 
 
+@pytest.mark.needs_jit
 def test_runner_region_mode_on_steps_only_the_view():
     from inprofundis_tui.game.clock import REGION_MARGIN, SimRunner
 
@@ -231,6 +234,7 @@ def test_runner_region_mode_on_steps_only_the_view():
     assert not world.same_cells(generate_cave(3, W, H))  # the region did run
 
 
+@pytest.mark.needs_jit
 def test_runner_switches_to_region_mode_when_the_world_does_not_fit_the_rate():
     from inprofundis_tui.game.clock import REGION_SAMPLES, REGION_SHARE, SimRunner
 

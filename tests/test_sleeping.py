@@ -31,7 +31,9 @@ def _run_both(world, rules, engine, ticks):
 
 
 @pytest.mark.parametrize("rules", ["pressure", "level", "classic"])
-@pytest.mark.parametrize("size,seed", [((97, 41), 1), ((130, 64), 2), ((33, 9), 3), ((8, 5), 4)])
+@pytest.mark.parametrize("size,seed", [
+    pytest.param((97, 41), 1, marks=pytest.mark.needs_jit),  # uncompiled: the small ones cover it
+    pytest.param((130, 64), 2, marks=pytest.mark.needs_jit), ((33, 9), 3), ((8, 5), 4)])
 def test_sleeping_matches_full_scan_numba(rules, size, seed):
     world = flowing_cave(*size, seed=seed)
     a, b, ca, cb = _run_both(world, rules, "numba", 300)

@@ -61,6 +61,7 @@ def walk_the_plan(g, plan):
             (g.depth, i, action)
 
 
+@pytest.mark.needs_jit
 @pytest.mark.parametrize("seed", range(1, 31))
 def test_a_game_is_won_by_walking_to_the_exit_of_every_depth(seed):
     """Depths 1..5 of the game's default size, each cave made by game/depths.py (descending
@@ -90,6 +91,7 @@ def test_sweep_more_games_are_won_by_walking(size, seeds):
         assert g.outcome == "won", (seed, size)
 
 
+@pytest.mark.needs_jit
 @pytest.mark.parametrize("seed", range(1, 7))
 def test_travel_to_the_exit_as_the_ui_does(seed):
     """``travel_to`` (the UI's key) stops when something new and dangerous comes into sight;
@@ -123,6 +125,7 @@ def test_travel_climbs_a_wall_without_stopping(grid):
     assert g.inputs == ["up", "up", "right", "right"]
 
 
+@pytest.mark.needs_jit
 @pytest.mark.parametrize("seed", range(1, 7))
 def test_explore_reveals_generated_caves_and_stops(seed):
     """Auto-explore keeps learning the cave (every plan goes where something unknown comes
