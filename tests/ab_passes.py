@@ -50,13 +50,18 @@ def load_ref(name: str, ref: str, tmp: Path, tag: str = "ref", src: str | None =
     return mod
 
 
+def _stamps(rs):
+    """The row write stamps (``wt`` only where the row sleep has the timer group)."""
+    return tuple(getattr(rs, n) for n in ("wm", "wl", "wg", "wt") if hasattr(rs, n))
+
+
 class State:
     """Everything a pass may write, saved and compared."""
 
     def __init__(self, sim, ret=None):
         rs = sim._rows
         self.cells = sim.world.cells.copy()
-        self.w = (rs.wm.copy(), rs.wl.copy(), rs.wg.copy())
+        self.w = tuple(a.copy() for a in _stamps(rs))
         self.seen = {k: v.copy() for k, v in rs.seen.items()}
         self.stats = rs.stats.copy()
         self.clock = rs.clock
@@ -67,7 +72,7 @@ class State:
     def restore(self, sim):
         rs = sim._rows
         sim.world.cells[...] = self.cells
-        for a, b in zip((rs.wm, rs.wl, rs.wg), self.w):
+        for a, b in zip(_stamps(rs), self.w):
             a[...] = b
         for k in list(rs.seen):
             if k not in self.seen:
@@ -83,7 +88,7 @@ class State:
         if not np.array_equal(self.cells, other.cells):
             k, y, x = np.argwhere(self.cells != other.cells)[0]
             return f"cells differ (layer {k}, row {y}, col {x})"
-        for n, a, b in zip("wm wl wg".split(), self.w, other.w):
+        for n, a, b in zip("wm wl wg wt".split(), self.w, other.w):
             if not np.array_equal(a, b):
                 return f"{n} differs (row {int(np.argmax(a != b))})"
         if self.seen.keys() != other.seen.keys():

@@ -363,7 +363,7 @@ def _tick_alone(world, tick=0):
     rows = RowSleep(H)  # every row awake
     fn(cells, M.SOLID, ALWAYS, M.BURN, flam, 0, tick, np.zeros((H, W), np.int32),
        np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros(n, np.int64), ledger, rows.wm,
-       rows.wl, rows.wg, rows.seen_for("fire"), rows.begin_pass(), rows.stats)
+       rows.wl, rows.wg, rows.wt, rows.seen_for("fire"), rows.begin_pass(), rows.stats)
     return ledger
 
 

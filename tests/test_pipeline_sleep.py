@@ -220,3 +220,81 @@ def test_presence_is_kept_row_by_row_through_reported_edits():
     truth.always_awake = True
     assert sim.step(20).tolist() == [int(truth.step(1)[0]) for _ in range(20)]
     assert world.same_cells(oracle)
+
+
+def _burning_beside_rest(w: int = 24, h: int = 10) -> World:
+    """Sand at rest on a rock floor, dry moss on the rock (no water: nothing to roll for) and,
+    apart from both, one fire in open air with a long timer and no fuel: for 20 ticks the only
+    writes are that fire's timer counting down."""
+    world = World.empty(w, h, seed=5)
+    world.mat[h - 1] = M.ROCK
+    world.mat[h - 2, : w // 2] = M.SAND
+    world.mat[h - 2, w - 3] = M.MOSS
+    world.mat[h - 4, w - 1] = M.ROCK
+    world.mat[h - 4, w - 2] = M.MOSS
+    world.mat[h - 3, 4] = M.FIRE
+    world.timer[h - 3, 4] = 20
+    world.validate()
+    return world
+
+
+@pytest.mark.parametrize("engine", ["numba", "python"])
+def test_fire_timers_alone_wake_no_other_pass(engine):
+    """A fire counting down writes its timer and nothing else: the falling-solids and growth
+    rows around it stay asleep (their verdicts are not renewed), the fire's row wakes only the
+    fire pass, and the changed count still counts the timer -- the same as the oracle."""
+    world = _burning_beside_rest()
+    sim = Simulator(world.copy(), "level", engine)
+    sim.step(2)  # every pass visits once and finds nothing to do but the fire
+    rs = sim._rows
+    assert {"granular", "growth", "fire"} <= set(rs.seen)
+    before = {p: rs.seen[p].copy() for p in ("granular", "growth")}
+    wm, wl, wg, wt = rs.wm.copy(), rs.wl.copy(), rs.wg.copy(), rs.wt.copy()
+    timer = int(sim.world.timer[world.height - 3, 4])
+    counts = sim.step(6).tolist()
+    assert counts == [1] * 6  # the fire's cell changed (its timer) each tick
+    assert int(sim.world.timer[world.height - 3, 4]) == timer - 6
+    for p, v in before.items():
+        assert np.array_equal(rs.seen[p], v), f"{p} visited a row only a timer was written in"
+    assert np.array_equal(rs.wm, wm) and np.array_equal(rs.wl, wl) and np.array_equal(rs.wg, wg)
+    assert (rs.wt != wt).tolist() == [y == world.height - 3 for y in range(world.height)]
+    check_same(world, "level", engine, [1, 7, 1, 14, 3])  # through the fire going out
+
+
+@pytest.mark.parametrize("rules", RULES)
+def test_a_reported_timer_edit_wakes_the_fire(rules):
+    """A torch (a fire with timer 0) with nothing to burn sleeps; an edit of its timer alone,
+    reported, must make it count down and go out as in the oracle -- in whole ticks and in
+    ticks run in pieces (``step_rows``)."""
+    world = _burning_beside_rest()
+    y, x = world.height - 3, 4
+    world.timer[y, x] = 0
+    a, b, c = world.copy(), world.copy(), world.copy()
+    sa, sb, sc = Simulator(a, rules), Simulator(b, rules), Simulator(c, rules)
+    sb.always_awake = True
+    for k in range(4):
+        want = [int(sb.step(1)[0]) for _ in range(6)]
+        assert sa.step(6).tolist() == want
+        pieces = []
+        for _ in range(6):
+            done = None
+            while done is None:
+                done = sc.step_rows(3)
+            pieces.append(done)
+        assert pieces == want
+        assert a.same_cells(b) and c.same_cells(b)
+        if k == 0:
+            assert sa._rows.quiet and want[-1] == 0  # the torch's world is at rest
+        for wd in (a, b, c):
+            wd.timer[y, x] = 2 + k  # the torch relit with a timer: it burns out
+        sa.invalidate(x, y, x + 1, y + 1)
+        sc.invalidate(x, y, x + 1, y + 1)
+        if k % 2:  # and back to a torch on the next tick (the fire is out by then or not)
+            assert int(sa.step(1)[0]) == int(sb.step(1)[0])
+            assert sc.step_rows(1 << 20) is not None
+            for wd in (a, b, c):
+                wd.mat[y, x] = M.FIRE
+                wd.timer[y, x] = 0
+            sa.invalidate(x, y, x + 1, y + 1)
+            sc.invalidate(x, y, x + 1, y + 1)
+    assert a.same_cells(b) and c.same_cells(b)

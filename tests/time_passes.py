@@ -63,7 +63,7 @@ def time_engine(world, engine: str, ticks: int, rules: str = "pressure") -> dict
             if i > 0:
                 times[p.name].append(dt)
         t0 = time.perf_counter()
-        diff(world.cells, snap, rs.wm, rs.wl, rs.wg, since, RS.GROUP_LAYERS)
+        diff(world.cells, snap, rs.wm, rs.wl, rs.wg, rs.wt, since, RS.GROUP_LAYERS)
         if i > 0:
             times["changed count"].append(time.perf_counter() - t0)
         world.tick += 1

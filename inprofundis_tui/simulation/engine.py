@@ -308,7 +308,8 @@ class Simulator:
                 wd.tick += 1
                 continue
             if counted:
-                sync(wd.cells, self._snap, rs.wm, rs.wl, rs.wg, rs.synced, RS.GROUP_LAYERS)
+                sync(wd.cells, self._snap, rs.wm, rs.wl, rs.wg, rs.wt, rs.synced,
+                     RS.GROUP_LAYERS)
                 rs.synced = rs.since()
             since = rs.since()
             rs.stats[:] = 0
@@ -317,7 +318,8 @@ class Simulator:
                 p.run(ctx)
             rs.quiet = rs.stats[0] == 0 and rs.stats[1] == 0
             if counted:
-                out[i] = diff(wd.cells, self._snap, rs.wm, rs.wl, rs.wg, since, RS.GROUP_LAYERS)
+                out[i] = diff(wd.cells, self._snap, rs.wm, rs.wl, rs.wg, rs.wt, since,
+                              RS.GROUP_LAYERS)
                 rs.synced = rs.since()
             else:
                 out[i] = -1
@@ -386,7 +388,7 @@ class Simulator:
             wd.tick += 1
             self.rows_run = 0
             return 0
-        sync(wd.cells, self._snap, rs.wm, rs.wl, rs.wg, rs.synced, RS.GROUP_LAYERS)
+        sync(wd.cells, self._snap, rs.wm, rs.wl, rs.wg, rs.wt, rs.synced, RS.GROUP_LAYERS)
         rs.synced = rs.since()
         since = rs.since()
         rs.stats[:] = 0
@@ -398,7 +400,8 @@ class Simulator:
         wd = self.world
         rs = self._rows
         rs.quiet = rs.stats[0] == 0 and rs.stats[1] == 0
-        out = int(diff(wd.cells, self._snap, rs.wm, rs.wl, rs.wg, part.since, RS.GROUP_LAYERS))
+        out = int(diff(wd.cells, self._snap, rs.wm, rs.wl, rs.wg, rs.wt, part.since,
+                       RS.GROUP_LAYERS))
         rs.synced = rs.since()
         wd.tick += 1
         return out

@@ -102,13 +102,16 @@ BIT4 = 0x10 * bytescan.LOW
 
 
 def fire_tick(cells, solid, fuel, burn, flammable, seed, tick, plane, cand, facts, stack,
-              ledger, wm, wl, wg, seen, base, stats):
+              ledger, wm, wl, wg, wt, seen, base, stats):
     """One tick of fire and lava reactions, in place.  Returns the number of cells whose
     material or liquids it changed.
 
-    wm, wl, wg, seen, base, stats: the lasting row sleep (``rowsleep``).  A row's *sources*
-    (fire and lava cells) make candidates in rows y-1..y+1 whose fate reads rows y-2..y+2, so
-    the row is skipped while seen[y] is newer than every stamp of those rows.  A candidate that
+    wm, wl, wg, wt, seen, base, stats: the lasting row sleep (``rowsleep``).  A row's
+    *sources* (fire and lava cells) make candidates in rows y-1..y+1 whose fate reads rows
+    y-2..y+2, so the row is skipped while seen[y] is newer than every stamp of those rows (wt
+    too: this is the one pass that reads timers).  A write of a timer alone (a fire counting
+    down) stamps wt, not wm, so that the passes that read materials but no timer (falling
+    solids, growth, the liquids, gases and water) do not wake for it.  A candidate that
     changes or rolls (a chance to ignite that may succeed later) keeps the rows of every
     source that can reach it, y-1..y+1 around it, awake (seen -1).
     """
@@ -125,7 +128,7 @@ def fire_tick(cells, solid, fuel, burn, flammable, seed, tick, plane, cand, fact
         sy = seen[y]
         awake = False
         for r in range(y - 2, y + 3):
-            if 0 <= r < H and (sy <= wm[r] or sy <= wl[r] or sy <= wg[r]):
+            if 0 <= r < H and (sy <= wm[r] or sy <= wl[r] or sy <= wg[r] or sy <= wt[r]):
                 awake = True
                 break
         if not awake:
@@ -381,8 +384,11 @@ def fire_tick(cells, solid, fuel, burn, flammable, seed, tick, plane, cand, fact
             cells[L_FLAGS, y, x] = int(cells[L_FLAGS, y, x]) & DRY_KEEP
         if m != m0 or wat != wat0 or oil != oil0 or lav != lav0:
             writes += 1
-        if m != m0 or tmr != tmr0:
-            wm[y] = end
+        if m != m0:
+            wm[y] = end  # (the group of mat holds the timer too)
+            stats[0] += 1
+        elif tmr != tmr0:
+            wt[y] = end  # a timer alone: only this pass reads it
             stats[0] += 1
         if wat != wat0 or oil != oil0 or lav != lav0:
             wl[y] = end
@@ -424,5 +430,5 @@ def run(ctx) -> int:
     fn = fire_tick_jit if sim.engine == "numba" else _python_tick()
     rs = RS.rows_of(ctx)
     return int(fn(sim.world.cells, sim._solid, M.FUEL, M.BURN, M.FLAMMABLE, sim.seed32,
-                  ctx.tick, plane, cand, facts, stack, sim.ledger, rs.wm, rs.wl, rs.wg,
+                  ctx.tick, plane, cand, facts, stack, sim.ledger, rs.wm, rs.wl, rs.wg, rs.wt,
                   rs.seen_for("fire"), rs.begin_pass(), rs.stats))

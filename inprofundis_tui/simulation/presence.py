@@ -97,7 +97,7 @@ def present_rows(world: World, rows, engine: str = "numba") -> dict[str, bool]:
     from inprofundis_tui.simulation import rowsleep as RS
 
     fn = RS.row_bits_jit if engine == "numba" else RS.row_bits_numpy
-    fn(world.cells, rows.wm, rows.wl, rows.wg, rows.pres_clock, _ACTIVE, rows.rowbits,
+    fn(world.cells, rows.wm, rows.wl, rows.wg, rows.wt, rows.pres_clock, _ACTIVE, rows.rowbits,
        RS.GROUP_LAYERS)
     rows.pres_clock = rows.since()
     acc = int(np.bitwise_or.reduce(rows.rowbits)) if len(rows.rowbits) else 0

@@ -10,10 +10,13 @@ The state (one ``RowSleep`` per Simulator):
 
 - a *clock*: every pass run takes a range of H + 2 stamps (``begin_pass``), so a stamp orders
   every row visit and every write of a tick; ``invalidate`` takes a stamp too;
-- three write stamps per row, one per group of layers, so that a pass wakes only for what it
-  reads: ``wm[y]`` the last write to row y's ``mat``, ``timer`` or a solid's flag bits (what
-  falling solids and reactions change), ``wl[y]`` to its liquids and their flags (flow
-  direction, viscosity wait), ``wg[y]`` to its gases.  Every pass kernel stamps the rows it
+- four write stamps per row, one per group of layers, so that a pass wakes only for what it
+  reads: ``wm[y]`` the last write to row y's ``mat`` or a solid's flag bits (what falling
+  solids and reactions change; the ``timer`` a cell carries or gets with a new material comes
+  with it), ``wl[y]`` to its liquids and their flags (flow direction, viscosity wait),
+  ``wg[y]`` to its gases, ``wt[y]`` to its timers alone (a fire counting down).  Only the
+  fire pass reads timers (falling solids carry theirs without looking), so only it reads
+  ``wt``: a row of burning cells wakes no other pass.  Every pass kernel stamps the rows it
   writes (the water kernel and the pressure pass write ``segstate``'s row counters instead,
   absorbed here by ``absorb_rows``);
 - ``seen[p, y]``: the stamp at which pass p last visited row y and found nothing to do *and
@@ -51,13 +54,16 @@ from inprofundis_tui.simulation.jitconfig import kernel, rebind
 LOW8 = 0x0101010101010101
 HIGH8 = 0x8080808080808080
 LOW7 = 0x7F7F7F7F7F7F7F7F
-#: The layers of each stamp group (bit 0: wm, bit 1: wl, bit 2: wg), as layer bit masks:
-#: GROUP_LAYERS[g] for a set g of stamped groups.
+#: The layers of each stamp group (bit 0: wm, bit 1: wl, bit 2: wg, bit 3: wt), as layer bit
+#: masks: GROUP_LAYERS[g] for a set g of stamped groups.  ``timer`` is in two groups: a write
+#: of a material with its timer (a solid moving, a fire lit or put out) stamps wm only, a
+#: timer alone (a fire counting down) wt only; whoever reads timers reads both stamps.
 _M = (1 << LAYER_INDEX["mat"]) | (1 << LAYER_INDEX["flags"]) | (1 << LAYER_INDEX["timer"])
 _L = sum(1 << k for k in LIQUID_LAYERS) | (1 << LAYER_INDEX["flags"])
 _G = sum(1 << k for k in GAS_LAYERS)
+_T = 1 << LAYER_INDEX["timer"]
 GROUP_LAYERS = np.array([(_M if g & 1 else 0) | (_L if g & 2 else 0) | (_G if g & 4 else 0)
-                         for g in range(8)], np.int64)
+                         | (_T if g & 8 else 0) for g in range(16)], np.int64)
 assert GROUP_LAYERS[7] == (1 << len(LAYER_NAMES)) - 1, "every layer belongs to a stamp group"
 
 
@@ -69,6 +75,7 @@ class RowSleep:
         self.wm = np.zeros(height, np.int64)
         self.wl = np.zeros(height, np.int64)
         self.wg = np.zeros(height, np.int64)
+        self.wt = np.zeros(height, np.int64)
         self.seen: dict[str, np.ndarray] = {}  # pass name -> its verdict stamp per row
         self.rc_seen = np.zeros(height + 1, np.int64)  # segstate row counters absorbed
         self.rowbits = np.zeros(height, np.int64)
@@ -86,6 +93,7 @@ class RowSleep:
         self.wm[:] = self.clock
         self.wl[:] = self.clock
         self.wg[:] = self.clock
+        self.wt[:] = self.clock
         for v in self.seen.values():
             v[:] = -1
         self.quiet = False
@@ -103,6 +111,7 @@ class RowSleep:
         self.wm[y0:y1] = self.clock
         self.wl[y0:y1] = self.clock
         self.wg[y0:y1] = self.clock
+        self.wt[y0:y1] = self.clock
         self.quiet = False
 
     def begin_pass(self) -> int:
@@ -158,7 +167,7 @@ def absorb_rows(segstate, rc_seen, wl, stamp):
 
 
 # ---------------------------------------------------------------- snapshot and changed count
-def row_layers(wm, wl, wg, y, since, group_layers):
+def row_layers(wm, wl, wg, wt, y, since, group_layers):
     """Bit mask of the layers of row y in a group stamped at or after ``since``."""
     g = 0
     if wm[y] >= since:
@@ -167,17 +176,19 @@ def row_layers(wm, wl, wg, y, since, group_layers):
         g |= 2
     if wg[y] >= since:
         g |= 4
+    if wt[y] >= since:
+        g |= 8
     return group_layers[g]
 
 
-def sync_rows(cells, snap, wm, wl, wg, since, group_layers):
+def sync_rows(cells, snap, wm, wl, wg, wt, since, group_layers):
     """snap = cells on every layer group stamped at or after ``since`` (nothing counted)."""
     L = cells.shape[0]
     H = cells.shape[1]
     W = cells.shape[2]
     nw = W >> 3
     for y in range(H):
-        lm = row_layers(wm, wl, wg, y, since, group_layers)
+        lm = row_layers(wm, wl, wg, wt, y, since, group_layers)
         if lm == 0:
             continue
         for k in range(L):
@@ -191,7 +202,7 @@ def sync_rows(cells, snap, wm, wl, wg, since, group_layers):
                 snap[k, y, x] = cells[k, y, x]
 
 
-def diff_rows(cells, snap, wm, wl, wg, since, group_layers):
+def diff_rows(cells, snap, wm, wl, wg, wt, since, group_layers):
     """The number of cells where any layer differs between the world and the snapshot, over
     the layer groups stamped at or after ``since`` (the others are equal by construction);
     those layers of the snapshot become the world's.
@@ -208,7 +219,7 @@ def diff_rows(cells, snap, wm, wl, wg, since, group_layers):
     n = 0
     acc = np.zeros(nw + 1, np.int64)
     for y in range(H):
-        lm = row_layers(wm, wl, wg, y, since, group_layers)
+        lm = row_layers(wm, wl, wg, wt, y, since, group_layers)
         if lm == 0:
             continue
         for x in range(nw * 8, W):
@@ -251,21 +262,22 @@ wake_water_jit = kernel(wake_water)
 absorb_rows_jit = kernel(absorb_rows)
 
 
-def _layer_masks(wm, wl, wg, since) -> np.ndarray:
-    g = (wm >= since).astype(np.int64) | ((wl >= since) << 1) | ((wg >= since) << 2)
+def _layer_masks(wm, wl, wg, wt, since) -> np.ndarray:
+    g = ((wm >= since).astype(np.int64) | ((wl >= since) << 1) | ((wg >= since) << 2)
+         | ((wt >= since) << 3))
     return GROUP_LAYERS[g]
 
 
-def sync_rows_numpy(cells, snap, wm, wl, wg, since, group_layers) -> None:
+def sync_rows_numpy(cells, snap, wm, wl, wg, wt, since, group_layers) -> None:
     """``sync_rows`` for the python engine (numpy bookkeeping; the rules are what it checks)."""
-    lm = _layer_masks(wm, wl, wg, since)
+    lm = _layer_masks(wm, wl, wg, wt, since)
     for k in range(cells.shape[0]):
         ys = np.nonzero((lm >> k) & 1)[0]
         snap[k, ys] = cells[k, ys]
 
 
-def diff_rows_numpy(cells, snap, wm, wl, wg, since, group_layers) -> int:
-    lm = _layer_masks(wm, wl, wg, since)
+def diff_rows_numpy(cells, snap, wm, wl, wg, wt, since, group_layers) -> int:
+    lm = _layer_masks(wm, wl, wg, wt, since)
     diff = np.zeros(cells.shape[1:], bool)
     for k in range(cells.shape[0]):
         ys = np.nonzero((lm >> k) & 1)[0]
@@ -276,7 +288,7 @@ def diff_rows_numpy(cells, snap, wm, wl, wg, since, group_layers) -> int:
 
 
 # ---------------------------------------------------------------- presence, row by row
-def row_bits(cells, wm, wl, wg, since, mats, rowbits, group_layers):
+def row_bits(cells, wm, wl, wg, wt, since, mats, rowbits, group_layers):
     """rowbits[y] for every row stamped at or after ``since``: bit k (1 <= k < L) set when
     layer k holds anything in row y, bit 16 + i when material mats[i] occurs in it (only the
     stamped groups' bits are recomputed; the others stand)."""
@@ -286,7 +298,7 @@ def row_bits(cells, wm, wl, wg, since, mats, rowbits, group_layers):
     nw = W >> 3
     nm = mats.shape[0]
     for y in range(H):
-        lm = row_layers(wm, wl, wg, y, since, group_layers)
+        lm = row_layers(wm, wl, wg, wt, y, since, group_layers)
         if lm == 0:
             continue
         bits = rowbits[y]
@@ -328,8 +340,8 @@ def row_bits(cells, wm, wl, wg, since, mats, rowbits, group_layers):
 row_bits_jit = kernel(rebind(row_bits, "row_bits", row_layers=row_layers_jit))
 
 
-def row_bits_numpy(cells, wm, wl, wg, since, mats, rowbits, group_layers) -> None:
-    lm = _layer_masks(wm, wl, wg, since)
+def row_bits_numpy(cells, wm, wl, wg, wt, since, mats, rowbits, group_layers) -> None:
+    lm = _layer_masks(wm, wl, wg, wt, since)
     for k in range(1, cells.shape[0]):
         ys = np.nonzero((lm >> k) & 1)[0]
         here = cells[k, ys].any(axis=1)
