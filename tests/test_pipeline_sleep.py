@@ -298,3 +298,34 @@ def test_a_reported_timer_edit_wakes_the_fire(rules):
             sa.invalidate(x, y, x + 1, y + 1)
             sc.invalidate(x, y, x + 1, y + 1)
     assert a.same_cells(b) and c.same_cells(b)
+
+
+@settings(FAST, max_examples=25)
+@given(seed=st.integers(0, 2**16), layout=st.sampled_from(("burning", "lava", "mix", "cave")),
+       rules=st.sampled_from(RULES),
+       edits=st.lists(st.tuples(st.integers(1, 12), st.integers(0, 10**6), st.integers(0, 6)),
+                      min_size=1, max_size=6))
+def test_random_reported_timer_edits_match_the_always_awake_oracle(seed, layout, rules, edits):
+    """Edits of timers alone (every fire of a small rectangle given a random timer: torches
+    lit, burning cells made torches), reported, between calls of random lengths: tick by tick
+    the same counts and worlds as the full scan."""
+    base = cave_world(seed % 8, 80, 24) if layout == "cave" else material_world(
+        seed, layout, 37, 21, rules)
+    a, b = base.copy(), base.copy()
+    sa, sb = Simulator(a, rules), Simulator(b, rules)
+    sb.always_awake = True
+    rng = np.random.default_rng(seed)
+    h, w = base.height, base.width
+    for ticks, where, kind in edits:
+        ca = sa.step(ticks)
+        cb = [int(sb.step(1)[0]) for _ in range(ticks)]
+        assert ca.tolist() == cb and a.same_cells(b)
+        y, x = divmod(where % (h * w), w)
+        box = (slice(max(0, y - kind), min(h, y + kind + 1)),
+               slice(max(0, x - 2 * kind), min(w, x + 2 * kind + 1)))
+        t = rng.integers(0, 6, (box[0].stop - box[0].start, box[1].stop - box[1].start))
+        for wd in (a, b):
+            fire = wd.mat[box] == M.FIRE
+            wd.timer[box] = np.where(fire, t, wd.timer[box])
+        sa.invalidate(box[1].start, box[0].start, box[1].stop, box[0].stop)
+    assert np.array_equal(sa.ledger, sb.ledger)
