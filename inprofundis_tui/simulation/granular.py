@@ -82,8 +82,10 @@ def granular_tick(cells, solid, falls, seed, tick, hits, out, wm, wl, wg, seen, 
     impacts written to hits[:out[0]], each ((y * W + x) * 16 + material) of the cell hit.
     wm, wl, wg, seen, base, stats: the lasting row sleep (``rowsleep``): row y reads only the
     materials of rows y and y+1 and its solids' own flag bit, so it is skipped while seen[y]
-    is newer than wm of both (flowing liquid and gas around resting sand never wake it); a
-    move stamps wm of both rows, and wl / wg when the swap carried liquid / gas.
+    is newer than wm of both (flowing liquid and gas around resting sand never wake it, nor
+    fires counting down: a timer written alone stamps wt, and a solid carries its timer
+    without reading it); a move stamps wm of both rows (timers included), and wl / wg when
+    the swap carried liquid / gas.
     Returns the number of writes to mat and the fluid layers.
     """
     mat = cells[0]

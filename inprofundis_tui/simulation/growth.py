@@ -58,7 +58,8 @@ def growth_tick(cells, seed, tick, grown, wm, wl, seen, base, stats):
 
     wm, wl, seen, base, stats: the lasting row sleep (``rowsleep``).  A row's moss reaches
     targets in rows y-1..y+1 whose tests read rows y-2..y+2 (mat and liquids), so the row is
-    skipped while seen[y] is newer than wm and wl of those rows; what grows gets wm.  A row whose moss rolled for a target is
+    skipped while seen[y] is newer than wm and wl of those rows (not wt: a fire counting down
+    beside moss wakes nothing here); what grows gets wm.  A row whose moss rolled for a target is
     pending (seen -1): the roll may succeed on a later tick."""
     H = cells.shape[1]
     W = cells.shape[2]
