@@ -113,6 +113,17 @@ def test_python_engine_sleeps_exactly_too(layout):
     check_same(world, "level", "python", [1, 4, 10])
 
 
+def oracle_pair(seed: int, layout: str, rules: str):
+    """A small world and two copies: one stepped by a sleeping simulator, one by the always-awake
+    oracle.  Returns (base, a, b, sa, sb)."""
+    base = cave_world(seed % 8, 80, 24) if layout == "cave" else material_world(
+        seed, layout, 37, 21, rules)
+    a, b = base.copy(), base.copy()
+    sa, sb = Simulator(a, rules), Simulator(b, rules)
+    sb.always_awake = True
+    return base, a, b, sa, sb
+
+
 @settings(FAST, max_examples=40)
 @given(seed=st.integers(0, 2**16), layout=st.sampled_from(MATERIAL_LAYOUTS + ("cave",)),
        rules=st.sampled_from(RULES),
@@ -122,11 +133,7 @@ def test_random_reported_edits_match_the_always_awake_oracle(seed, layout, rules
     """Calls of random lengths with random edits between them -- any material painted over a
     small rectangle, or a whole-world invalidate -- reported to the sleeping simulator only;
     tick by tick the same counts, worlds, ledgers and hits as the full scan."""
-    base = cave_world(seed % 8, 80, 24) if layout == "cave" else material_world(
-        seed, layout, 37, 21, rules)
-    a, b = base.copy(), base.copy()
-    sa, sb = Simulator(a, rules), Simulator(b, rules)
-    sb.always_awake = True
+    base, a, b, sa, sb = oracle_pair(seed, layout, rules)
     rng = np.random.default_rng(seed)
     h, w = base.height, base.width
     for ticks, where, kind in edits:
@@ -312,11 +319,7 @@ def test_random_reported_timer_edits_match_the_always_awake_oracle(seed, layout,
     """Edits of timers alone (every fire of a small rectangle given a random timer: torches
     lit, burning cells made torches), reported, between calls of random lengths: tick by tick
     the same counts and worlds as the full scan."""
-    base = cave_world(seed % 8, 80, 24) if layout == "cave" else material_world(
-        seed, layout, 37, 21, rules)
-    a, b = base.copy(), base.copy()
-    sa, sb = Simulator(a, rules), Simulator(b, rules)
-    sb.always_awake = True
+    base, a, b, sa, sb = oracle_pair(seed, layout, rules)
     rng = np.random.default_rng(seed)
     h, w = base.height, base.width
     for ticks, where, kind in edits:
