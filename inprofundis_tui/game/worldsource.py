@@ -13,7 +13,11 @@ start-up saves little; what counts is doing less before the first frame.  ``star
 therefore starts generating the first cave at once, in a thread started before Textual is even
 imported, loading only the kernels generation needs (numba loads each on its first call); the
 rest of ``compile_kernels`` (the other rulesets, passes the cave did not use yet) waits until
-the UI says its first frame is up (``ui_ready``), so it does not compete with that frame.
+the UI says its first frame is up (``ui_ready``), so it does not compete with that frame.  A
+level file (``play LEVEL``, ``sandbox LEVEL``: ``job.world`` given) does the same: the thread
+first loads the kernels that world's first tick needs (one tick of a copy), which is all the
+loading screen waits for (``wait_first_kernels``); loading every kernel before the first frame
+cost 0.37 s of a 1.05 s warm start (measured 22 Dec, ``bench.app.pty_run`` medians).
 """
 
 from __future__ import annotations
@@ -25,6 +29,10 @@ _warm: tuple[threading.Event, list] | None = None
 _warm_lock = threading.Lock()
 _prefetch: "Prefetch | None" = None
 _ui_ready = threading.Event()
+#: Set once the kernels a level's first tick needs are loaded (or the warm-up ended), when
+#: ``start_warmup`` was given a level (``_first_level``).
+_first_ready = threading.Event()
+_first_level = False
 #: The rest of the kernels wait at most this long for the UI's first frame.
 UI_READY_WAIT = 3.0
 
@@ -60,12 +68,14 @@ def start_warmup(job: "Job | None" = None) -> tuple[threading.Event, list]:
     thread first prepares that job's world (``claim_prefetch(job)`` hands it over), then waits for
     ``ui_ready()`` before compiling the remaining kernels.
     """
-    global _warm, _prefetch
+    global _warm, _prefetch, _first_level
     with _warm_lock:
         if _warm is None:
             done, errors = threading.Event(), []
             pf = Prefetch(job) if job is not None and job.world is None else None
             _prefetch = pf
+            level = job.world if job is not None and job.world is not None else None
+            _first_level = level is not None
             hidden = _hide_coverage_from_numba()
 
             def run() -> None:
@@ -78,12 +88,17 @@ def start_warmup(job: "Job | None" = None) -> tuple[threading.Event, list]:
                     if pf is not None:
                         pf.run()
                         _ui_ready.wait(UI_READY_WAIT)
+                    elif level is not None:
+                        _first_kernels(level)
+                        _first_ready.set()
+                        _ui_ready.wait(UI_READY_WAIT)
                     from inprofundis_tui.simulation.engine import compile_kernels
 
                     compile_kernels()
                 except BaseException as e:  # re-raised by wait_warmup in the loading screen
                     errors.append(e)
                 finally:
+                    _first_ready.set()
                     done.set()
 
             threading.Thread(target=run, name="jit-warmup", daemon=True).start()
@@ -94,6 +109,25 @@ def start_warmup(job: "Job | None" = None) -> tuple[threading.Event, list]:
 def wait_warmup() -> None:
     done, errors = start_warmup()
     done.wait()
+    if errors:
+        raise errors[0]
+
+
+def _first_kernels(world) -> None:
+    """Load (numba: from the cache, or compile) what one tick of ``world`` runs, on a copy."""
+    from inprofundis_tui.simulation.engine import Simulator
+
+    Simulator(world.copy()).step(1)
+
+
+def wait_first_kernels() -> None:
+    """Wait for the kernels a level's first tick needs (``start_warmup`` given that level),
+    else for every kernel (``wait_warmup``)."""
+    done, errors = start_warmup()
+    if not _first_level:
+        wait_warmup()
+        return
+    _first_ready.wait()
     if errors:
         raise errors[0]
 
@@ -184,9 +218,10 @@ def prepare(job: Job, report):
     if job.prefetch is not None:  # started with the process: wait for it
         return job.prefetch.take(report), job.title or f"cave {job.seed}"
     report("kernels", None, "Preparing the simulation kernels (compiled on the first start, then cached)...")
-    wait_warmup()
     if job.world is not None:
+        wait_first_kernels()  # the rest load after the first frame (start_warmup)
         return job.world, job.title
+    wait_warmup()
     return _generate(job, report), job.title or f"cave {job.seed}"
 
 

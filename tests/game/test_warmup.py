@@ -52,3 +52,30 @@ def test_an_active_coverage_run_keeps_the_hook():
                PYTHONPATH=str(ROOT))
     available, _, _ = _run(env)
     assert available == "True"
+
+
+LEVEL_PROBE = """
+from inprofundis_tui.core.levelfile import read_level
+from inprofundis_tui.game import worldsource as WS
+from inprofundis_tui.simulation import gases
+world = read_level("levels/u_tube.txt")
+done, errors = WS.start_warmup(WS.Job(world=world))
+WS.wait_first_kernels()
+first = (done.is_set(), len(gases.gas_tick_jit.signatures))
+WS.ui_ready()
+WS.wait_warmup()
+print(*first, done.is_set(), len(gases.gas_tick_jit.signatures), not errors)
+"""
+
+
+def test_a_level_waits_only_for_its_first_tick_s_kernels():
+    """``play LEVEL``: the loading screen waits for what the level's first tick runs (a
+    water-only level: not the gas pass); every other kernel loads once the UI's first frame is
+    up (``ui_ready``)."""
+    if os.environ.get("NUMBA_DISABLE_JIT", "") not in ("", "0"):
+        return  # no dispatchers to look at with the JIT off
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    r = subprocess.run([sys.executable, "-c", LEVEL_PROBE], capture_output=True, text=True,
+                       cwd=ROOT, env=env, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["False", "0", "True", "1", "True"], r.stdout
