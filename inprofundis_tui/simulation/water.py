@@ -560,25 +560,6 @@ water_tick_level = kernel(rebind(water_tick, "water_tick_level", RULES=RULES_LEV
                                  **_JIT_HELPERS))
 
 
-ONE_TICK = None  # bound by rebind below
-
-
-def _call_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate, tc):
-    """``ONE_TICK(...)``: a compiled one-line caller of a one-tick kernel."""
-    return ONE_TICK(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate, tc)
-
-
-#: What the tick pipeline's water pass calls from Python under classic and level.  Called
-#: straight from Python the one-tick kernels ran 2.3-3.5x slower than the same kernel called
-#: from a compiled caller (22 Dec, water-only generated cave 256x128, 47 one-tick calls,
-#: medians: 0.30-0.40 ms against 0.12-0.13 ms, same results; the pressure ruleset's kept tick
-#: already called it from compiled code).
-water_tick_classic_call = kernel(rebind(_call_tick, "water_tick_classic_call",
-                                        ONE_TICK=water_tick_classic))
-water_tick_level_call = kernel(rebind(_call_tick, "water_tick_level_call",
-                                      ONE_TICK=water_tick_level))
-
-
 def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, tcnt, segstate,
                      out_changed, p_units, p_every, psave, pvalid, awake):
     """``water_ticks`` with the pressure pass's parameters: ``p_units`` units per move at most,
@@ -826,6 +807,18 @@ water_tick_pressure_kept_jit = kernel(rebind(water_tick_pressure_kept,
                                              pressure_pre_kept=pressure_pre_kept_jit))
 
 
+def _whole_tick(fn):
+    """``fn`` (a one-tick kernel with a row range) over every row, with the pipeline's
+    signature.  The row range is passed, not left to its defaults: numba dispatches a call from
+    Python that omits optional arguments on a slow path, ~0.18 ms a call (22 Dec, measured on an
+    80x24 world: 0.186 ms omitted, 0.012 ms passed), more than a small world's whole tick."""
+
+    def tick(mat, water, flags, solid, seed, tick_, mark, touch, tcnt, segstate, tc):
+        return fn(mat, water, flags, solid, seed, tick_, mark, touch, tcnt, segstate, tc, 0, -1)
+
+    return tick
+
+
 def _kept_pressure_tick(kept):
     """A one-tick function with the pipeline's signature that brings its own kept state."""
 
@@ -839,6 +832,8 @@ def _kept_pressure_tick(kept):
 
 _PY_TICK = {}
 _KEPT_NUMBA = _kept_pressure_tick(water_tick_pressure_kept_jit)
+_WHOLE_NUMBA = {RULES_CLASSIC: _whole_tick(water_tick_classic),
+                RULES_LEVEL: _whole_tick(water_tick_level)}
 
 
 def tick_function(rules, engine):
@@ -847,7 +842,7 @@ def tick_function(rules, engine):
     if engine == "numba":
         if rules == RULES_PRESSURE:
             return _KEPT_NUMBA
-        return water_tick_classic_call if rules == RULES_CLASSIC else water_tick_level_call
+        return _WHOLE_NUMBA[RULES_CLASSIC if rules == RULES_CLASSIC else RULES_LEVEL]
     if rules not in _PY_TICK:
         from inprofundis_tui.core import hashing
         from inprofundis_tui.simulation import pressure as P
