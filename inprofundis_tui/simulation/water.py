@@ -187,6 +187,14 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
     ma = mat.reshape(H * W)
     if y_hi < 0:
         y_hi = H
+    # Word views: when rows are whole words (W a multiple of 8) one view of the grid serves
+    # every row (row y's word k is y * nwords + k); else four row views a row (each view costs
+    # reference counting: 4 a row were ~3% of a wet cave's tick).
+    flat = (W & 7) == 0
+    wr64 = wa[:(H * W) & ~7].view(np.int64)
+    fr64 = fa[:(H * W) & ~7].view(np.int64)
+    wb64 = wr64
+    fb64 = fr64
     if y_hi == H:  # the tick's first piece
         for i in range(W):
             mark[i] = 0
@@ -213,12 +221,18 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
         yb = y + 1 if has_below else y  # word views below alias row y on the last row,
         r0 = (y * W) & IDX  # where has_below guards every use.  Row y and the row below in the
         rb0 = (r0 + W) & IDX  # flat views (fewer arrays in the hot loop: each array's pointer
-        # and size spill out of registers); only the four word views are made a row (each view
-        # costs reference counting: fifteen views a row were 7% of a wet cave's tick).
-        wr64 = water[y, :tail0].view(np.int64)  # int64: levels <= 8 keep words >= 0
-        wb64 = water[yb, :tail0].view(np.int64)
-        fr64 = flags[y, :tail0].view(np.int64)
-        fb64 = flags[yb, :tail0].view(np.int64)
+        # and size spill out of registers); no view is made a row when W is a multiple of 8,
+        # four word views a row otherwise (each view costs reference counting: fifteen views a
+        # row were 7% of a wet cave's tick).
+        ro = (y * nwords) & IDX  # row y's first word in the word views, row y+1's
+        rbo = (yb * nwords) & IDX
+        if not flat:
+            wr64 = water[y, :tail0].view(np.int64)  # int64: levels <= 8 keep words >= 0
+            wb64 = water[yb, :tail0].view(np.int64)
+            fr64 = flags[y, :tail0].view(np.int64)
+            fb64 = flags[yb, :tail0].view(np.int64)
+            ro = 0
+            rbo = 0
         rtl = ((y + tick) & 1) == 1
         for si in range(nseg):
             g = nseg - 1 - si if rtl else si
@@ -228,21 +242,46 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
             q = quiet[y, g] == 1
             if q and rcnt[y, 0] + rcnt[y + 1, 0] == seen_row[y, g]:
                 continue
-            if gx1 - gx0 == SEG:
+            # Cells to visit: those holding water now, one bit each (bit c: cell gx0 + c), in
+            # scan order.  That is exactly the cells the full scan would process: a cell's water
+            # changes before its turn only by receiving some, which marks it nocalc (and water
+            # from a segment scanned earlier arrived before this mask was taken).  One loop over
+            # the segment's bits: a loop per 8-cell word mispredicted its exit (and its "empty
+            # word?" test) once a word.  cand: the bit, in scan order first, of each whole word
+            # all full over a full row below (the word skip below).  Taken before the sleep
+            # tests below, which need only its "no water at all" (one pass over the words).
+            vm = 0
+            cand = 0
+            k0 = gx0 >> 3
+            for k in range(k0, (gx1 if gx1 < tail0 else tail0) >> 3):
+                wv = int(wr64[(ro + k) & IDX])
+                # One bit per cell holding water: levels are <= 8, so bits 0-3 of a byte fold
+                # into its bit 0 without touching other bytes; three shifts pack the 8 bits
+                # into the low byte (not a multiply by GATHER: LLVM vectorizes this loop, and
+                # AVX2 has no 64-bit multiply -- it was emulated with three).
+                nzw = wv | (wv >> 1)
+                nzw = (nzw | (nzw >> 2)) & LOW_BITS
+                sh = 8 * (k - k0)
+                nzw |= nzw >> 7
+                nzw |= nzw >> 14
+                nzw |= nzw >> 28
+                vm |= (nzw & 0xFF) << sh
+                full = (wv == FULL8) & (wb64[(rbo + k) & IDX] == FULL8)  # (last row: row y)
+                cand |= int(full) << (sh + (7 if rtl else 0))
+            for c in range(gx0 if gx0 > tail0 else tail0, gx1):
+                if wa[r0 + c] != 0:
+                    vm |= 1 << (c - gx0)
+            if vm == 0 and gx1 - gx0 == SEG:
                 # A segment holding no water writes nothing: skip it before the reach sums.
-                wsum = 0
-                for k in range(gx0 >> 3, gx1 >> 3):
-                    wsum |= wr64[k]
-                if wsum == 0:
-                    if not q:
-                        # Quiet from now on, reading only itself: water arriving is a write
-                        # to this segment, which the reach sum sees.
-                        quiet[y, g] = 1
-                        reach_lo[y, g] = g
-                        reach_hi[y, g] = g
-                        seen[y, g] = wcount[y, g] + wcount[y + 1, g]
-                        seen_row[y, g] = rcnt[y, 0] + rcnt[y + 1, 0]
-                    continue
+                if not q:
+                    # Quiet from now on, reading only itself: water arriving is a write
+                    # to this segment, which the reach sum sees.
+                    quiet[y, g] = 1
+                    reach_lo[y, g] = g
+                    reach_hi[y, g] = g
+                    seen[y, g] = wcount[y, g] + wcount[y + 1, g]
+                    seen_row[y, g] = rcnt[y, 0] + rcnt[y + 1, 0]
+                continue
             if q:
                 tot = 0
                 for k in range(reach_lo[y, g], reach_hi[y, g] + 1):
@@ -256,44 +295,21 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
             if touch[sy, 0] != ry:
                 touch[sy, 0] = ry
                 for k in range(nwords):
-                    touch[2 + sy, k] = wr64[k]
-                    touch[2 + sy, nwords + k] = fr64[k]
+                    touch[2 + sy, k] = wr64[(ro + k) & IDX]
+                    touch[2 + sy, nwords + k] = fr64[(ro + k) & IDX]
                 for c in range(tail0, W):
                     touch[4 + sy, c - tail0] = wa[r0 + c]
                     touch[2 + sy, 2 * nwords + c - tail0] = fa[r0 + c]
             if has_below and touch[sb, 0] != rb:
                 touch[sb, 0] = rb
                 for k in range(nwords):
-                    touch[2 + sb, k] = wb64[k]
-                    touch[2 + sb, nwords + k] = fb64[k]
+                    touch[2 + sb, k] = wb64[(rbo + k) & IDX]
+                    touch[2 + sb, nwords + k] = fb64[(rbo + k) & IDX]
                 for c in range(tail0, W):
                     touch[4 + sb, c - tail0] = wa[rb0 + c]
                     touch[2 + sb, 2 * nwords + c - tail0] = fa[rb0 + c]
             wy = 0  # writes to (y, g) and (y + 1, g): added to the counters once, at the end
             wyb = 0
-            # Cells to visit: those holding water now, one bit each (bit c: cell gx0 + c), in
-            # scan order.  That is exactly the cells the full scan would process: a cell's water
-            # changes before its turn only by receiving some, which marks it nocalc (and water
-            # from a segment scanned earlier arrived before this mask was taken).  One loop over
-            # the segment's bits: a loop per 8-cell word mispredicted its exit (and its "empty
-            # word?" test) once a word.  cand: the bit, in scan order first, of each whole word
-            # all full over a full row below (the word skip below).
-            vm = 0
-            cand = 0
-            k0 = gx0 >> 3
-            for k in range(k0, (gx1 if gx1 < tail0 else tail0) >> 3):
-                wv = int(wr64[k])
-                # One bit per cell holding water: levels are <= 8, so bits 0-3 of a byte fold
-                # into its bit 0 without touching other bytes; GATHER packs the 8 bits.
-                nzw = wv | (wv >> 1)
-                nzw = (nzw | (nzw >> 2)) & LOW_BITS
-                sh = 8 * (k - k0)
-                vm |= (((nzw * GATHER) >> 56) & 0xFF) << sh
-                full = (wv == FULL8) & (wb64[k] == FULL8)  # (the last row: wb64 is row y)
-                cand |= int(full) << (sh + (7 if rtl else 0))
-            for c in range(gx0 if gx0 > tail0 else tail0, gx1):
-                if wa[r0 + c] != 0:
-                    vm |= 1 << (c - gx0)
             while vm != 0:
                 # The next cell in scan order: the highest set bit right to left, else the
                 # lowest (both counts are computed: a select, not a branch, picks one).
@@ -535,7 +551,8 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
         # Row y+1 is final now (only rows y and y+1 were written): count what changed there.
         if has_below and touch[sb, 0] == rb:  # (count_row, inline: once a row)
             for k in range(nwords):
-                d = int(touch[2 + sb, k] ^ wb64[k]) | int(touch[2 + sb, nwords + k] ^ fb64[k])
+                d = (int(touch[2 + sb, k] ^ wb64[(rbo + k) & IDX])
+                     | int(touch[2 + sb, nwords + k] ^ fb64[(rbo + k) & IDX]))
                 t = d | (d >> 4)
                 t = t | (t >> 2)
                 t = (t | (t >> 1)) & LOW_BITS
