@@ -12,9 +12,15 @@ before each tick's scan and its changed-count correction after it.  Before each 
 state (water, flags, marks, log, sleep state) is saved; the reference and this tree's kernel
 each run on it ``--reps`` times, alternating which goes first, the fastest of each kept; their
 results (every array and the returned count) must be identical -- the run stops at the first
-difference.  The tick goes on from this tree's result.  Prints per scene and ruleset the
-median ms per tick of each kernel and the median of the per-tick ratios.
-Not a test: timings belong to reports.
+difference.  The tick goes on from this tree's result.  ``--no-check``: timing only, for a
+deliberately inexact variant (a knock-out: what a part of the kernel costs); the run then
+follows the reference.  ``--ref-file``/``--new-file``: time those sources instead of REF's
+module / this tree's.  Prints per scene and ruleset the median ms per tick of each kernel and
+the median of the per-tick ratios.  Not a test: timings belong to reports.
+
+Under ``pressure`` the pass runs through ``pressure_pre_kept`` (a fresh pass each tick, as the
+tick pipeline runs it), not ``water_ticks``' own loop: the scan sees the same kind of states,
+and only the scan is timed.
 """
 
 from __future__ import annotations

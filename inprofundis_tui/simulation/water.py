@@ -23,6 +23,34 @@ Tried and dropped, measured in-process against the kept code: falling whole word
 a segment's start (exact, but its mask loops cost more than the per-cell falls: 18% slower on
 the wet cave); one 2-D word view for the tick instead of row views (2-5% slower).
 
+22 Dec, the segment's overhead (``tests/ab_water.py``: this kernel against another revision's,
+in one process on the same states, every array compared, 1024x512, the bench's 47 ticks,
+kernel only; ratios of medians, old/new): the segment's cell mask is taken once, before the
+sleep tests (their "no water at all" test was a second pass over the words), its bits packed
+with three shifts instead of a multiply by GATHER (LLVM vectorizes that loop, and AVX2 has no
+64-bit multiply: it was emulated with three); one word view of the grid serves every row when
+W is a multiple of 8 (four row views a row otherwise); the sleep planes are read through one
+flat view with masked indices; a fall counts its writes once.  Wet 4-5 cave level 1.65 -> 1.53
+ms (1.08x; the pressure rules' scan 1.08x), flood 1.04x, water-only cave 1.09x.  Where the wet
+cave's time goes (perf sampling and ``valgrind --tool=callgrind --branch-sim=yes`` on its first
+ticks, plus inexact knock-outs timed with ``ab_water.py --no-check``): ~12M instructions and
+~59k mispredicted branches (callgrind's model) a tick; with the per-cell rule cut out the tick
+still took 0.58 of 1.66 ms (rows, ~8000 awake segments of ~9 wet cells each, the bit loop);
+the fall test ~0.42 ms; step 3 ~0.62 ms, of which the plateau scan ~0.24 ms (6.2k scans a tick,
+1.75 steps each).  The worst mispredicted branches: fall or not (~20% in callgrind's model),
+the segment loop's exit (once a segment), step 3's three-way dispatch (nothing 38%, one side
+36%, plateau 20% of its visits).  Also tried and dropped that day (exact unless said; the hot
+loop is sensitive to any change of its register allocation, so small gains are within the
++-3% the same code shows between runs): a fast path for cells falling whole into an empty open
+cell, from a mask built per segment (its loop over candidates mispredicted more than it saved:
+0.87x); a skip of pool cells (full, over full, between full cells; the neighbour behind re-read
+at its turn: 0.96x); the "nothing moves" exit folded into the branch-free write-back (three
+more stores a cell: 0.95x); the fall test from per-segment masks of the water and rock words,
+so it needs no loads (0.99x wet, 1.03x flood, 0.96x water-only); the material table as a
+64-bit register mask instead of a load (0.97-1.02x); the plateau scan with one branch a step
+(0.96x); the right-to-left scan over a bit-reversed mask, one bit count a cell (1.00x);
+``llvm.expect`` hints on the rare branches (0.98x).
+
 Visit order: rows from the bottom up; within a row, left-to-right or right-to-left, alternating
 with (row + tick) parity.  ``mark`` holds a per-call row stamp: a cell whose stamp equals the
 current row's is *nocalc* -- it received water during this tick and is not processed again.
@@ -166,13 +194,22 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
     # been written since would write nothing again -- whether a cell moves never depends on the
     # tick, only which way it goes -- so it is skipped, and the result stays bit-identical to a
     # full scan.  The bookkeeping is cleared at the start of every ``water_ticks`` call.
-    quiet = segstate[0]
-    wcount = segstate[1]  # writes to (row, segment); row H is the implicit floor (never written)
-    seen = segstate[2]
-    reach_lo = segstate[3]
-    reach_hi = segstate[4]
-    rcnt = segstate[5]  # [r, 0]: writes to row r (a cheap first test before the reach sums)
-    seen_row = segstate[6]
+    # segstate's planes: quiet = segstate[0]; wcount = segstate[1] (writes to (row, segment);
+    # row H is the implicit floor, never written); seen = segstate[2]; reach_lo, reach_hi =
+    # segstate[3], segstate[4]; rcnt = segstate[5] ([r, 0]: writes to row r, a cheap first test
+    # before the reach sums); seen_row = segstate[6].  They are read through one flat view
+    # (masked indices: no wraparound code; a segment's bookkeeping reads a dozen of them):
+    # plane p, row r, segment g at p * PL + r * nseg + g, i.e. quiet[y, g] is
+    # ssf[(oy + g) & IDX] with oy = y * nseg, wcount[y, g] is ssf[(WC + oy + g) & IDX],
+    # rcnt[y, 0] is ssf[(RC + oy) & IDX], and so on.
+    ssf = segstate.reshape(segstate.shape[0] * segstate.shape[1] * segstate.shape[2])
+    PL = (H + 1) * nseg
+    WC = PL  # wcount
+    SN = 2 * PL  # seen
+    RL = 3 * PL  # reach_lo
+    RH = 4 * PL  # reach_hi
+    RC = 5 * PL  # rcnt
+    SR = 6 * PL  # seen_row
     # -- Exact changed count: before the first write to a row in a tick, the row's water and
     # flags are saved; when the row is final it is compared with the copy, eight cells a word
     # (``count_row``).  Rows y (being processed) and y+1 (receiving falls) are the only live
@@ -206,12 +243,14 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
         sb = 1 - sy
         ry = tc * (H + 1) + y + 1
         rb = ry + 1
+        oy = (y * nseg) & IDX  # row y's segments in each plane of ssf; row y+1's
+        oyb = (oy + nseg) & IDX
         # A row whose segments all pass the first sleep test below is skipped before any row
         # view is made (making views costs; a world at rest is all such rows).
-        rowsum = rcnt[y, 0] + rcnt[y + 1, 0]
+        rowsum = ssf[(RC + oy) & IDX] + ssf[(RC + oyb) & IDX]
         asleep = True
         for g in range(nseg):
-            if quiet[y, g] != 1 or seen_row[y, g] != rowsum:
+            if ssf[(oy + g) & IDX] != 1 or ssf[(SR + oy + g) & IDX] != rowsum:
                 asleep = False
                 break
         if asleep:
@@ -239,8 +278,8 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
             gx0 = g * SEG
             gx1 = gx0 + SEG if gx0 + SEG < W else W
             # Asleep, first test: nothing at all was written in rows y, y+1 since it was quiet.
-            q = quiet[y, g] == 1
-            if q and rcnt[y, 0] + rcnt[y + 1, 0] == seen_row[y, g]:
+            q = ssf[(oy + g) & IDX] == 1
+            if q and ssf[(RC + oy) & IDX] + ssf[(RC + oyb) & IDX] == ssf[(SR + oy + g) & IDX]:
                 continue
             # Cells to visit: those holding water now, one bit each (bit c: cell gx0 + c), in
             # scan order.  That is exactly the cells the full scan would process: a cell's water
@@ -276,17 +315,17 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
                 if not q:
                     # Quiet from now on, reading only itself: water arriving is a write
                     # to this segment, which the reach sum sees.
-                    quiet[y, g] = 1
-                    reach_lo[y, g] = g
-                    reach_hi[y, g] = g
-                    seen[y, g] = wcount[y, g] + wcount[y + 1, g]
-                    seen_row[y, g] = rcnt[y, 0] + rcnt[y + 1, 0]
+                    ssf[(oy + g) & IDX] = 1
+                    ssf[(RL + oy + g) & IDX] = g
+                    ssf[(RH + oy + g) & IDX] = g
+                    ssf[(SN + oy + g) & IDX] = ssf[(WC + oy + g) & IDX] + ssf[(WC + oyb + g) & IDX]
+                    ssf[(SR + oy + g) & IDX] = ssf[(RC + oy) & IDX] + ssf[(RC + oyb) & IDX]
                 continue
             if q:
                 tot = 0
-                for k in range(reach_lo[y, g], reach_hi[y, g] + 1):
-                    tot += wcount[y, k] + wcount[y + 1, k]
-                if tot == seen[y, g]:
+                for k in range(ssf[(RL + oy + g) & IDX], ssf[(RH + oy + g) & IDX] + 1):
+                    tot += ssf[(WC + oy + k) & IDX] + ssf[(WC + oyb + k) & IDX]
+                if tot == ssf[(SN + oy + g) & IDX]:
                     continue  # asleep: nothing this segment reads was written since
             writes = 0
             lo_g = g - 1 if g > 0 else 0  # every cell reads its left and right neighbours
@@ -309,7 +348,7 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
                     touch[4 + sb, c - tail0] = wa[rb0 + c]
                     touch[2 + sb, 2 * nwords + c - tail0] = fa[rb0 + c]
             wy = 0  # writes to (y, g) and (y + 1, g): added to the counters once, at the end
-            wyb = 0
+            nfall = 0  # falls: a write to (y, g) and to (y + 1, g) each
             while vm != 0:
                 # The next cell in scan order: the highest set bit right to left, else the
                 # lowest (both counts are computed: a select, not a branch, picks one).
@@ -351,9 +390,7 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
                     dm = v - room
                     m = room + (dm & (dm >> 63))  # min(v, room), branch-free
                     if m > 0:
-                        writes += 1
-                        wy += 1
-                        wyb += 1
+                        nfall += 1
                         wa[rb0 + x] = b + m
                         # A falling body keeps its flow direction (an empty cell below takes the
                         # flags), written through a table mask (see SEL8).
@@ -474,14 +511,13 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
                             go_right = hr >= 0
                         h = hr if go_right else hl
                         dflag = HAS_DIR | DIR_RIGHT if go_right else HAS_DIR
-                        writes += 1
                         wy += 1
                         hg = h // SEG
                         if hg == g:
                             wy += 1
                         else:  # a write into another segment of this row
-                            wcount[y, hg] += 1
-                            rcnt[y, 0] += 1
+                            ssf[(WC + oy + hg) & IDX] += 1
+                            ssf[(RC + oy) & IDX] += 1
                         wa[r0 + x] = v - 1
                         fa[r0 + x] = dflag if v > 1 else 0  # a giver left empty carries no flags
                         wa[r0 + h] = wa[r0 + h] + 1
@@ -506,7 +542,6 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
                 tl = int(gl > 0)
                 tr = int(gr > 0)
                 moved = tl | tr
-                writes += moved
                 wy += moved
                 wa[r0 + x] = v
                 nf = f
@@ -519,34 +554,37 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
                 fa[r0 + xl] = ofl ^ ((ofl ^ HAS_DIR) & int(SEL8[tl]))
                 oml = mark[xl]
                 mark[xl] = oml ^ ((oml ^ stamp) & SEL64[tl])
-                wcount[y, xl // SEG] += tl
+                ssf[(WC + oy + xl // SEG) & IDX] += tl
                 wa[r0 + xr] = wa[r0 + xr] + gr
                 ofr = int(fa[r0 + xr])
                 fa[r0 + xr] = ofr ^ ((ofr ^ (HAS_DIR | DIR_RIGHT)) & int(SEL8[tr]))
                 omr = mark[xr]
                 mark[xr] = omr ^ ((omr ^ stamp) & SEL64[tr])
-                wcount[y, xr // SEG] += tr
-                rcnt[y, 0] += tl + tr
+                ssf[(WC + oy + xr // SEG) & IDX] += tr
+                ssf[(RC + oy) & IDX] += tl + tr
 
             # Segment done: its writes into its own cells counted; remember what it read and
             # whether it wrote.
+            wy += nfall
+            wyb = nfall
+            writes += wy  # every write to the row counts in wy (writes: the visits that stay)
             if wy > 0:
-                wcount[y, g] += wy
-                rcnt[y, 0] += wy
+                ssf[(WC + oy + g) & IDX] += wy
+                ssf[(RC + oy) & IDX] += wy
             if wyb > 0:
-                wcount[y + 1, g] += wyb
-                rcnt[y + 1, 0] += wyb
+                ssf[(WC + oyb + g) & IDX] += wyb
+                ssf[(RC + oyb) & IDX] += wyb
             if writes > 0:
-                quiet[y, g] = 0  # processed again next tick whatever happens
+                ssf[(oy + g) & IDX] = 0  # processed again next tick whatever happens
             else:
-                quiet[y, g] = 1
-                reach_lo[y, g] = lo_g
-                reach_hi[y, g] = hi_g
+                ssf[(oy + g) & IDX] = 1
+                ssf[(RL + oy + g) & IDX] = lo_g
+                ssf[(RH + oy + g) & IDX] = hi_g
                 tot = 0
                 for q in range(lo_g, hi_g + 1):
-                    tot += wcount[y, q] + wcount[y + 1, q]
-                seen[y, g] = tot
-                seen_row[y, g] = rcnt[y, 0] + rcnt[y + 1, 0]
+                    tot += ssf[(WC + oy + q) & IDX] + ssf[(WC + oyb + q) & IDX]
+                ssf[(SN + oy + g) & IDX] = tot
+                ssf[(SR + oy + g) & IDX] = ssf[(RC + oy) & IDX] + ssf[(RC + oyb) & IDX]
 
         # Row y+1 is final now (only rows y and y+1 were written): count what changed there.
         if has_below and touch[sb, 0] == rb:  # (count_row, inline: once a row)
