@@ -30,7 +30,7 @@ sleep tests (their "no water at all" test was a second pass over the words), its
 with three shifts instead of a multiply by GATHER (LLVM vectorizes that loop, and AVX2 has no
 64-bit multiply: it was emulated with three); one word view of the grid serves every row when
 W is a multiple of 8 (four row views a row otherwise); the sleep planes are read through one
-flat view with masked indices; a fall counts its writes once.  Wet 4-5 cave level 1.65 -> 1.53
+flat view with masked indices; a fall counts its writes once.  Wet 4-5 cave level 1.66 -> 1.54
 ms (1.08x; the pressure rules' scan 1.08x), flood 1.04x, water-only cave 1.09x.  Where the wet
 cave's time goes (perf sampling and ``valgrind --tool=callgrind --branch-sim=yes`` on its first
 ticks, plus inexact knock-outs timed with ``ab_water.py --no-check``): ~12M instructions and
@@ -172,6 +172,7 @@ def water_tick(mat, water, flags, solid, seed, tick, mark, touch, tcnt, segstate
     the start of a call: stamps; rows 6-7 unused).  tcnt: int64 (2,): unused since the log
     became row copies (kept so every caller's signature stays as it was).
     segstate: int64 (7, H + 1, nseg) sleep bookkeeping (see below); all zeros = all awake.
+    mat, water, flags and segstate are read through flat views: C-contiguous, as allocated.
     tc: this tick's number within the current ``water_ticks`` call (1, 2, ...).
     y_lo, y_hi: run only rows y_hi-1 down to y_lo of the tick (a tick in pieces,
     ``simulation/partial.py``; -1: H).  The pieces of a tick are called in order, bottom band
