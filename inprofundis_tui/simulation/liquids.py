@@ -133,6 +133,7 @@ pass's reach alone: the other passes take ~3.1 ms there.
 from __future__ import annotations
 
 import numpy as np
+from numba import config as _numba_config
 
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import FLUID_LAYERS
@@ -176,6 +177,9 @@ FULL8 = Wk.FULL8
 LOW_BITS = Wk.LOW_BITS
 ROOM = Wk.ROOM  # room below by (its total + 256 if it is solid)
 IDX = Wk.IDX  # index mask: a masked index is provably >= 0 (no wraparound code)
+#: Cells per visit segment, one bit each in an int64 (the compiled loops; run uncompiled, the
+#: masks are Python ints, see the end of this module).  64, not 56: 56 measured 5-9% slower.
+SEG = 64
 
 
 def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, base, stats):
@@ -198,11 +202,11 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
     classic = RULES == RULES_CLASSIC  # a compile-time constant in each specialisation
     need = 1 if classic else 2
     nwords = W >> 3
-    nw = (W + 7) >> 3
+    tail0 = nwords * 8  # the first cell after the row's whole words
+    nseg = (W + SEG - 1) // SEG
     writes = 0
     for i in range(W):
         mark[i] = 0
-    occ = np.zeros(nw + 1, np.int64)  # a row's words holding liquid (indices)
     vy = -2  # the row whose word views ww, ow, lw hold (none yet)
     ww = liq[WATER, 0, : nwords * 8].view(np.int64)
     ow = ww
@@ -246,85 +250,85 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
         other = 0
         for k in range(nwords):
             other |= ow[k] | lw[k] | bow[k]
-        # The words holding liquid now, in order (a branch-free compaction: the word loop
-        # below visits only these).  Exact: a word empty now can gain liquid before its turn
-        # only by receiving some, which marks every such cell nocalc.
-        nocc = 0
-        for ob in range(0, nwords, 32):  # 32 words a block: a bit mask, then its set bits
-            oe = ob + 32 if ob + 32 < nwords else nwords
-            obits = 0
-            for k in range(ob, oe):
-                obits |= (1 if (ww[k] | ow[k] | lw[k]) != 0 else 0) << (k - ob)
-            while obits != 0:
-                occ[nocc] = ob + trailing_zeros(obits)
-                nocc += 1
-                obits &= obits - 1
-        tl = 0
+        # The cells to visit, a 64-cell segment at a time (the water kernel's loop): one bit
+        # per cell holding liquid when the scan reaches the segment, visited in scan order.
+        # Exactly the cells a full scan processes: a cell's liquid changes before its turn only
+        # by receiving some, which marks it nocalc (no cell but the one whose turn it is ever
+        # loses liquid, and a swap keeps the other cell's total).  cand: the bit, in scan order
+        # first, of each whole word all of whose cells hold liquid -- the only words the word
+        # skip below can take (a cell empty when the segment's bits are taken receives at most
+        # 7 units before its turn, so a word that is full when the scan reaches it was all
+        # non-empty then); the skip's own test is made when the scan reaches the word, as the
+        # word loop made it.
+        anyl = 0
+        for k in range(nwords):
+            anyl |= ww[k] | ow[k] | lw[k]
         for xx in range(nwords * 8, W):
             other |= lq[HW + r0 + xx] | lq[HW2 + r0 + xx] | lq[HW + rb0 + xx]
-            tl |= lq[r0 + xx] | lq[HW + r0 + xx] | lq[HW2 + r0 + xx]
-        if tl != 0:
-            occ[nocc] = nwords
-            nocc += 1
-        if nocc == 0:
+            anyl |= lq[r0 + xx] | lq[HW + r0 + xx] | lq[HW2 + r0 + xx]
+        if anyl == 0:
             continue  # no liquid in the row: nothing to do
         s_low = 2 if other == 0 else 0  # the lowest surface evaluated
         wrote = 0  # bit 0: row y written, bit 1: row y + 1, bit 2: decided on a mark
         rtl = ((y + tick) & 1) == 1
-        for wi in range(nocc):
-            wj = (occ[(nocc - 1 - wi) & IDX] if rtl else occ[wi]) & IDX
-            x0 = 8 * wj
-            x1 = x0 + 8 if x0 + 8 < W else W
-            if x1 - x0 == 8:
-                wv = ww[wj] | ow[wj] | lw[wj]
-                if wv == 0:
-                    continue  # no liquid in these 8 cells
-                # Pure speed, exact: skip a word whose cells cannot move.  Full water over
-                # full cells holding no oil, between full-water or solid cells (no fall, no
-                # exchange, no surface differs); full oil over full cells, between full or
-                # solid cells (oil never sinks; it has no interface of its own).
-                fullw = ww[wj] == FULL8
-                fullo = ow[wj] == FULL8
-                if (fullw or fullo) and (
-                    not has_below
-                    or (bww[wj] + bow[wj] + blw[wj] == FULL8 and (fullo or bow[wj] == 0))
-                ):
-                    xl = x0 - 1
-                    xr = x1
-                    if fullw:
-                        okl = xl < 0 or solid[ma[r0 + xl]] != 0 or lq[r0 + xl] == CAP
-                        okr = xr >= W or solid[ma[r0 + xr]] != 0 or lq[r0 + xr] == CAP
-                    else:
-                        okl = xl < 0 or solid[ma[r0 + xl]] != 0 or (
-                            int(lq[r0 + xl]) + int(lq[HW + r0 + xl])
-                            + int(lq[HW2 + r0 + xl]) == CAP)
-                        okr = xr >= W or solid[ma[r0 + xr]] != 0 or (
-                            int(lq[r0 + xr]) + int(lq[HW + r0 + xr])
-                            + int(lq[HW2 + r0 + xr]) == CAP)
-                    if okl and okr:
-                        continue
-                # One bit (bit 0 of each byte) per cell holding liquid: amounts are <= 8, so
-                # bits 0-3 of a byte fold into its bit 0 without touching other bytes.
-                nz = wv | (wv >> 1)
-                nz = nz | (nz >> 2)
-                nz = nz & LOW_BITS
-            else:
-                nz = 0
-                for xx in range(x0, x1):
-                    if lq[r0 + xx] != 0 or lq[HW + r0 + xx] != 0 or lq[HW2 + r0 + xx] != 0:
-                        nz = nz | (1 << (8 * (xx - x0)))
-            # Visit the cells that held liquid when the scan reached this word, in scan order:
-            # exactly the cells a full scan processes (a cell gains liquid before its turn
-            # only by receiving some, which marks it nocalc; no cell but the one whose turn
-            # it is ever loses liquid).
-            while nz != 0:
-                if rtl:
-                    bpos = 63 - leading_zeros(nz)
-                    nz = nz ^ (1 << bpos)
-                else:
-                    bpos = trailing_zeros(nz)
-                    nz = nz & (nz - 1)
-                x = (x0 + (bpos >> 3)) & IDX
+        for si in range(nseg):
+            g = nseg - 1 - si if rtl else si
+            gx0 = g * SEG
+            gx1 = gx0 + SEG if gx0 + SEG < W else W
+            k0 = gx0 >> 3
+            vm = 0
+            cand = 0
+            for k in range(k0, (gx1 if gx1 < tail0 else tail0) >> 3):
+                wv = int(ww[k] | ow[k] | lw[k])
+                # One bit per cell holding liquid: amounts are <= 8, so bits 0-3 of a byte
+                # fold into its bit 0 without touching other bytes; three shifts pack the 8
+                # bits.
+                nzw = wv | (wv >> 1)
+                nzw = (nzw | (nzw >> 2)) & LOW_BITS
+                nzw = nzw | (nzw >> 7)
+                nzw = nzw | (nzw >> 14)
+                byte = (nzw | (nzw >> 28)) & 0xFF
+                sh = 8 * (k - k0)
+                vm |= byte << sh
+                cand |= int(byte == 0xFF) << (sh + (7 if rtl else 0))
+            for c in range(gx0 if gx0 > tail0 else tail0, gx1):
+                if lq[r0 + c] != 0 or lq[HW + r0 + c] != 0 or lq[HW2 + r0 + c] != 0:
+                    vm |= 1 << (c - gx0)
+            while vm != 0:
+                # The next cell in scan order: the highest set bit right to left, else the
+                # lowest (both counts computed: a select picks one).
+                hi_bit = 63 - leading_zeros(vm)
+                lo_bit = trailing_zeros(vm)
+                bpos = hi_bit if rtl else lo_bit
+                vm ^= 1 << bpos
+                x = (gx0 + bpos) & IDX
+                if (cand >> bpos) & 1 != 0:
+                    # Pure speed, exact: skip a word whose cells cannot move.  Full water over
+                    # full cells holding no oil, between full-water or solid cells (no fall, no
+                    # exchange, no surface differs); full oil over full cells, between full or
+                    # solid cells (oil never sinks; it has no interface of its own).
+                    wj = x >> 3
+                    fullw = ww[wj] == FULL8
+                    fullo = ow[wj] == FULL8
+                    if (fullw or fullo) and (
+                        not has_below
+                        or (bww[wj] + bow[wj] + blw[wj] == FULL8 and (fullo or bow[wj] == 0))
+                    ):
+                        xl = 8 * wj - 1
+                        xr = xl + 9
+                        if fullw:
+                            okl = xl < 0 or solid[ma[r0 + xl]] != 0 or lq[r0 + xl] == CAP
+                            okr = xr >= W or solid[ma[r0 + xr]] != 0 or lq[r0 + xr] == CAP
+                        else:
+                            okl = xl < 0 or solid[ma[r0 + xl]] != 0 or (
+                                int(lq[r0 + xl]) + int(lq[HW + r0 + xl])
+                                + int(lq[HW2 + r0 + xl]) == CAP)
+                            okr = xr >= W or solid[ma[r0 + xr]] != 0 or (
+                                int(lq[r0 + xr]) + int(lq[HW + r0 + xr])
+                                + int(lq[HW2 + r0 + xr]) == CAP)
+                        if okl and okr:
+                            vm &= ~(0xFF << (bpos & ~7))
+                            continue
                 cw = int(lq[r0 + x])
                 co = int(lq[HW + r0 + x])
                 cl = int(lq[HW2 + r0 + x])
@@ -351,6 +355,17 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                     if room > 0:
                         writes += 1
                         wrote |= 3
+                        if t <= room:  # it falls whole
+                            lq[rb0 + x] = bw + cw
+                            lq[HW + rb0 + x] = bo + co
+                            lq[HW2 + rb0 + x] = bl + cl
+                            lq[r0 + x] = 0
+                            lq[HW + r0 + x] = 0
+                            lq[HW2 + r0 + x] = 0
+                            if bt == 0:
+                                fa[rb0 + x] = f  # a falling body keeps its flow direction
+                            fa[r0 + x] = 0  # an empty cell carries no flags
+                            continue
                         dm = cl - room
                         ml = room + (dm & (dm >> 63))  # min(cl, room)
                         r2 = room - ml
@@ -369,11 +384,6 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                         lq[r0 + x] = cw
                         lq[HW + r0 + x] = co
                         lq[HW2 + r0 + x] = cl
-                        if t == 0:  # fell whole
-                            if bt == 0:
-                                fa[rb0 + x] = f  # a falling body keeps its flow direction
-                            fa[r0 + x] = 0  # an empty cell carries no flags
-                            continue
                         bl += ml
                         bw += mw
                         bo += mo
@@ -612,6 +622,18 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                 # -- nothing.  Exact, and the water kernel's cost.
                 if s_low == 2 or (co + cl + nlo + nro == 0 and not scan_oil):
                     continue
+                # An interface moves only down to a neighbour whose surface is lower (by 2 for
+                # a gradient move, by 1 at the start of a plateau scan): none is lower (the
+                # blocked sides count as 99), nothing moves.  Exact, and branch-light.
+                s1 = cl + cw
+                l1 = 99 if lblock else nll + nlw
+                r1 = 99 if rblock else nrl + nrw
+                l0 = 99 if lblock else nll
+                r0s = 99 if rblock else nrl
+                m1 = l1 if l1 < r1 else r1
+                m0 = l0 if l0 < r0s else r0s
+                if s1 <= m1 and cl <= m0:
+                    continue
                 for s in range(1, -1, -1):
                     # This cell's surface s and the liquid of the unit just under it.
                     if s == 1:
@@ -760,10 +782,13 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
 # One source, one compiled loop per ruleset (RULES is folded into a constant).  ``int`` is
 # bound to int64 in the compiled loops: numba's int() of a uint8 is a uint64, and uint64 mixed
 # with int64 arithmetic is float64 there (the values are small: the same numbers either way).
+# Uncompiled (NUMBA_DISABLE_JIT=1) it stays the builtin, as in the python engine: the visit
+# loop's 64-bit masks are then Python ints (an int64 scalar would overflow at bit 63).
+_INT64 = {} if _numba_config.DISABLE_JIT else dict(int=np.int64)
 liquids_tick_classic = kernel(rebind(liquids_tick, "liquids_tick_classic", RULES=RULES_CLASSIC,
-                                     int=np.int64))
+                                     **_INT64))
 liquids_tick_level = kernel(rebind(liquids_tick, "liquids_tick_level", RULES=RULES_LEVEL,
-                                   int=np.int64))
+                                   **_INT64))
 
 _PY_TICK = {}
 
