@@ -175,7 +175,6 @@ assert 1 <= VISC_TABLE.min() and VISC_TABLE.max() <= 4  # the wait counter holds
 
 FULL8 = Wk.FULL8
 LOW_BITS = Wk.LOW_BITS
-ROOM = Wk.ROOM  # room below by (its total + 256 if it is solid)
 IDX = Wk.IDX  # index mask: a masked index is provably >= 0 (no wraparound code)
 #: Cells per visit segment, one bit each in an int64 (the compiled loops; run uncompiled, the
 #: masks are Python ints, see the end of this module).  64, not 56: 56 measured 5-9% slower.
@@ -346,13 +345,15 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                     bo = int(lq[HW + rb0 + x])
                     bl = int(lq[HW2 + rb0 + x])
                     bt = bw + bo + bl
-                    # Room below from a table (an open cell takes CAP - bt, a solid empty one
-                    # nothing), not a branch; what falls is min'd branch-free, heaviest first:
-                    # all of it when it fits (t <= room), else lava, then water, then oil
-                    # up to the room.
-                    sbl = int(solid[ma[rb0 + x]] != 0)
-                    room = int(ROOM[(bt + (sbl << 8)) & 511])
-                    if room > 0:
+                    # Room below: an open cell takes CAP - bt, a solid empty one nothing (a
+                    # cell holding liquid is open).  The test reads the material only when the
+                    # cell below is empty: the branch resolves from the amounts, sooner than
+                    # through the material and a table (measured 1.5-3% faster than the water
+                    # kernel's ROOM table here).  What falls: all of it when it fits (t <=
+                    # room), else (min'd branch-free, heaviest first) lava, then water, then
+                    # oil up to the room.
+                    room = CAP - bt
+                    if bt < CAP and (bt != 0 or solid[ma[rb0 + x]] == 0):
                         writes += 1
                         wrote |= 3
                         if t <= room:  # it falls whole
