@@ -155,7 +155,7 @@ def run(args, mode: str = "game") -> int:
             opts.seed = secrets.randbelow(1_000_000)
         job = Job(seed=opts.seed, size=opts.cave_size, title=f"cave {opts.seed}")
     elif opts.start == "play" and opts.world is not None and opts.replay is None:
-        job = Job(world=opts.world)  # a level: its first tick's kernels load first
+        job = Job(world=opts.world, rules=opts.rules)  # a level: its first tick's kernels first
     start_warmup(job)  # JIT work overlaps the UI's imports and start-up
     from inprofundis_tui.tui.app import InProfundisApp
 

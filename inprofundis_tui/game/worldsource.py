@@ -75,6 +75,7 @@ def start_warmup(job: "Job | None" = None) -> tuple[threading.Event, list]:
             pf = Prefetch(job) if job is not None and job.world is None else None
             _prefetch = pf
             level = job.world if job is not None and job.world is not None else None
+            level_rules = job.rules if job is not None else None
             _first_level = level is not None
             hidden = _hide_coverage_from_numba()
 
@@ -89,7 +90,7 @@ def start_warmup(job: "Job | None" = None) -> tuple[threading.Event, list]:
                         pf.run()
                         _ui_ready.wait(UI_READY_WAIT)
                     elif level is not None:
-                        _first_kernels(level)
+                        _first_kernels(level, level_rules)
                         _first_ready.set()
                         _ui_ready.wait(UI_READY_WAIT)
                     from inprofundis_tui.simulation.engine import compile_kernels
@@ -113,11 +114,12 @@ def wait_warmup() -> None:
         raise errors[0]
 
 
-def _first_kernels(world) -> None:
-    """Load (numba: from the cache, or compile) what one tick of ``world`` runs, on a copy."""
-    from inprofundis_tui.simulation.engine import Simulator
+def _first_kernels(world, rules: str | None = None) -> None:
+    """Load (numba: from the cache, or compile) what one tick of ``world`` under ``rules``
+    (None: the default ruleset) runs, on a copy."""
+    from inprofundis_tui.simulation.engine import DEFAULT_RULES, Simulator
 
-    Simulator(world.copy()).step(1)
+    Simulator(world.copy(), rules=rules or DEFAULT_RULES).step(1)
 
 
 def wait_first_kernels() -> None:
@@ -195,6 +197,9 @@ class Job:
     seed: int = 0
     size: tuple[int, int] = (160, 60)
     prefetch: object = None  # a claimed Prefetch making this job's world
+    #: The ruleset the world will run (None: the default), so a level's warm-up loads the
+    #: kernels of the rules it is played under (the pipeline compiles one set per ruleset).
+    rules: str | None = None
 
 
 def generate_cave(seed: int, width: int, height: int, progress=None):

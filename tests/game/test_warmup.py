@@ -79,3 +79,27 @@ def test_a_level_waits_only_for_its_first_tick_s_kernels():
                        cwd=ROOT, env=env, timeout=300)
     assert r.returncode == 0, r.stderr
     assert r.stdout.split() == ["False", "0", "True", "1", "True"], r.stdout
+
+
+RULES_PROBE = """
+from inprofundis_tui.core.levelfile import read_level
+from inprofundis_tui.game import worldsource as WS
+from inprofundis_tui.simulation import liquids
+world = read_level("levels/oil_on_water.txt")
+done, errors = WS.start_warmup(WS.Job(world=world, rules="classic"))
+WS.wait_first_kernels()
+print(len(liquids.liquids_tick_classic.signatures), len(liquids.liquids_tick_level.signatures),
+      not errors)
+"""
+
+
+def test_a_level_s_first_kernels_are_those_of_its_rules():
+    """``play LEVEL --rules classic`` on a level with oil: the loading screen waits for the
+    classic liquids kernel, the one its first tick runs, not the default ruleset's."""
+    if os.environ.get("NUMBA_DISABLE_JIT", "") not in ("", "0"):
+        return  # no dispatchers to look at with the JIT off
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    r = subprocess.run([sys.executable, "-c", RULES_PROBE], capture_output=True, text=True,
+                       cwd=ROOT, env=env, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["1", "0", "True"], r.stdout
