@@ -14,9 +14,10 @@ liquid this tick is *nocalc* (``mark`` holds the row stamp); each cell carries o
 that did nothing and none of whose inputs (its rock, liquids and flags, and the row below's)
 was written since is skipped, across ticks and calls; a row that declined an exchange because
 the cell below received liquid this tick (a decision made on this tick's marks) stays awake.
-In a row that runs, only aligned 8-cell words holding no liquid at all are skipped (exact: a
-cell that was empty when the scan reached its word and then got liquid was marked nocalc, so a
-full scan would not process it either).
+In a row that runs, only the cells holding liquid are visited: one bit per cell over a 64-cell
+segment, taken when the scan reaches the segment, the set bits visited in scan order (the water
+kernel's loop; exact: a cell that was empty then and got liquid was marked nocalc, so a full
+scan would not process it either).
 
 The model (choices written down so they stay stable):
 
@@ -102,32 +103,63 @@ makes of it; every change bit-identical (the naive reference, python == numba, t
 hashes).  Flat views of the three liquid layers (water at y*W + x, oil at HW + that, lava at
 HW2 + that), of the flags and of mat, indices masked with ``IDX`` (no negative-index
 wraparound code, and fewer arrays whose pointers and sizes stay live); the row below's word
-views are the row viewed before (three views a row, not six).  Step 3 starts with the top
-surface as straight-line code -- the water kernel's ``dmax`` test on the cells' totals before
-any plateau scan, the scan starting from the neighbour's amounts already read -- and only then
-the interfaces, in rows holding oil or lava and only for cells whose stack or neighbours can
-need them; the density exchange tests the two ranks (selects) before choosing its liquids.
-Where the time goes (``perf record`` on a debug-info build, samples mapped to lines through the
-kernel's cached object code, living cave, level): the fall ~26% of the kernel, fetching a
-cell ~15%, the top plateau scans ~12%, the word loop ~11%, the row prelude ~8%, the neighbours
-~8%, the interfaces ~6%, the top gradient ~5%, the exchange ~5%.  cachegrind counts ~350
-instructions and ~2.6 (simulated) mispredicted branches per visited cell: the loop is
-instruction-bound (its stack frame is ~1.8 KB of spills), not branch-bound.  Tried and
-dropped (measured in one process against the kept code): a branch-free fall (writing the
-unchanged cell when nothing falls) 5% slower; the fall's flags through a table mask, no gain;
-the row's "other" and occupancy words found in one pass, no gain.
+views are the row viewed before (three views a row, not six).  The visit loop is the water
+kernel's: a segment's cells holding liquid as one int64 of bits (built with shifts from the
+three layers' words), the next cell by a leading/trailing-zero count, and ``cand``, the bit of
+each all-liquid word, where the full-word skip is tested (when the scan reaches the word, as
+before).  Step 1-2: a cell that fits whole into the room below falls by six stores (no min
+chain); the fall test reads the material below only when that cell is empty, so its branch
+resolves from the amounts.  Step 3 starts with the top surface as straight-line code -- the
+water kernel's ``dmax`` test on the cells' totals before any plateau scan, the scan starting
+from the neighbour's amounts already read -- and only then the interfaces, in rows holding oil
+or lava, only for cells whose stack or neighbours can need them, and only when one of the
+cell's interfaces (S_water, S_lava) is above a neighbour's (none above: no move is possible,
+the test is exact); the density exchange tests the two ranks (selects) before choosing its
+liquids.
+
+What a tick does (living cave, level, 1024x512, ticks 5-44 of the bench scene, counted with an
+instrumented copy): ~44k cells visited, ~27k falls (~21k whole), ~2k exchanges, ~21k reach
+step 3 (~6.2k top gradient moves or waits, ~3.6k top plateau scans of ~1.6 cells), ~7.7k reach
+the interfaces and ~3.3k pass their pre-test (~1.1k unit pairs move).  Where the time goes
+(ablations: the kernel cut short at one point, run on the same saved states; not additive):
+the visit loop with the row prelude ~0.36 ms of ~1.6 (the views and row words ~0.09), fetching
+a cell ~0.05, the fall and the exchange ~0.42, the top surface ~0.51, the interfaces ~0.29 for
+their ~3.3k cells.  cachegrind (an earlier session) counted ~350 instructions and ~2.6
+(simulated) mispredicted branches per visited cell.  The level kernel's frame is 1912 bytes
+(``subq $1912, %rsp``, main's 1768) and 1594 of its 4721 instructions address the stack
+(main's 1554 of 4585; numba's ``inspect_asm``).
+
 Measured with ``python tests/ab_liquids.py --scene every|oillava --rules level|pressure``
 (main's two modules imported under other names, both passes run on the same pre-pass state of
 every tick, the fastest of three runs kept, the results compared bit for bit, medians over 50
-ticks; 2026-12-22, load average 3.6-4.2 on the 2 shared cores), 1024x512, ms a tick, main ->
-this:
-  living cave, level:         pass 2.53 -> 2.04 (x1.24)
-  living cave, pressure:      pass 4.14 -> 3.25 (x1.27): kernel 2.34 -> 1.97, pressure 1.81 -> 1.30
-  oil and lava cave, level:   pass 2.05 -> 1.71 (x1.20)
-  oil and lava cave, pressure: pass 3.80 -> 2.96 (x1.28): kernel 2.05 -> 1.70, pressure 1.74 -> 1.26
-The tick's passes: 5.63 -> 5.15, 7.54 -> 6.65, 2.73 -> 2.40 and 4.57 -> 3.73 ms (the living
-cave, level: 9.3e7 -> 1.0e8 cell-updates/s).  Its 2.5e8 target (2.1 ms a tick) is out of this
-pass's reach alone: the other passes take ~3.1 ms there.
+ticks; 2026-12-22 10:02 UTC, load average ~2 on the 2 shared cores), 1024x512, ms a tick, main
+-> this:
+  living cave, level:          pass 1.785 -> 1.587 (x1.12)
+  living cave, pressure:       pass 2.912 -> 2.726 (x1.07): kernel 1.748 -> 1.557 (x1.12)
+  oil and lava cave, level:    pass 1.555 -> 1.419 (x1.10)
+  oil and lava cave, pressure: pass 2.626 -> 2.510 (x1.05): kernel 1.524 -> 1.397 (x1.09)
+(pressure: ``pressure_liquids`` unchanged, ~1.1 ms).  The tick's passes, living cave, level:
+3.81 -> 3.61 ms (1.38e8 -> 1.45e8 cell-updates/s); its 2.5e8 target (2.1 ms a tick) is out of
+this pass's reach alone: the other passes take ~2.0 ms there.  Steps, kernel only (a harness
+running only the kernel on 40 saved pre-pass states, interleaved, the fastest of 5 runs, median
+ratio over the states, living cave, level): the 64-cell visit loop x1.055, with the interface
+pre-test x1.06-1.07, with the whole-fall path x1.11, with the fall test from the amounts
+x1.015-1.03 more (the oil and lava cave x1.07, the living cave under pressure x1.09 for the
+first three).
+
+Tried and dropped (same harness, against the kept code of the time): visit segments of 56 cells
+(every mask a positive int64) x0.96; building the segment's mask with the builtin ``int()`` of
+an int64 (not rebound to np.int64): numba compiles it to a *call*, ~24% of the kernel's samples
+under perf; the cells over an empty cell of air found from word masks (the row below's liquids
+and materials) and fallen by a fast path x0.94; the segment's cells compacted into an array of
+positions first (no dependency through the bit mask) x0.95; the interface loop moved into a
+compiled helper called for the ~3.3k cells a tick x0.92 (the call costs more than the smaller
+loop saves); touching each row's flags and materials (and the next row's liquids) a cache line
+at a time before its cells x0.96-0.98; the viscosity table as a compile-time constant, a
+branch-free flag copy in the whole fall (the water kernel's SEL8), the interface loop's range
+from the pre-test: each within +-2% (noise).  Earlier: a branch-free fall (writing the
+unchanged cell when nothing falls) 5% slower; the fall's flags through a table mask, no gain;
+the row's "other" and occupancy words found in one pass, no gain.
 """
 
 from __future__ import annotations
