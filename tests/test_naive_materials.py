@@ -25,6 +25,8 @@ from inprofundis_tui.simulation.passes import TickContext
 FAST = settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
 # Widths around the kernels' 8-cell words and 32-cell segments, and the degenerate ones.
 WIDTHS = st.one_of(st.sampled_from([1, 2, 7, 8, 9, 31, 32, 33, 41]), st.integers(1, 40))
+#: The liquids pass visits 64-cell segments: widths around one and two of them too.
+LIQUID_WIDTHS = st.one_of(WIDTHS, st.sampled_from([63, 64, 65, 127, 128, 129, 135]))
 HEIGHTS = st.one_of(st.sampled_from([1, 2]), st.integers(1, 8))
 ENGINES = st.sampled_from(["numba", "python"])
 #: Shares of each cell material (rows of MATERIALS: air rock dirt sand boulder wood moss fire
@@ -39,12 +41,12 @@ MIXES = [
 
 
 @st.composite
-def worlds(draw, liquid_only=False):
+def worlds(draw, liquid_only=False, widths=WIDTHS):
     """A small world of an awkward shape holding every material: random cells, mixed liquids
     and gases within their capacities, or pools (full cells of one liquid in the lower rows,
     the bodies pressure acts on); random flags (flow bits, viscosity wait, the falling bit on
     solids), timers, seed and tick."""
-    w, h = draw(WIDTHS), draw(HEIGHTS)
+    w, h = draw(widths), draw(HEIGHTS)
     rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
     share = np.array(draw(st.sampled_from(MIXES[3:] if liquid_only else MIXES)), float)
     mat = rng.choice(np.arange(M.NCELL), (h, w), p=share / share.sum()).astype(np.uint8)
@@ -96,7 +98,8 @@ def first_difference(world, ref) -> str:
 
 # ------------------------------------------------------------------ each pass alone
 @settings(FAST, max_examples=300)
-@given(worlds(liquid_only=True), st.sampled_from(RULESETS), st.integers(1, 15), ENGINES)
+@given(worlds(liquid_only=True, widths=LIQUID_WIDTHS), st.sampled_from(RULESETS),
+       st.integers(1, 15), ENGINES)
 def test_liquids_pass_matches_reference_every_tick(world, rules, ticks, engine):
     ref = naive.Layers.from_world(world)
     sim = Simulator(world, rules, engine)
