@@ -155,7 +155,8 @@ and materials) and fallen by a fast path x0.94; the segment's cells compacted in
 positions first (no dependency through the bit mask) x0.95; the interface loop moved into a
 compiled helper called for the ~3.3k cells a tick x0.92 (the call costs more than the smaller
 loop saves); touching each row's flags and materials (and the next row's liquids) a cache line
-at a time before its cells x0.96-0.98; the viscosity table as a compile-time constant, a
+at a time before its cells x0.96-0.98; the solid table as a 64-bit mask (a shift, not a
+dependent load) x0.99; the viscosity table as a compile-time constant, a
 branch-free flag copy in the whole fall (the water kernel's SEL8), the interface loop's range
 from the pre-test: each within +-2% (noise).  Earlier: a branch-free fall (writing the
 unchanged cell when nothing falls) 5% slower; the fall's flags through a table mask, no gain;
