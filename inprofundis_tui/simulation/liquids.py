@@ -14,9 +14,10 @@ liquid this tick is *nocalc* (``mark`` holds the row stamp); each cell carries o
 that did nothing and none of whose inputs (its rock, liquids and flags, and the row below's)
 was written since is skipped, across ticks and calls; a row that declined an exchange because
 the cell below received liquid this tick (a decision made on this tick's marks) stays awake.
-In a row that runs, only aligned 8-cell words holding no liquid at all are skipped (exact: a
-cell that was empty when the scan reached its word and then got liquid was marked nocalc, so a
-full scan would not process it either).
+In a row that runs, only the cells holding liquid are visited: one bit per cell over a 64-cell
+segment, taken when the scan reaches the segment, the set bits visited in scan order (the water
+kernel's loop; exact: a cell that was empty then and got liquid was marked nocalc, so a full
+scan would not process it either).
 
 The model (choices written down so they stay stable):
 
@@ -102,37 +103,70 @@ makes of it; every change bit-identical (the naive reference, python == numba, t
 hashes).  Flat views of the three liquid layers (water at y*W + x, oil at HW + that, lava at
 HW2 + that), of the flags and of mat, indices masked with ``IDX`` (no negative-index
 wraparound code, and fewer arrays whose pointers and sizes stay live); the row below's word
-views are the row viewed before (three views a row, not six).  Step 3 starts with the top
-surface as straight-line code -- the water kernel's ``dmax`` test on the cells' totals before
-any plateau scan, the scan starting from the neighbour's amounts already read -- and only then
-the interfaces, in rows holding oil or lava and only for cells whose stack or neighbours can
-need them; the density exchange tests the two ranks (selects) before choosing its liquids.
-Where the time goes (``perf record`` on a debug-info build, samples mapped to lines through the
-kernel's cached object code, living cave, level): the fall ~26% of the kernel, fetching a
-cell ~15%, the top plateau scans ~12%, the word loop ~11%, the row prelude ~8%, the neighbours
-~8%, the interfaces ~6%, the top gradient ~5%, the exchange ~5%.  cachegrind counts ~350
-instructions and ~2.6 (simulated) mispredicted branches per visited cell: the loop is
-instruction-bound (its stack frame is ~1.8 KB of spills), not branch-bound.  Tried and
-dropped (measured in one process against the kept code): a branch-free fall (writing the
-unchanged cell when nothing falls) 5% slower; the fall's flags through a table mask, no gain;
-the row's "other" and occupancy words found in one pass, no gain.
+views are the row viewed before (three views a row, not six).  The visit loop is the water
+kernel's: a segment's cells holding liquid as one int64 of bits (built with shifts from the
+three layers' words), the next cell by a leading/trailing-zero count, and ``cand``, the bit of
+each all-liquid word, where the full-word skip is tested (when the scan reaches the word, as
+before).  Step 1-2: a cell that fits whole into the room below falls by six stores (no min
+chain); the fall test reads the material below only when that cell is empty, so its branch
+resolves from the amounts.  Step 3 starts with the top surface as straight-line code -- the
+water kernel's ``dmax`` test on the cells' totals before any plateau scan, the scan starting
+from the neighbour's amounts already read -- and only then the interfaces, in rows holding oil
+or lava, only for cells whose stack or neighbours can need them, and only when one of the
+cell's interfaces (S_water, S_lava) is above a neighbour's (none above: no move is possible,
+the test is exact); the density exchange tests the two ranks (selects) before choosing its
+liquids.
+
+What a tick does (living cave, level, 1024x512, ticks 5-44 of the bench scene, counted with an
+instrumented copy): ~44k cells visited, ~27k falls (~21k whole), ~2k exchanges, ~21k reach
+step 3 (~6.2k top gradient moves or waits, ~3.6k top plateau scans of ~1.6 cells), ~7.7k reach
+the interfaces and ~3.3k pass their pre-test (~1.1k unit pairs move).  Where the time goes
+(ablations: the kernel cut short at one point, run on the same saved states; not additive):
+the visit loop with the row prelude ~0.36 ms of ~1.6 (the views and row words ~0.09), fetching
+a cell ~0.05, the fall and the exchange ~0.42, the top surface ~0.51, the interfaces ~0.29 for
+their ~3.3k cells.  cachegrind (an earlier session) counted ~350 instructions and ~2.6
+(simulated) mispredicted branches per visited cell.  The level kernel's frame is 1912 bytes
+(``subq $1912, %rsp``, main's 1768) and 1594 of its 4721 instructions address the stack
+(main's 1554 of 4585; numba's ``inspect_asm``).
+
 Measured with ``python tests/ab_liquids.py --scene every|oillava --rules level|pressure``
 (main's two modules imported under other names, both passes run on the same pre-pass state of
 every tick, the fastest of three runs kept, the results compared bit for bit, medians over 50
-ticks; 2026-12-22, load average 3.6-4.2 on the 2 shared cores), 1024x512, ms a tick, main ->
-this:
-  living cave, level:         pass 2.53 -> 2.04 (x1.24)
-  living cave, pressure:      pass 4.14 -> 3.25 (x1.27): kernel 2.34 -> 1.97, pressure 1.81 -> 1.30
-  oil and lava cave, level:   pass 2.05 -> 1.71 (x1.20)
-  oil and lava cave, pressure: pass 3.80 -> 2.96 (x1.28): kernel 2.05 -> 1.70, pressure 1.74 -> 1.26
-The tick's passes: 5.63 -> 5.15, 7.54 -> 6.65, 2.73 -> 2.40 and 4.57 -> 3.73 ms (the living
-cave, level: 9.3e7 -> 1.0e8 cell-updates/s).  Its 2.5e8 target (2.1 ms a tick) is out of this
-pass's reach alone: the other passes take ~3.1 ms there.
+ticks; 2026-12-22 10:02 UTC, load average ~2 on the 2 shared cores), 1024x512, ms a tick, main
+-> this:
+  living cave, level:          pass 1.785 -> 1.587 (x1.12)
+  living cave, pressure:       pass 2.912 -> 2.726 (x1.07): kernel 1.748 -> 1.557 (x1.12)
+  oil and lava cave, level:    pass 1.555 -> 1.419 (x1.10)
+  oil and lava cave, pressure: pass 2.626 -> 2.510 (x1.05): kernel 1.524 -> 1.397 (x1.09)
+(pressure: ``pressure_liquids`` unchanged, ~1.1 ms).  The tick's passes, living cave, level:
+3.81 -> 3.61 ms (1.38e8 -> 1.45e8 cell-updates/s); its 2.5e8 target (2.1 ms a tick) is out of
+this pass's reach alone: the other passes take ~2.0 ms there.  Steps, kernel only (a harness
+running only the kernel on 40 saved pre-pass states, interleaved, the fastest of 5 runs, median
+ratio over the states, living cave, level): the 64-cell visit loop x1.055, with the interface
+pre-test x1.06-1.07, with the whole-fall path x1.11, with the fall test from the amounts
+x1.015-1.03 more (the oil and lava cave x1.07, the living cave under pressure x1.09 for the
+first three).
+
+Tried and dropped (same harness, against the kept code of the time): visit segments of 56 cells
+(every mask a positive int64) x0.96; building the segment's mask with the builtin ``int()`` of
+an int64 (not rebound to np.int64): numba compiles it to a *call*, ~24% of the kernel's samples
+under perf; the cells over an empty cell of air found from word masks (the row below's liquids
+and materials) and fallen by a fast path x0.94; the segment's cells compacted into an array of
+positions first (no dependency through the bit mask) x0.95; the interface loop moved into a
+compiled helper called for the ~3.3k cells a tick x0.92 (the call costs more than the smaller
+loop saves); touching each row's flags and materials (and the next row's liquids) a cache line
+at a time before its cells x0.96-0.98; the solid table as a 64-bit mask (a shift, not a
+dependent load) x0.99; the viscosity table as a compile-time constant, a
+branch-free flag copy in the whole fall (the water kernel's SEL8), the interface loop's range
+from the pre-test: each within +-2% (noise).  Earlier: a branch-free fall (writing the
+unchanged cell when nothing falls) 5% slower; the fall's flags through a table mask, no gain;
+the row's "other" and occupancy words found in one pass, no gain.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from numba import config as _numba_config
 
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import FLUID_LAYERS
@@ -174,8 +208,10 @@ assert 1 <= VISC_TABLE.min() and VISC_TABLE.max() <= 4  # the wait counter holds
 
 FULL8 = Wk.FULL8
 LOW_BITS = Wk.LOW_BITS
-ROOM = Wk.ROOM  # room below by (its total + 256 if it is solid)
 IDX = Wk.IDX  # index mask: a masked index is provably >= 0 (no wraparound code)
+#: Cells per visit segment, one bit each in an int64 (the compiled loops; run uncompiled, the
+#: masks are Python ints, see the end of this module).  64, not 56: 56 measured 5-9% slower.
+SEG = 64
 
 
 def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, base, stats):
@@ -198,11 +234,11 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
     classic = RULES == RULES_CLASSIC  # a compile-time constant in each specialisation
     need = 1 if classic else 2
     nwords = W >> 3
-    nw = (W + 7) >> 3
+    tail0 = nwords * 8  # the first cell after the row's whole words
+    nseg = (W + SEG - 1) // SEG
     writes = 0
     for i in range(W):
         mark[i] = 0
-    occ = np.zeros(nw + 1, np.int64)  # a row's words holding liquid (indices)
     vy = -2  # the row whose word views ww, ow, lw hold (none yet)
     ww = liq[WATER, 0, : nwords * 8].view(np.int64)
     ow = ww
@@ -246,85 +282,85 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
         other = 0
         for k in range(nwords):
             other |= ow[k] | lw[k] | bow[k]
-        # The words holding liquid now, in order (a branch-free compaction: the word loop
-        # below visits only these).  Exact: a word empty now can gain liquid before its turn
-        # only by receiving some, which marks every such cell nocalc.
-        nocc = 0
-        for ob in range(0, nwords, 32):  # 32 words a block: a bit mask, then its set bits
-            oe = ob + 32 if ob + 32 < nwords else nwords
-            obits = 0
-            for k in range(ob, oe):
-                obits |= (1 if (ww[k] | ow[k] | lw[k]) != 0 else 0) << (k - ob)
-            while obits != 0:
-                occ[nocc] = ob + trailing_zeros(obits)
-                nocc += 1
-                obits &= obits - 1
-        tl = 0
+        # The cells to visit, a 64-cell segment at a time (the water kernel's loop): one bit
+        # per cell holding liquid when the scan reaches the segment, visited in scan order.
+        # Exactly the cells a full scan processes: a cell's liquid changes before its turn only
+        # by receiving some, which marks it nocalc (no cell but the one whose turn it is ever
+        # loses liquid, and a swap keeps the other cell's total).  cand: the bit, in scan order
+        # first, of each whole word all of whose cells hold liquid -- the only words the word
+        # skip below can take (a cell empty when the segment's bits are taken receives at most
+        # 7 units before its turn, so a word that is full when the scan reaches it was all
+        # non-empty then); the skip's own test is made when the scan reaches the word, as the
+        # word loop made it.
+        anyl = 0
+        for k in range(nwords):
+            anyl |= ww[k] | ow[k] | lw[k]
         for xx in range(nwords * 8, W):
             other |= lq[HW + r0 + xx] | lq[HW2 + r0 + xx] | lq[HW + rb0 + xx]
-            tl |= lq[r0 + xx] | lq[HW + r0 + xx] | lq[HW2 + r0 + xx]
-        if tl != 0:
-            occ[nocc] = nwords
-            nocc += 1
-        if nocc == 0:
+            anyl |= lq[r0 + xx] | lq[HW + r0 + xx] | lq[HW2 + r0 + xx]
+        if anyl == 0:
             continue  # no liquid in the row: nothing to do
         s_low = 2 if other == 0 else 0  # the lowest surface evaluated
         wrote = 0  # bit 0: row y written, bit 1: row y + 1, bit 2: decided on a mark
         rtl = ((y + tick) & 1) == 1
-        for wi in range(nocc):
-            wj = (occ[(nocc - 1 - wi) & IDX] if rtl else occ[wi]) & IDX
-            x0 = 8 * wj
-            x1 = x0 + 8 if x0 + 8 < W else W
-            if x1 - x0 == 8:
-                wv = ww[wj] | ow[wj] | lw[wj]
-                if wv == 0:
-                    continue  # no liquid in these 8 cells
-                # Pure speed, exact: skip a word whose cells cannot move.  Full water over
-                # full cells holding no oil, between full-water or solid cells (no fall, no
-                # exchange, no surface differs); full oil over full cells, between full or
-                # solid cells (oil never sinks; it has no interface of its own).
-                fullw = ww[wj] == FULL8
-                fullo = ow[wj] == FULL8
-                if (fullw or fullo) and (
-                    not has_below
-                    or (bww[wj] + bow[wj] + blw[wj] == FULL8 and (fullo or bow[wj] == 0))
-                ):
-                    xl = x0 - 1
-                    xr = x1
-                    if fullw:
-                        okl = xl < 0 or solid[ma[r0 + xl]] != 0 or lq[r0 + xl] == CAP
-                        okr = xr >= W or solid[ma[r0 + xr]] != 0 or lq[r0 + xr] == CAP
-                    else:
-                        okl = xl < 0 or solid[ma[r0 + xl]] != 0 or (
-                            int(lq[r0 + xl]) + int(lq[HW + r0 + xl])
-                            + int(lq[HW2 + r0 + xl]) == CAP)
-                        okr = xr >= W or solid[ma[r0 + xr]] != 0 or (
-                            int(lq[r0 + xr]) + int(lq[HW + r0 + xr])
-                            + int(lq[HW2 + r0 + xr]) == CAP)
-                    if okl and okr:
-                        continue
-                # One bit (bit 0 of each byte) per cell holding liquid: amounts are <= 8, so
-                # bits 0-3 of a byte fold into its bit 0 without touching other bytes.
-                nz = wv | (wv >> 1)
-                nz = nz | (nz >> 2)
-                nz = nz & LOW_BITS
-            else:
-                nz = 0
-                for xx in range(x0, x1):
-                    if lq[r0 + xx] != 0 or lq[HW + r0 + xx] != 0 or lq[HW2 + r0 + xx] != 0:
-                        nz = nz | (1 << (8 * (xx - x0)))
-            # Visit the cells that held liquid when the scan reached this word, in scan order:
-            # exactly the cells a full scan processes (a cell gains liquid before its turn
-            # only by receiving some, which marks it nocalc; no cell but the one whose turn
-            # it is ever loses liquid).
-            while nz != 0:
-                if rtl:
-                    bpos = 63 - leading_zeros(nz)
-                    nz = nz ^ (1 << bpos)
-                else:
-                    bpos = trailing_zeros(nz)
-                    nz = nz & (nz - 1)
-                x = (x0 + (bpos >> 3)) & IDX
+        for si in range(nseg):
+            g = nseg - 1 - si if rtl else si
+            gx0 = g * SEG
+            gx1 = gx0 + SEG if gx0 + SEG < W else W
+            k0 = gx0 >> 3
+            vm = 0
+            cand = 0
+            for k in range(k0, (gx1 if gx1 < tail0 else tail0) >> 3):
+                wv = int(ww[k] | ow[k] | lw[k])
+                # One bit per cell holding liquid: amounts are <= 8, so bits 0-3 of a byte
+                # fold into its bit 0 without touching other bytes; three shifts pack the 8
+                # bits.
+                nzw = wv | (wv >> 1)
+                nzw = (nzw | (nzw >> 2)) & LOW_BITS
+                nzw = nzw | (nzw >> 7)
+                nzw = nzw | (nzw >> 14)
+                byte = (nzw | (nzw >> 28)) & 0xFF
+                sh = 8 * (k - k0)
+                vm |= byte << sh
+                cand |= int(byte == 0xFF) << (sh + (7 if rtl else 0))
+            for c in range(gx0 if gx0 > tail0 else tail0, gx1):
+                if lq[r0 + c] != 0 or lq[HW + r0 + c] != 0 or lq[HW2 + r0 + c] != 0:
+                    vm |= 1 << (c - gx0)
+            while vm != 0:
+                # The next cell in scan order: the highest set bit right to left, else the
+                # lowest (both counts computed: a select picks one).
+                hi_bit = 63 - leading_zeros(vm)
+                lo_bit = trailing_zeros(vm)
+                bpos = hi_bit if rtl else lo_bit
+                vm ^= 1 << bpos
+                x = (gx0 + bpos) & IDX
+                if (cand >> bpos) & 1 != 0:
+                    # Pure speed, exact: skip a word whose cells cannot move.  Full water over
+                    # full cells holding no oil, between full-water or solid cells (no fall, no
+                    # exchange, no surface differs); full oil over full cells, between full or
+                    # solid cells (oil never sinks; it has no interface of its own).
+                    wj = x >> 3
+                    fullw = ww[wj] == FULL8
+                    fullo = ow[wj] == FULL8
+                    if (fullw or fullo) and (
+                        not has_below
+                        or (bww[wj] + bow[wj] + blw[wj] == FULL8 and (fullo or bow[wj] == 0))
+                    ):
+                        xl = 8 * wj - 1
+                        xr = xl + 9
+                        if fullw:
+                            okl = xl < 0 or solid[ma[r0 + xl]] != 0 or lq[r0 + xl] == CAP
+                            okr = xr >= W or solid[ma[r0 + xr]] != 0 or lq[r0 + xr] == CAP
+                        else:
+                            okl = xl < 0 or solid[ma[r0 + xl]] != 0 or (
+                                int(lq[r0 + xl]) + int(lq[HW + r0 + xl])
+                                + int(lq[HW2 + r0 + xl]) == CAP)
+                            okr = xr >= W or solid[ma[r0 + xr]] != 0 or (
+                                int(lq[r0 + xr]) + int(lq[HW + r0 + xr])
+                                + int(lq[HW2 + r0 + xr]) == CAP)
+                        if okl and okr:
+                            vm &= ~(0xFF << (bpos & ~7))
+                            continue
                 cw = int(lq[r0 + x])
                 co = int(lq[HW + r0 + x])
                 cl = int(lq[HW2 + r0 + x])
@@ -342,15 +378,28 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                     bo = int(lq[HW + rb0 + x])
                     bl = int(lq[HW2 + rb0 + x])
                     bt = bw + bo + bl
-                    # Room below from a table (an open cell takes CAP - bt, a solid empty one
-                    # nothing), not a branch; what falls is min'd branch-free, heaviest first:
-                    # all of it when it fits (t <= room), else lava, then water, then oil
-                    # up to the room.
-                    sbl = int(solid[ma[rb0 + x]] != 0)
-                    room = int(ROOM[(bt + (sbl << 8)) & 511])
-                    if room > 0:
+                    # Room below: an open cell takes CAP - bt, a solid empty one nothing (a
+                    # cell holding liquid is open).  The test reads the material only when the
+                    # cell below is empty: the branch resolves from the amounts, sooner than
+                    # through the material and a table (measured 1.5-3% faster than the water
+                    # kernel's ROOM table here).  What falls: all of it when it fits (t <=
+                    # room), else (min'd branch-free, heaviest first) lava, then water, then
+                    # oil up to the room.
+                    room = CAP - bt
+                    if bt < CAP and (bt != 0 or solid[ma[rb0 + x]] == 0):
                         writes += 1
                         wrote |= 3
+                        if t <= room:  # it falls whole
+                            lq[rb0 + x] = bw + cw
+                            lq[HW + rb0 + x] = bo + co
+                            lq[HW2 + rb0 + x] = bl + cl
+                            lq[r0 + x] = 0
+                            lq[HW + r0 + x] = 0
+                            lq[HW2 + r0 + x] = 0
+                            if bt == 0:
+                                fa[rb0 + x] = f  # a falling body keeps its flow direction
+                            fa[r0 + x] = 0  # an empty cell carries no flags
+                            continue
                         dm = cl - room
                         ml = room + (dm & (dm >> 63))  # min(cl, room)
                         r2 = room - ml
@@ -369,11 +418,6 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                         lq[r0 + x] = cw
                         lq[HW + r0 + x] = co
                         lq[HW2 + r0 + x] = cl
-                        if t == 0:  # fell whole
-                            if bt == 0:
-                                fa[rb0 + x] = f  # a falling body keeps its flow direction
-                            fa[r0 + x] = 0  # an empty cell carries no flags
-                            continue
                         bl += ml
                         bw += mw
                         bo += mo
@@ -612,6 +656,18 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
                 # -- nothing.  Exact, and the water kernel's cost.
                 if s_low == 2 or (co + cl + nlo + nro == 0 and not scan_oil):
                     continue
+                # An interface moves only down to a neighbour whose surface is lower (by 2 for
+                # a gradient move, by 1 at the start of a plateau scan): none is lower (the
+                # blocked sides count as 99), nothing moves.  Exact, and branch-light.
+                s1 = cl + cw
+                l1 = 99 if lblock else nll + nlw
+                r1 = 99 if rblock else nrl + nrw
+                l0 = 99 if lblock else nll
+                r0s = 99 if rblock else nrl
+                m1 = l1 if l1 < r1 else r1
+                m0 = l0 if l0 < r0s else r0s
+                if s1 <= m1 and cl <= m0:
+                    continue
                 for s in range(1, -1, -1):
                     # This cell's surface s and the liquid of the unit just under it.
                     if s == 1:
@@ -760,10 +816,13 @@ def liquids_tick(mat, liq, flags, solid, visc, seed, tick, mark, wm, wl, seen, b
 # One source, one compiled loop per ruleset (RULES is folded into a constant).  ``int`` is
 # bound to int64 in the compiled loops: numba's int() of a uint8 is a uint64, and uint64 mixed
 # with int64 arithmetic is float64 there (the values are small: the same numbers either way).
+# Uncompiled (NUMBA_DISABLE_JIT=1) it stays the builtin, as in the python engine: the visit
+# loop's 64-bit masks are then Python ints (an int64 scalar would overflow at bit 63).
+_INT64 = {} if _numba_config.DISABLE_JIT else dict(int=np.int64)
 liquids_tick_classic = kernel(rebind(liquids_tick, "liquids_tick_classic", RULES=RULES_CLASSIC,
-                                     int=np.int64))
+                                     **_INT64))
 liquids_tick_level = kernel(rebind(liquids_tick, "liquids_tick_level", RULES=RULES_LEVEL,
-                                   int=np.int64))
+                                   **_INT64))
 
 _PY_TICK = {}
 
