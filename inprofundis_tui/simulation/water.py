@@ -18,7 +18,7 @@ mispredicted branches per tick, each change bit-identical): the hot loop reads f
 the grid (fewer arrays whose pointers and sizes spill out of registers), indices masked with
 ``IDX`` (no negative-index wraparound code), selects instead of branches where a condition is
 unpredictable (through table masks where x86's cmov converter would make branches again), one
-loop over a segment's set bits, whole-row copies for the changed count, few views a row.
+loop over a segment's set bits, whole-row copies for the changed count, no views a row.
 Tried and dropped, measured in-process against the kept code: falling whole words of cells at
 a segment's start (exact, but its mask loops cost more than the per-cell falls: 18% slower on
 the wet cave); one 2-D word view for the tick instead of row views (2-5% slower).
@@ -46,10 +46,14 @@ cell, from a mask built per segment (its loop over candidates mispredicted more 
 0.87x); a skip of pool cells (full, over full, between full cells; the neighbour behind re-read
 at its turn: 0.96x); the "nothing moves" exit folded into the branch-free write-back (three
 more stores a cell: 0.95x); the fall test from per-segment masks of the water and rock words,
-so it needs no loads (0.99x wet, 1.03x flood, 0.96x water-only); the material table as a
-64-bit register mask instead of a load (0.97-1.02x); the plateau scan with one branch a step
-(0.96x); the right-to-left scan over a bit-reversed mask, one bit count a cell (1.00x);
-``llvm.expect`` hints on the rare branches (0.98x).
+so it needs no loads (0.99x wet, 1.03x flood, 0.96x water-only; on the kept code 0.97x,
+0.99x, 0.93x); the material table as a 64-bit register mask instead of a load (0.97-1.02x);
+the plateau scan with one branch a step (0.96x); the right-to-left scan over a bit-reversed
+mask, one bit count a cell (1.00x); ``llvm.expect`` hints on the rare branches (0.98x).
+``inprofundis bench --quick --only engine``, run back to back with main's (22 Dec 10:41),
+1024x512: wet 4-5 cave level 1.689 -> 1.542 ms (3.10e8 -> 3.40e8 cell-updates/s), pressure
+2.320 -> 2.151 ms (2.26e8 -> 2.44e8); flood level 2.072 -> 1.979 ms; water-only cave level
+1.003 -> 0.908 ms.
 
 Visit order: rows from the bottom up; within a row, left-to-right or right-to-left, alternating
 with (row + tick) parity.  ``mark`` holds a per-call row stamp: a cell whose stamp equals the
