@@ -98,6 +98,8 @@ from inprofundis_tui.simulation.jitconfig import kernel, rebind
 
 CAP = 8
 SEG = 64  # must equal water.SEG (the sleep segment width)
+SEG_SHIFT = 6
+assert 1 << SEG_SHIFT == SEG
 LOW_BITS = 0x0101010101010101
 LOW7 = 0x00FFFFFFFFFFFFFF  # the low seven bytes of a word
 NO_TARGET = 1 << 40
@@ -192,7 +194,23 @@ def pressure_pass(opn, obits, water, flags, segstate, runs, best, plog, pmark, u
     for y in range(1, H):
         if rowany[y - 1] != 0 and not ob_given:
             pack_rows(opn, 0, ob, y, y + 1)
-    dg = np.empty(nseg, np.uint8)
+    # Dirty segments as bit rows too, 32 segments a word: dm[y + 1] bit g where (row y,
+    # segment g) was written since the previous pass (rows 0 and H + 1 stay clean); seg_seen
+    # takes the counters now (a pass that cannot finish, -1, forgets them all instead).
+    nsw = (nseg + 31) >> 5
+    dm = np.empty((H + 2, nsw), np.int64)
+    for q in range(nsw):
+        dm[0, q] = 0
+        dm[H + 1, q] = 0
+    for y in range(H):
+        for q in range(nsw):
+            m = 0
+            for g in range(32 * q, min(32 * q + 32, nseg)):
+                c = wcount[y, g]
+                m |= (1 if c != seg_seen[y, g] else 0) << (g - 32 * q)
+                seg_seen[y, g] = c
+            dm[y + 1, q] = m
+    dg = np.empty(nsw, np.int64)
     # -- 1. One sweep over the rows, top-down.  A row's runs of full cells come from its bit
     # row (starts: a full bit with no full bit on its left, ends likewise on the right).  Each
     # run right away gets its state: *dirty* when a cell it reads (its own row and the rows
@@ -213,14 +231,8 @@ def pressure_pass(opn, obits, water, flags, segstate, runs, best, plog, pmark, u
             prev_lo = nr
             prev_hi = nr
             continue
-        ylo = y - 1 if y > 0 else 0
-        yhi = y + 2 if y + 2 <= H else H
-        for g in range(nseg):
-            d = 0
-            for yy in range(ylo, yhi):
-                if wcount[yy, g] != seg_seen[yy, g]:
-                    d = 1
-            dg[g] = d
+        for q in range(nsw):  # the segments written in rows y - 1, y, y + 1
+            dg[q] = dm[y, q] | dm[y + 1, q] | dm[y + 2, q]
         a = prev_lo  # the first run of the row above that may still overlap
         start = -1
         top = 0
@@ -266,16 +278,22 @@ def pressure_pass(opn, obits, water, flags, segstate, runs, best, plog, pmark, u
                         up |= rm & fb[y, k]
                         near |= rm & (fb[y, k] | fbelow)
                 if nr >= cap:
+                    for yy in range(H):
+                        for g in range(nseg):
+                            seg_seen[yy, g] = -1
                     return -1
-                g0 = (x0 - 1 if x0 > 0 else 0) // SEG
-                g1 = (x1 + 1 if x1 + 1 < W else W - 1) // SEG
-                d = 0
-                for g in range(g0, g1 + 1):
-                    d |= dg[g]
+                g0 = (x0 - 1 if x0 > 0 else 0) >> SEG_SHIFT
+                g1 = (x1 + 1 if x1 + 1 < W else W - 1) >> SEG_SHIFT
+                if g0 >> 5 == g1 >> 5:
+                    d = (dg[g0 >> 5] >> (g0 & 31)) & ((2 << (g1 - g0)) - 1)
+                else:
+                    d = 0
+                    for g in range(g0, g1 + 1):
+                        d |= (dg[g >> 5] >> (g & 31)) & 1
                 rx0[nr] = x0
                 rx1[nr] = x1
                 parent[nr] = nr
-                state[nr] = 2 if fall != 0 else d
+                state[nr] = 2 if fall != 0 else (1 if d != 0 else 0)
                 # Union with the overlapping runs of the row above (lower index = root).
                 if up != 0:
                     while rx1[a] < x0:  # (a full cell above is in a kept run: one overlaps)
@@ -303,9 +321,6 @@ def pressure_pass(opn, obits, water, flags, segstate, runs, best, plog, pmark, u
     rowstart[H] = nr
     if nr == 0:
         return 0
-    for y in range(H):
-        for g in range(nseg):
-            seg_seen[y, g] = wcount[y, g]
     # -- 2. Roots (a parent always has a lower index, so one hop after the earlier runs are
     # resolved; the root of a body is its first run) and each body's state: dirty if any run
     # is, falling if any run is.
@@ -352,7 +367,7 @@ def pressure_pass(opn, obits, water, flags, segstate, runs, best, plog, pmark, u
             if y == 0:
                 if base + CAP > s_best:
                     s_best = base + CAP
-                    s_pos = x0
+                    s_pos = x0  # (row 0: y << 32 | x is x)
             else:
                 for k in range(x0 >> 5, (x1 >> 5) + 1):
                     lo = x0 - 32 * k if x0 > 32 * k else 0
@@ -367,24 +382,24 @@ def pressure_pass(opn, obits, water, flags, segstate, runs, best, plog, pmark, u
                             # an empty open cell above is a target.
                             if base + CAP > s_best:
                                 s_best = base + CAP
-                                s_pos = y * W + xa
+                                s_pos = (y << 32) | xa
                             if base + CAP < t_best and oa[xa] != 0:
                                 t_best = base + CAP
-                                t_pos = (y - 1) * W + xa
+                                t_pos = ((y - 1) << 32) | xa
                         else:
                             sv = base + CAP + lv
                             if sv > s_best:
                                 s_best = sv
-                                s_pos = (y - 1) * W + xa
+                                s_pos = ((y - 1) << 32) | xa
                             if sv < t_best:
                                 t_best = sv
-                                t_pos = (y - 1) * W + xa
+                                t_pos = ((y - 1) << 32) | xa
             if x0 > 0 and opn[y, x0 - 1] != 0 and base + int(water[y, x0 - 1]) < t_best:
                 t_best = base + int(water[y, x0 - 1])
-                t_pos = y * W + x0 - 1
+                t_pos = (y << 32) | (x0 - 1)
             if x1 + 1 < W and opn[y, x1 + 1] != 0 and base + int(water[y, x1 + 1]) < t_best:
                 t_best = base + int(water[y, x1 + 1])
-                t_pos = y * W + x1 + 1
+                t_pos = (y << 32) | (x1 + 1)
             bs[root] = s_best
             bsp[root] = s_pos
             bt[root] = t_best
@@ -397,10 +412,10 @@ def pressure_pass(opn, obits, water, flags, segstate, runs, best, plog, pmark, u
         r = roots[q]
         if bs[r] - bt[r] < 2:
             continue
-        sy = bsp[r] // W
-        sx = bsp[r] - sy * W
-        ty = btp[r] // W
-        tx = btp[r] - ty * W
+        sy = bsp[r] >> 32  # (positions are y << 32 | x: no division)
+        sx = bsp[r] & M32
+        ty = btp[r] >> 32
+        tx = btp[r] & M32
         ls = int(water[sy, sx])
         lt = int(water[ty, tx])
         m = (CAP * (H - 1 - sy) + ls - CAP * (H - 1 - ty) - lt) // 2
@@ -443,6 +458,19 @@ def open_bits(opn, obits):
     pack_rows(opn, 0, obits, 0, H)
 
 
+def kept_open_bits(pvalid, H, W):
+    """The open mask's bit rows (``open_bits``' layout) kept in ``pvalid[2:]`` (int64 words
+    after the two validity flags of ``water.pressure_state``; valid when pvalid[1] is 1), or a
+    (1, 1) array when ``pvalid`` has no room for them (``pressure_pass`` then makes the rows it
+    reads).  Kept, the tick pipeline's one-tick passes do not pack the mask again each tick."""
+    nw = (W + 31) >> 5
+    n = (H + 2) * nw
+    if pvalid.shape[0] >= 2 + n:
+        return pvalid[2 : 2 + n].reshape((H + 2, nw))
+    return np.empty((1, 1), np.int64)
+
+
+kept_open_bits_jit = kernel(kept_open_bits)
 pack_rows_jit = kernel(pack_rows)
 open_bits_jit = kernel(rebind(open_bits, "open_bits_jit", pack_rows=pack_rows_jit))
 pressure_pass_jit = kernel(rebind(pressure_pass, "pressure_pass_jit", pack_rows=pack_rows_jit))
@@ -488,9 +516,11 @@ def same_bytes(a, b):
     for y in range(H):
         a64 = a[y, : nwords * 8].view(np.int64)
         b64 = b[y, : nwords * 8].view(np.int64)
-        for k in range(nwords):
-            if a64[k] != b64[k]:
-                return False
+        acc = 0
+        for k in range(nwords):  # (no exit inside the row: the loop vectorizes)
+            acc |= a64[k] ^ b64[k]
+        if acc != 0:
+            return False
         for x in range(nwords * 8, W):
             if a[y, x] != b[y, x]:
                 return False

@@ -70,6 +70,7 @@ from inprofundis_tui.simulation.pressure import EVERY as P_EVERY
 from inprofundis_tui.simulation.pressure import UNITS as P_UNITS
 from inprofundis_tui.simulation.pressure import changed_correction_jit as changed_correction
 from inprofundis_tui.simulation.pressure import copy_bytes_jit as copy_bytes
+from inprofundis_tui.simulation.pressure import kept_open_bits_jit as kept_open_bits
 from inprofundis_tui.simulation.pressure import pressure_pass_jit as pressure_pass
 from inprofundis_tui.simulation.pressure import open_bits_jit as open_bits
 from inprofundis_tui.simulation.pressure import open_mask_jit as open_mask
@@ -565,10 +566,11 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
     """``water_ticks`` with the pressure pass's parameters: ``p_units`` units per move at most,
     a pass on every tick whose number is a multiple of ``p_every`` (``simulation/pressure.py``).
 
-    psave: uint8 (4, H, W), pvalid: int64 (2,): kept between calls (see ``pressure_state``):
-    psave[1] a copy of ``mat`` and psave[2] its open mask (valid when pvalid[1] is 1 and ``mat``
-    still equals the copy); psave[0] water on which a pass moved nothing, with that rock (valid
-    when pvalid[0] is 1).  If the world still equals it the first pass is skipped too, so a
+    psave: uint8 (4, H, W), pvalid: int64 (2,) or (2 + (H + 2) * ((W + 31) // 32),): kept
+    between calls (see ``pressure_state``): psave[1] a copy of ``mat`` and psave[2] its open
+    mask (valid when pvalid[1] is 1 and ``mat`` still equals the copy), and in pvalid[2:], when
+    it has the room, that mask as bit rows (``pressure.kept_open_bits``, valid with it);
+    psave[0] water on which a pass moved nothing, with that rock (valid when pvalid[0] is 1).  If the world still equals it the first pass is skipped too, so a
     world at rest pays two compares per call, not a pass.  psave[3] is the pass's all-zero
     mark plane (kept, so no call clears H x W bytes).
     awake: 1 clears the sleep bookkeeping (every segment awake), 0 keeps the sleep state of
@@ -587,7 +589,8 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
     runs = np.empty((RUN_ROWS, cap), np.int64)
     best = np.empty((BEST_ROWS, cap), np.int64)
     plog = np.empty((5, 2 * cap), np.int64)
-    obits = np.empty((1, 1), np.int64)  # the open mask as bit rows, made with the scratch
+    obits = kept_open_bits(pvalid, H, W)  # the open mask as bit rows (kept, or made below)
+    kept_bits = obits.shape[0] == H + 2
     pmark = psave[3]  # all zero between passes (changed_correction clears what a pass set)
     seg_seen = np.full((H, segstate.shape[2]), -1, np.int64)  # no previous pass: all written
     allocated = False
@@ -597,6 +600,8 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
         if pvalid[1] == 0 or not same_bytes(psave[1], mat):
             copy_bytes(psave[1], mat)  # new or edited rock: a new open mask, no certificate
             open_mask(mat, solid, psave[2])
+            if kept_bits:
+                open_bits(psave[2], obits)
             pvalid[1] = 1
             pvalid[0] = 0
         if pvalid[0] == 1 and same_bytes(psave[0], water):
@@ -613,8 +618,9 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
                 runs = np.empty((RUN_ROWS, cap), np.int64)
                 best = np.empty((BEST_ROWS, cap), np.int64)
                 plog = np.empty((5, 2 * cap), np.int64)
-                obits = np.empty((H + 2, (W + 31) >> 5), np.int64)
-                open_bits(psave[2], obits)  # (the rock does not change during the call)
+                if not kept_bits:
+                    obits = np.empty((H + 2, (W + 31) >> 5), np.int64)
+                    open_bits(psave[2], obits)  # (the rock does not change during the call)
             if tw != quiet_at:  # skipped exactly: nothing it reads was written since
                 nlog = pressure_pass(psave[2], obits, water, flags, segstate, runs, best, plog,
                                      pmark, p_units, seg_seen)
@@ -659,12 +665,16 @@ _NO_SAVE = np.zeros((4, 1, 1), np.uint8)
 def pressure_state(segstate, water):
     """The arrays a pressure ruleset keeps between calls, one set per ``segstate`` buffer (one
     per Simulator): the rock, its open mask, the last quiet pass's water, and their validity.  Kept
-    here (not in the engine) so the engine's call stays as it is; dropped with the buffer."""
+    here (not in the engine) so the engine's call stays as it is; dropped with the buffer.
+    The validity words have room for the open mask's bit rows after them
+    (``pressure.kept_open_bits``), made only when the mask is."""
     key = id(segstate)
     ent = _PRESSURE_STATE.get(key)
     if ent is None or ent[0]() is not segstate or ent[1].shape[1:] != water.shape:
         ref = weakref.ref(segstate, lambda _r, key=key: _PRESSURE_STATE.pop(key, None))
-        ent = (ref, np.zeros((4,) + water.shape, np.uint8), np.zeros(2, np.int64))
+        h, w = water.shape
+        ent = (ref, np.zeros((4,) + water.shape, np.uint8),
+               np.zeros(2 + (h + 2) * ((w + 31) >> 5), np.int64))
         _PRESSURE_STATE[key] = ent
     return ent[1], ent[2]
 
@@ -724,6 +734,7 @@ def python_ticks(with_params=False):
         same_bytes=P.same_bytes,
         open_mask=P.open_mask,
         open_bits=P.open_bits,
+        kept_open_bits=P.kept_open_bits,
         copy_bytes=P.copy_bytes_py,
     )
     if with_params:
@@ -772,9 +783,12 @@ def pressure_pre_kept(mat, water, flags, solid, segstate, psave, pvalid):
     last: ``simulation/partial.py``)."""
     H = water.shape[0]
     W = water.shape[1]
+    obits = kept_open_bits(pvalid, H, W)  # (a small array: the pass makes the bits it reads)
     if pvalid[1] == 0 or not same_bytes(psave[1], mat):
         copy_bytes(psave[1], mat)
         open_mask(mat, solid, psave[2])
+        if obits.shape[0] == H + 2:
+            open_bits(psave[2], obits)
         pvalid[1] = 1
         pvalid[0] = 0
     nlog = 0
@@ -789,8 +803,7 @@ def pressure_pre_kept(mat, water, flags, solid, segstate, psave, pvalid):
             best = np.empty((BEST_ROWS, cap), np.int64)
             plog = np.empty((5, 2 * cap), np.int64)
             seg_seen = np.full((H, segstate.shape[2]), -1, np.int64)
-            nobits = np.empty((1, 1), np.int64)  # (the pass makes the open bits it reads)
-            nlog = pressure_pass(psave[2], nobits, water, flags, segstate, runs, best, plog,
+            nlog = pressure_pass(psave[2], obits, water, flags, segstate, runs, best, plog,
                                  pmark, P_UNITS, seg_seen)
             cap *= 2
         if nlog == 0:
@@ -878,6 +891,7 @@ def pressure_pre_function(engine):
             pressure_pass=rebind(P.pressure_pass, "pressure_pass_py",
                                  trailing_zeros=hashing.trailing_zeros64),
             open_mask=P.open_mask, same_bytes=P.same_bytes, copy_bytes=P.copy_bytes_py,
+            open_bits=P.open_bits, kept_open_bits=P.kept_open_bits,
         ))
     return _PY_PRE[0]
 
