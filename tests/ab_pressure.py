@@ -1,7 +1,7 @@
 """A/B timing of the water pressure pass (``simulation/pressure.py`` and its callers in
 ``water.py``) against another git revision's, in one process on the same states:
 ``python tests/ab_pressure.py [--ref main] [--width 1024 --height 512] [--ticks 47]
-[--reps 3] [--calls 5] [--scenes wet,cave,water-only,flood]``.
+[--reps 3] [--calls 5] [--scenes wet,cave,water-only,flood] [--no-call]``.
 
 The revision's ``pressure.py`` and ``water.py`` are written to a temporary directory and
 imported under other names (its ``water.py`` bound to its ``pressure.py``).  Three measures:
@@ -237,6 +237,7 @@ def main() -> int:
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--calls", type=int, default=5)
     ap.add_argument("--scenes", default="wet,cave,water-only,flood")
+    ap.add_argument("--no-call", action="store_true", help="skip the whole-call measure")
     a = ap.parse_args()
     ref_p, ref_w = load_reference(a.ref)
     names = a.scenes.split(",")
@@ -253,6 +254,8 @@ def main() -> int:
         r, n = med(t["ref"]), med(t["new"])
         print(f"  {name}: pressure_pass {r:.3f} -> {n:.3f} ms (x{r / n:.2f}), median of "
               f"{len(t['new'])} passes, fastest of {a.reps}")
+        if a.no_call:
+            continue
         t = measure_call(world, a.ticks, a.calls, ref_w)
         r, n, lv = med(t["ref"]), med(t["new"]), med(t["level"])
         print(f"  {name}: {a.ticks}-tick call, ms/tick: level {lv:.3f}, pressure {r:.3f} -> "
