@@ -177,3 +177,104 @@ def test_kept_verdicts_equal_a_pass_from_scratch_after_random_edits(engine, shap
         assert nk == nf and np.array_equal(lk, lf)
         assert np.array_equal(water, fresh[0]) and np.array_equal(flags, fresh[1])
     assert skipped_some
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+@pytest.mark.parametrize("width", [1, 7, 8, 9, 64, 100])
+def test_same_bytes_sees_any_one_differing_byte(engine, width):
+    """``same_bytes`` (a row's words xor-reduced before its one test) against numpy's compare:
+    equal arrays, and one byte changed anywhere -- in a word or in a row's last W % 8 cells."""
+    fn = P.same_bytes_jit if engine == "numba" else P.same_bytes
+    rng = np.random.default_rng(width)
+    a = rng.integers(0, 256, size=(6, width), dtype=np.uint8)
+    assert fn(a, a.copy())
+    for y, x in [(0, 0), (5, width - 1), (3, width // 2)] + [
+            (int(rng.integers(0, 6)), int(rng.integers(0, width))) for _ in range(6)]:
+        b = a.copy()
+        b[y, x] ^= 1 << int(rng.integers(0, 8))
+        assert not fn(a, b) and not fn(b, a)
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_a_pass_without_room_writes_nothing_and_forgets_the_verdicts(engine):
+    """More runs than ``runs`` holds: -1, nothing written, every (row, segment) counted as
+    written (the caller grows the scratch and runs the pass again, from scratch)."""
+    h, w = 10, 40
+    mat, opn, water, flags = _world(np.random.default_rng(7), h, w)
+    nseg = (w + SEG - 1) // SEG
+    fn = _pass_fn(engine)
+    obits = np.empty((h + 2, (w + 31) // 32), np.int64)
+    P.open_bits_jit(opn, obits)
+    seg = np.zeros((7, h + 1, nseg), np.int64)
+    seen = np.zeros((h, nseg), np.int64)  # as after a pass that saw these counters
+    runs, best, plog, pmark = _scratch(h, w, cap=2)
+    w0, f0 = water.copy(), flags.copy()
+    assert fn(opn, obits, water, flags, seg, runs, best, plog, pmark, P.UNITS, seen) == -1
+    assert np.array_equal(water, w0) and np.array_equal(flags, f0)
+    assert not pmark.any() and not seg.any() and (seen == -1).all()
+    fresh = [w0.copy(), f0.copy(), seg.copy()]
+    n, log = _run_pass(fn, opn, obits, water, flags, seg, seen)
+    nf, logf = _run_pass(fn, opn, obits, *fresh, np.full((h, nseg), -1, np.int64))
+    assert n == nf > 0 and np.array_equal(log, logf) and np.array_equal(water, fresh[0])
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_open_bits_kept_in_the_validity_words_follow_the_rock(engine):
+    """``water.pressure_state``'s validity words keep the open mask's bit rows (made with the
+    mask, by ``pressure_pre_kept`` and by ``water_ticks_with``): with them or without them
+    (two validity words: the pass makes its own), the same worlds, logs and counts, through
+    rock edits and both callers taking turns on the same kept state."""
+    from inprofundis_tui.simulation import water as W
+
+    h, w = 12, 70
+    rng = np.random.default_rng(3)
+    mat, opn, water, flags = _world(rng, h, w)
+    nseg = (w + SEG - 1) // SEG
+    nw = (w + 31) // 32
+    pre = W.pressure_pre_function(engine)
+    ticks = W.water_ticks_with_jit if engine == "numba" else W.python_ticks(with_params=True)
+    corr = P.changed_correction_jit if engine == "numba" else P.changed_correction
+    sims = []
+    for room in (True, False):
+        sims.append(dict(mat=mat.copy(), water=water.copy(), flags=flags.copy(),
+                         seg=np.zeros((7, h + 1, nseg), np.int64),
+                         psave=np.zeros((4, h, w), np.uint8),
+                         pvalid=np.zeros(2 + (h + 2) * nw if room else 2, np.int64)))
+    kept_used = False
+    for step in range(12):
+        if step % 4 == 3:  # a rock edit: a dry open cell becomes rock, a rock cell opens
+            dry = np.argwhere((M.SOLID[sims[0]["mat"]] == 0) & (sims[0]["water"] == 0))
+            rock = np.argwhere(M.SOLID[sims[0]["mat"]] != 0)
+            fill = tuple(dry[int(rng.integers(len(dry)))])
+            dig = tuple(rock[int(rng.integers(len(rock)))])
+            for s in sims:
+                s["mat"][fill] = M.ROCK
+                s["mat"][dig] = M.AIR
+        got = []
+        for s in sims:
+            if step % 2 == 0:
+                n, plog = pre(s["mat"], s["water"], s["flags"], M.SOLID, s["seg"], s["psave"],
+                              s["pvalid"])
+                out = [n, plog[:, :n].copy()]
+                if n > 0:
+                    corr(s["water"], s["flags"], plog, s["psave"][3], n)
+            else:
+                c = np.zeros(2, np.int64)
+                ticks(s["mat"], s["water"], s["flags"], M.SOLID, 5, step, W.RULES_PRESSURE,
+                      np.zeros(w, np.int64), np.zeros((8, w), np.int64), np.zeros(2, np.int64),
+                      s["seg"], c, P.UNITS, P.EVERY, s["psave"], s["pvalid"], 0)
+                out = [c]
+            got.append(out + [s["water"].copy(), s["flags"].copy(), s["psave"][:3].copy(),
+                              s["pvalid"][:2].copy()])
+        diff = [i for i, (x, y) in enumerate(zip(*got)) if not np.array_equal(x, y)]
+        assert not diff, f"step {step}: {diff} {got[0][0]} {got[1][0]}"
+        kept = P.kept_open_bits(sims[0]["pvalid"], h, w)
+        assert kept.shape == (h + 2, nw)
+        assert P.kept_open_bits(sims[1]["pvalid"], h, w).shape == (1, 1)
+        if sims[0]["pvalid"][1] == 1:
+            want = np.empty((h + 2, nw), np.int64)
+            P.open_bits_jit(sims[0]["psave"][2], want)
+            assert np.array_equal(kept, want)
+            kept_used = True
+        assert not sims[0]["psave"][3].any()  # the pass's marks are cleared
+    assert kept_used
