@@ -338,18 +338,16 @@ def pressure_pass(opn, obits, water, flags, segstate, runs, best, plog, pmark, u
     for y in range(H):
         r_lo = rowstart[y]
         r_hi = rowstart[y + 1]
-        need = False
-        for r in range(r_lo, r_hi):
-            if state[parent[r]] == 1:
-                need = True
-                break
-        if not need:
+        r_need = r_lo  # the row's first run of a body to search (if any)
+        while r_need < r_hi and state[parent[r_need]] != 1:
+            r_need += 1
+        if r_need == r_hi:
             continue
         ya = y - 1 if y > 0 else 0
         wa = water[ya]
         oa = opn[ya]
         base = CAP * (H - 1 - y)
-        for r in range(r_lo, r_hi):
+        for r in range(r_need, r_hi):
             root = parent[r]
             if state[root] != 1:
                 continue
