@@ -16,7 +16,7 @@ imported under other names (its ``water.py`` bound to its ``pressure.py``).  Thr
 - *pre*: the generated cave ("cave, flowing": sand, boulders, wood, so the tick pipeline runs
   ``water.pressure_pre_kept`` each tick) stepped by ``Simulator.step``; before each water pass
   the state is saved and both versions' ``pressure_pre_kept`` run on copies (the reference
-  with its own kept state, two validity words), compared the same way.
+  with two validity words if it keeps no open bits), compared the same way.
 - *call*: ``water_ticks_with`` over ``--ticks`` ticks in one call, as the bench's
   ``Simulator.step`` runs the water-only scenes: reference pressure, working tree pressure
   and level, interleaved ``--calls`` times from copies of the scene; the changed counts and
@@ -149,7 +149,7 @@ def measure_pass(world, ticks, reps, ref_p):
     return times
 
 
-def measure_pre(world, ticks, reps, ref_w):
+def measure_pre(world, ticks, reps, ref_w, ref_p):
     """Per tick of the pipeline's water pass: both versions' ``pressure_pre_kept``."""
     from inprofundis_tui.simulation import water as W
     from inprofundis_tui.simulation.engine import Simulator
@@ -172,8 +172,8 @@ def measure_pre(world, ticks, reps, ref_w):
             for rep in range(reps):
                 for v in (("ref", "new") if (i + rep) % 2 == 0 else ("new", "ref")):
                     m, w, f, s, ps, pv = (a.copy() for a in s0)
-                    if v == "ref":
-                        pv = pv[:2].copy()
+                    if v == "ref" and not hasattr(ref_p, "kept_open_bits"):
+                        pv = pv[:2].copy()  # (a reference that keeps no open bits)
                     pre = ref_w.pressure_pre_kept_jit if v == "ref" else W.pressure_pre_kept_jit
                     t0 = time.perf_counter()
                     n, plog = pre(m, w, f, solid, s, ps, pv)
@@ -245,7 +245,7 @@ def main() -> int:
     print(f"{a.width}x{a.height}, {a.ref} -> working tree, results identical throughout")
     for name, world in scenes(a.width, a.height, names).items():
         if name == "cave":
-            t = measure_pre(world, a.ticks, a.reps, ref_w)
+            t = measure_pre(world, a.ticks, a.reps, ref_w, ref_p)
             r, n = med(t["ref"]), med(t["new"])
             print(f"  cave, flowing: pressure_pre_kept {r:.3f} -> {n:.3f} ms (x{r / n:.2f}), "
                   f"median of {len(t['new'])} ticks, fastest of {a.reps}")

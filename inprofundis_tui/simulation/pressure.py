@@ -185,11 +185,18 @@ def pressure_pass(opn, obits, water, flags, segstate, runs, best, plog, pmark, u
         if not ob_given:
             ob[H + 1, j] = 0
     pack_rows(water, 3, fb, 0, H)
+    # nzm[y, q] bit i: word 32 q + i of row y holds a full cell (step 1 visits only those).
+    nmw = (nw + 31) >> 5
+    nzm = np.empty((H, nmw), np.int64)
     rowany = np.empty(H + 1, np.uint8)
     for y in range(H):
         acc = 0
-        for j in range(nw):
-            acc |= fb[y + 1, j]
+        for q in range(nmw):
+            m = 0
+            for j in range(32 * q, min(32 * q + 32, nw)):
+                m |= (1 if fb[y + 1, j] != 0 else 0) << (j - 32 * q)
+            nzm[y, q] = m
+            acc |= m
         rowany[y] = 1 if acc != 0 else 0
     for y in range(1, H):
         if rowany[y - 1] != 0 and not ob_given:
@@ -235,87 +242,89 @@ def pressure_pass(opn, obits, water, flags, segstate, runs, best, plog, pmark, u
             dg[q] = dm[y, q] | dm[y + 1, q] | dm[y + 2, q]
         a = prev_lo  # the first run of the row above that may still overlap
         start = -1
-        top = 0
-        for j in range(nw):
-            f = fb[y + 1, j]
-            if f == 0:
-                top = 0
-                continue
-            nxt = fb[y + 1, j + 1] & 1 if j + 1 < nw else 0
-            st = f & ~((f << 1) | top) & M32
-            en = f & ~((f >> 1) | (nxt << 31)) & M32
-            top = (f >> 31) & 1
-            while True:
-                if start < 0:
-                    if st == 0:
+        # Only the row's words holding a full cell are visited (``nzm``: no branch on each
+        # empty word; a run's left neighbour bit is read from the word before).
+        for q in range(nmw):
+            jm = nzm[y, q]
+            while jm != 0:
+                j = 32 * q + trailing_zeros(jm)
+                jm &= jm - 1
+                f = fb[y + 1, j]
+                top = (fb[y + 1, j - 1] >> 31) & 1 if j > 0 else 0
+                nxt = fb[y + 1, j + 1] & 1 if j + 1 < nw else 0
+                st = f & ~((f << 1) | top) & M32
+                en = f & ~((f >> 1) | (nxt << 31)) & M32
+                while True:
+                    if start < 0:
+                        if st == 0:
+                            break
+                        start = 32 * j + trailing_zeros(st)
+                        st &= st - 1
+                        continue
+                    if en == 0:
                         break
-                    start = 32 * j + trailing_zeros(st)
-                    st &= st - 1
-                    continue
-                if en == 0:
-                    break
-                x1 = 32 * j + trailing_zeros(en)
-                en &= en - 1
-                x0 = start
-                start = -1
-                k0 = x0 >> 5
-                if k0 == j:  # (the common case: the run lies in this word)
-                    rm = ((1 << (x1 - x0 + 1)) - 1) << (x0 - 32 * j)
-                    fbelow = fb[y + 2, j]
-                    fall = rm & ob[y + 2, j] & ~fbelow
-                    up = rm & fb[y, j]
-                    near = up | (rm & fbelow)
-                else:
-                    fall = 0
-                    near = 0
-                    up = 0
-                    for k in range(k0, j + 1):
-                        lo = x0 - 32 * k if x0 > 32 * k else 0
-                        hi = x1 - 32 * k if x1 < 32 * k + 31 else 31
-                        rm = ((1 << (hi - lo + 1)) - 1) << lo
-                        fbelow = fb[y + 2, k]
-                        fall |= rm & ob[y + 2, k] & ~fbelow
-                        up |= rm & fb[y, k]
-                        near |= rm & (fb[y, k] | fbelow)
-                if nr >= cap:
-                    for yy in range(H):
-                        for g in range(nseg):
-                            seg_seen[yy, g] = -1
-                    return -1
-                g0 = (x0 - 1 if x0 > 0 else 0) >> SEG_SHIFT
-                g1 = (x1 + 1 if x1 + 1 < W else W - 1) >> SEG_SHIFT
-                if g0 >> 5 == g1 >> 5:
-                    d = (dg[g0 >> 5] >> (g0 & 31)) & ((2 << (g1 - g0)) - 1)
-                else:
-                    d = 0
-                    for g in range(g0, g1 + 1):
-                        d |= (dg[g >> 5] >> (g & 31)) & 1
-                rx0[nr] = x0
-                rx1[nr] = x1
-                parent[nr] = nr
-                state[nr] = 2 if fall != 0 else (1 if d != 0 else 0)
-                # Union with the overlapping runs of the row above (lower index = root).
-                if up != 0:
-                    while rx1[a] < x0:  # (a full cell above is in a kept run: one overlaps)
-                        a += 1
-                b = a
-                while up != 0 and b < prev_hi and rx0[b] <= x1:
-                    ra = b
-                    while parent[ra] != ra:
-                        parent[ra] = parent[parent[ra]]
-                        ra = parent[ra]
-                    rb = nr
-                    while parent[rb] != rb:
-                        parent[rb] = parent[parent[rb]]
-                        rb = parent[rb]
-                    if ra < rb:
-                        parent[rb] = ra
-                    elif rb < ra:
-                        parent[ra] = rb
-                    b += 1
-                # A falling run alone (no full cell above or below: its row's run is a body of
-                # its own that cannot move) is not kept: its slot is reused.
-                nr += 0 if (fall != 0 and near == 0) else 1
+                    x1 = 32 * j + trailing_zeros(en)
+                    en &= en - 1
+                    x0 = start
+                    start = -1
+                    k0 = x0 >> 5
+                    if k0 == j:  # (the common case: the run lies in this word)
+                        rm = ((1 << (x1 - x0 + 1)) - 1) << (x0 - 32 * j)
+                        fbelow = fb[y + 2, j]
+                        fall = rm & ob[y + 2, j] & ~fbelow
+                        up = rm & fb[y, j]
+                        near = up | (rm & fbelow)
+                    else:
+                        fall = 0
+                        near = 0
+                        up = 0
+                        for k in range(k0, j + 1):
+                            lo = x0 - 32 * k if x0 > 32 * k else 0
+                            hi = x1 - 32 * k if x1 < 32 * k + 31 else 31
+                            rm = ((1 << (hi - lo + 1)) - 1) << lo
+                            fbelow = fb[y + 2, k]
+                            fall |= rm & ob[y + 2, k] & ~fbelow
+                            up |= rm & fb[y, k]
+                            near |= rm & (fb[y, k] | fbelow)
+                    if nr >= cap:
+                        for yy in range(H):
+                            for g in range(nseg):
+                                seg_seen[yy, g] = -1
+                        return -1
+                    g0 = (x0 - 1 if x0 > 0 else 0) >> SEG_SHIFT
+                    g1 = (x1 + 1 if x1 + 1 < W else W - 1) >> SEG_SHIFT
+                    if g0 >> 5 == g1 >> 5:
+                        d = (dg[g0 >> 5] >> (g0 & 31)) & ((2 << (g1 - g0)) - 1)
+                    else:
+                        d = 0
+                        for g in range(g0, g1 + 1):
+                            d |= (dg[g >> 5] >> (g & 31)) & 1
+                    rx0[nr] = x0
+                    rx1[nr] = x1
+                    parent[nr] = nr
+                    state[nr] = 2 if fall != 0 else (1 if d != 0 else 0)
+                    # Union with the overlapping runs of the row above (lower index = root).
+                    if up != 0:
+                        while rx1[a] < x0:  # (a full cell above is in a kept run: one overlaps)
+                            a += 1
+                    b = a
+                    while up != 0 and b < prev_hi and rx0[b] <= x1:
+                        ra = b
+                        while parent[ra] != ra:
+                            parent[ra] = parent[parent[ra]]
+                            ra = parent[ra]
+                        rb = nr
+                        while parent[rb] != rb:
+                            parent[rb] = parent[parent[rb]]
+                            rb = parent[rb]
+                        if ra < rb:
+                            parent[rb] = ra
+                        elif rb < ra:
+                            parent[ra] = rb
+                        b += 1
+                    # A falling run alone (no full cell above or below: its row's run is a body of
+                    # its own that cannot move) is not kept: its slot is reused.
+                    nr += 0 if (fall != 0 and near == 0) else 1
         prev_lo = cur_lo
         prev_hi = nr
     rowstart[H] = nr
