@@ -80,6 +80,33 @@ slower); branch-free source and target updates in step 3 (no change).  A multipl
 a word's eight bits at once overflows int64, and the compiled code then lost bits (numba's signed
 multiply need not wrap) while the plain-Python twin was right: the shifts stay in 0..2**57.
 
+Speed, second round (22 Dec; what mostly costs here is unpredictable branches, not memory).
+Step 1 visits only the words of a row that hold a full cell (``nzm``, per-row masks made with
+the row-any test: no branch on each empty word); the written segments are bit rows too (``dm``,
+32 segments a word: a run's dirty test is one mask; ``seg_seen`` takes the counters while they
+are read, and a pass that cannot finish, -1, resets it to -1); positions are ``y << 32 | x``
+(no division in the moves); step 3 starts each row at its first run to search.  For the tick
+pipeline's one-tick calls (``water.pressure_pre_kept``) the open mask's bit rows are kept with
+the mask (``kept_open_bits``: in ``water.pressure_state``'s validity words), not packed again
+each tick, and ``same_bytes`` xor-reduces a row before its one test (0.064 -> 0.039 ms for the
+1024x512 rock).  Measured with ``python tests/ab_pressure.py --ref main --reps 5 --calls 5``
+(one process, the same pre-pass states, results compared bit for bit; 1024x512, 22 Dec 10:12
+UTC, machine shared): a pass on the wet 4-5 cave 0.696 -> 0.583 ms (x1.19), the water-only
+cave 0.348 -> 0.274 (x1.27), the flood 0.655 -> 0.629 (x1.04); the generated cave's pipeline
+pass (sand, boulders, wood: ``pressure_pre_kept``) 0.504 -> 0.336 (x1.50); whole 47-tick calls,
+pressure over level: wet 1.41x -> 1.35x, water-only 1.35x -> 1.27x, flood 1.34x -> 1.34x.
+Tried and dropped (same harness, against the previous step): the falling, up and near bits of
+a word computed once for all its runs (2-3% slower), one turn of the run loop per run instead
+of two (2-5% slower), a lone falling run skipped by a branch instead of its slot reused (4-9%
+slower), branch-free source and target updates in step 3 (no change), step 3 over a compacted
+list of the runs to search (1-3% slower).  In ``pressure_liquids.layer_pass`` (``tests/
+ab_liquids.py --scene oillava --rules pressure``): the falling test eight cells a word (slower,
+0.15 -> 0.20 ms for water), the interior cells skipped in steps 2 and 3 by kept full-bit rows,
+a branch-free list of the chunks to read, unions only for runs with a full cell above, the
+liquid sums unrolled, positions without division -- none changed its time (1.16-1.18 ms a
+tick on the oil and lava cave): its cost is spread over every run (~6,500 water runs of ~2
+cells, 10-25 ns each per step), not in the cells a word trick could skip.
+
 Changed count: the pass logs each cell's state before its first write (``plog``) and after the
 pass; once the ordinary tick is done, ``changed_correction`` turns the ordinary kernel's count
 (which started from the post-pressure state) into the exact count from the tick's start.
@@ -222,7 +249,7 @@ def pressure_pass(opn, obits, water, flags, segstate, runs, best, plog, pmark, u
     # row (starts: a full bit with no full bit on its left, ends likewise on the right).  Each
     # run right away gets its state: *dirty* when a cell it reads (its own row and the rows
     # above and below, one cell wider) lies in a (row, segment) written since the previous pass
-    # (``dg``: per segment, for the row's three rows), *falling* when an open cell under it is
+    # (``dg``: the segment bits of its three rows), *falling* when an open cell under it is
     # not full -- and is joined to the runs of the row above it overlaps (both rows' runs are
     # in x order).  A body none of whose runs is dirty is the very same body around the very
     # same cells, so the previous pass's verdict stands -- and that was "no move" (a move writes

@@ -570,8 +570,9 @@ def water_ticks_with(mat, water, flags, solid, seed, tick0, rules, mark, touch, 
     between calls (see ``pressure_state``): psave[1] a copy of ``mat`` and psave[2] its open
     mask (valid when pvalid[1] is 1 and ``mat`` still equals the copy), and in pvalid[2:], when
     it has the room, that mask as bit rows (``pressure.kept_open_bits``, valid with it);
-    psave[0] water on which a pass moved nothing, with that rock (valid when pvalid[0] is 1).  If the world still equals it the first pass is skipped too, so a
-    world at rest pays two compares per call, not a pass.  psave[3] is the pass's all-zero
+    psave[0] water on which a pass moved nothing, with that rock (valid when pvalid[0] is 1).
+    If the world still equals it the first pass is skipped too, so a world at rest pays two
+    compares per call, not a pass.  psave[3] is the pass's all-zero
     mark plane (kept, so no call clears H x W bytes).
     awake: 1 clears the sleep bookkeeping (every segment awake), 0 keeps the sleep state of
     the previous call -- exact as long as every write made between calls was reported into
