@@ -99,7 +99,8 @@ Tried and dropped (same harness, against the previous step): the falling, up and
 a word computed once for all its runs (2-3% slower), one turn of the run loop per run instead
 of two (2-5% slower), a lone falling run skipped by a branch instead of its slot reused (4-9%
 slower), branch-free source and target updates in step 3 (no change), step 3 over a compacted
-list of the runs to search (1-3% slower).  In ``pressure_liquids.layer_pass`` (``tests/
+list of the runs to search (1-3% slower), the new run's root kept through its unions instead
+of found (no change).  In ``pressure_liquids.layer_pass`` (``tests/
 ab_liquids.py --scene oillava --rules pressure``): the falling test eight cells a word (slower,
 0.15 -> 0.20 ms for water), the interior cells skipped in steps 2 and 3 by kept full-bit rows,
 a branch-free list of the chunks to read, unions only for runs with a full cell above, the
