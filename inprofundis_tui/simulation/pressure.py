@@ -80,6 +80,34 @@ slower); branch-free source and target updates in step 3 (no change).  A multipl
 a word's eight bits at once overflows int64, and the compiled code then lost bits (numba's signed
 multiply need not wrap) while the plain-Python twin was right: the shifts stay in 0..2**57.
 
+Speed, second round (22 Dec; what mostly costs here is unpredictable branches, not memory).
+Step 1 visits only the words of a row that hold a full cell (``nzm``, per-row masks made with
+the row-any test: no branch on each empty word); the written segments are bit rows too (``dm``,
+32 segments a word: a run's dirty test is one mask; ``seg_seen`` takes the counters while they
+are read, and a pass that cannot finish, -1, resets it to -1); positions are ``y << 32 | x``
+(no division in the moves); step 3 starts each row at its first run to search.  For the tick
+pipeline's one-tick calls (``water.pressure_pre_kept``) the open mask's bit rows are kept with
+the mask (``kept_open_bits``: in ``water.pressure_state``'s validity words), not packed again
+each tick, and ``same_bytes`` xor-reduces a row before its one test (0.064 -> 0.039 ms for the
+1024x512 rock).  Measured with ``python tests/ab_pressure.py --ref main --reps 5 --calls 5``
+(one process, the same pre-pass states, results compared bit for bit; 1024x512, 22 Dec 10:12
+UTC, machine shared): a pass on the wet 4-5 cave 0.696 -> 0.583 ms (x1.19), the water-only
+cave 0.348 -> 0.274 (x1.27), the flood 0.655 -> 0.629 (x1.04); the generated cave's pipeline
+pass (sand, boulders, wood: ``pressure_pre_kept``) 0.504 -> 0.336 (x1.50); whole 47-tick calls,
+pressure over level: wet 1.41x -> 1.35x, water-only 1.35x -> 1.27x, flood 1.34x -> 1.34x.
+Tried and dropped (same harness, against the previous step): the falling, up and near bits of
+a word computed once for all its runs (2-3% slower), one turn of the run loop per run instead
+of two (2-5% slower), a lone falling run skipped by a branch instead of its slot reused (4-9%
+slower), branch-free source and target updates in step 3 (no change), step 3 over a compacted
+list of the runs to search (1-3% slower), the new run's root kept through its unions instead
+of found (no change).  In ``pressure_liquids.layer_pass`` (``tests/
+ab_liquids.py --scene oillava --rules pressure``): the falling test eight cells a word (slower,
+0.15 -> 0.20 ms for water), the interior cells skipped in steps 2 and 3 by kept full-bit rows,
+a branch-free list of the chunks to read, unions only for runs with a full cell above, the
+liquid sums unrolled, positions without division -- none changed its time (1.16-1.18 ms a
+tick on the oil and lava cave): its cost is spread over every run (~6,500 water runs of ~2
+cells, 10-25 ns each per step), not in the cells a word trick could skip.
+
 Changed count: the pass logs each cell's state before its first write (``plog``) and after the
 pass; once the ordinary tick is done, ``changed_correction`` turns the ordinary kernel's count
 (which started from the post-pressure state) into the exact count from the tick's start.
@@ -98,6 +126,8 @@ from inprofundis_tui.simulation.jitconfig import kernel, rebind
 
 CAP = 8
 SEG = 64  # must equal water.SEG (the sleep segment width)
+SEG_SHIFT = 6
+assert 1 << SEG_SHIFT == SEG
 LOW_BITS = 0x0101010101010101
 LOW7 = 0x00FFFFFFFFFFFFFF  # the low seven bytes of a word
 NO_TARGET = 1 << 40
@@ -183,21 +213,44 @@ def pressure_pass(opn, obits, water, flags, segstate, runs, best, plog, pmark, u
         if not ob_given:
             ob[H + 1, j] = 0
     pack_rows(water, 3, fb, 0, H)
+    # nzm[y, q] bit i: word 32 q + i of row y holds a full cell (step 1 visits only those).
+    nmw = (nw + 31) >> 5
+    nzm = np.empty((H, nmw), np.int64)
     rowany = np.empty(H + 1, np.uint8)
     for y in range(H):
         acc = 0
-        for j in range(nw):
-            acc |= fb[y + 1, j]
+        for q in range(nmw):
+            m = 0
+            for j in range(32 * q, min(32 * q + 32, nw)):
+                m |= (1 if fb[y + 1, j] != 0 else 0) << (j - 32 * q)
+            nzm[y, q] = m
+            acc |= m
         rowany[y] = 1 if acc != 0 else 0
     for y in range(1, H):
         if rowany[y - 1] != 0 and not ob_given:
             pack_rows(opn, 0, ob, y, y + 1)
-    dg = np.empty(nseg, np.uint8)
+    # Dirty segments as bit rows too, 32 segments a word: dm[y + 1] bit g where (row y,
+    # segment g) was written since the previous pass (rows 0 and H + 1 stay clean); seg_seen
+    # takes the counters now (a pass that cannot finish, -1, forgets them all instead).
+    nsw = (nseg + 31) >> 5
+    dm = np.empty((H + 2, nsw), np.int64)
+    for q in range(nsw):
+        dm[0, q] = 0
+        dm[H + 1, q] = 0
+    for y in range(H):
+        for q in range(nsw):
+            m = 0
+            for g in range(32 * q, min(32 * q + 32, nseg)):
+                c = wcount[y, g]
+                m |= (1 if c != seg_seen[y, g] else 0) << (g - 32 * q)
+                seg_seen[y, g] = c
+            dm[y + 1, q] = m
+    dg = np.empty(nsw, np.int64)
     # -- 1. One sweep over the rows, top-down.  A row's runs of full cells come from its bit
     # row (starts: a full bit with no full bit on its left, ends likewise on the right).  Each
     # run right away gets its state: *dirty* when a cell it reads (its own row and the rows
     # above and below, one cell wider) lies in a (row, segment) written since the previous pass
-    # (``dg``: per segment, for the row's three rows), *falling* when an open cell under it is
+    # (``dg``: the segment bits of its three rows), *falling* when an open cell under it is
     # not full -- and is joined to the runs of the row above it overlaps (both rows' runs are
     # in x order).  A body none of whose runs is dirty is the very same body around the very
     # same cells, so the previous pass's verdict stands -- and that was "no move" (a move writes
@@ -213,99 +266,98 @@ def pressure_pass(opn, obits, water, flags, segstate, runs, best, plog, pmark, u
             prev_lo = nr
             prev_hi = nr
             continue
-        ylo = y - 1 if y > 0 else 0
-        yhi = y + 2 if y + 2 <= H else H
-        for g in range(nseg):
-            d = 0
-            for yy in range(ylo, yhi):
-                if wcount[yy, g] != seg_seen[yy, g]:
-                    d = 1
-            dg[g] = d
+        for q in range(nsw):  # the segments written in rows y - 1, y, y + 1
+            dg[q] = dm[y, q] | dm[y + 1, q] | dm[y + 2, q]
         a = prev_lo  # the first run of the row above that may still overlap
         start = -1
-        top = 0
-        for j in range(nw):
-            f = fb[y + 1, j]
-            if f == 0:
-                top = 0
-                continue
-            nxt = fb[y + 1, j + 1] & 1 if j + 1 < nw else 0
-            st = f & ~((f << 1) | top) & M32
-            en = f & ~((f >> 1) | (nxt << 31)) & M32
-            top = (f >> 31) & 1
-            while True:
-                if start < 0:
-                    if st == 0:
+        # Only the row's words holding a full cell are visited (``nzm``: no branch on each
+        # empty word; a run's left neighbour bit is read from the word before).
+        for q in range(nmw):
+            jm = nzm[y, q]
+            while jm != 0:
+                j = 32 * q + trailing_zeros(jm)
+                jm &= jm - 1
+                f = fb[y + 1, j]
+                top = (fb[y + 1, j - 1] >> 31) & 1 if j > 0 else 0
+                nxt = fb[y + 1, j + 1] & 1 if j + 1 < nw else 0
+                st = f & ~((f << 1) | top) & M32
+                en = f & ~((f >> 1) | (nxt << 31)) & M32
+                while True:
+                    if start < 0:
+                        if st == 0:
+                            break
+                        start = 32 * j + trailing_zeros(st)
+                        st &= st - 1
+                        continue
+                    if en == 0:
                         break
-                    start = 32 * j + trailing_zeros(st)
-                    st &= st - 1
-                    continue
-                if en == 0:
-                    break
-                x1 = 32 * j + trailing_zeros(en)
-                en &= en - 1
-                x0 = start
-                start = -1
-                k0 = x0 >> 5
-                if k0 == j:  # (the common case: the run lies in this word)
-                    rm = ((1 << (x1 - x0 + 1)) - 1) << (x0 - 32 * j)
-                    fbelow = fb[y + 2, j]
-                    fall = rm & ob[y + 2, j] & ~fbelow
-                    up = rm & fb[y, j]
-                    near = up | (rm & fbelow)
-                else:
-                    fall = 0
-                    near = 0
-                    up = 0
-                    for k in range(k0, j + 1):
-                        lo = x0 - 32 * k if x0 > 32 * k else 0
-                        hi = x1 - 32 * k if x1 < 32 * k + 31 else 31
-                        rm = ((1 << (hi - lo + 1)) - 1) << lo
-                        fbelow = fb[y + 2, k]
-                        fall |= rm & ob[y + 2, k] & ~fbelow
-                        up |= rm & fb[y, k]
-                        near |= rm & (fb[y, k] | fbelow)
-                if nr >= cap:
-                    return -1
-                g0 = (x0 - 1 if x0 > 0 else 0) // SEG
-                g1 = (x1 + 1 if x1 + 1 < W else W - 1) // SEG
-                d = 0
-                for g in range(g0, g1 + 1):
-                    d |= dg[g]
-                rx0[nr] = x0
-                rx1[nr] = x1
-                parent[nr] = nr
-                state[nr] = 2 if fall != 0 else d
-                # Union with the overlapping runs of the row above (lower index = root).
-                if up != 0:
-                    while rx1[a] < x0:  # (a full cell above is in a kept run: one overlaps)
-                        a += 1
-                b = a
-                while up != 0 and b < prev_hi and rx0[b] <= x1:
-                    ra = b
-                    while parent[ra] != ra:
-                        parent[ra] = parent[parent[ra]]
-                        ra = parent[ra]
-                    rb = nr
-                    while parent[rb] != rb:
-                        parent[rb] = parent[parent[rb]]
-                        rb = parent[rb]
-                    if ra < rb:
-                        parent[rb] = ra
-                    elif rb < ra:
-                        parent[ra] = rb
-                    b += 1
-                # A falling run alone (no full cell above or below: its row's run is a body of
-                # its own that cannot move) is not kept: its slot is reused.
-                nr += 0 if (fall != 0 and near == 0) else 1
+                    x1 = 32 * j + trailing_zeros(en)
+                    en &= en - 1
+                    x0 = start
+                    start = -1
+                    k0 = x0 >> 5
+                    if k0 == j:  # (the common case: the run lies in this word)
+                        rm = ((1 << (x1 - x0 + 1)) - 1) << (x0 - 32 * j)
+                        fbelow = fb[y + 2, j]
+                        fall = rm & ob[y + 2, j] & ~fbelow
+                        up = rm & fb[y, j]
+                        near = up | (rm & fbelow)
+                    else:
+                        fall = 0
+                        near = 0
+                        up = 0
+                        for k in range(k0, j + 1):
+                            lo = x0 - 32 * k if x0 > 32 * k else 0
+                            hi = x1 - 32 * k if x1 < 32 * k + 31 else 31
+                            rm = ((1 << (hi - lo + 1)) - 1) << lo
+                            fbelow = fb[y + 2, k]
+                            fall |= rm & ob[y + 2, k] & ~fbelow
+                            up |= rm & fb[y, k]
+                            near |= rm & (fb[y, k] | fbelow)
+                    if nr >= cap:
+                        for yy in range(H):
+                            for g in range(nseg):
+                                seg_seen[yy, g] = -1
+                        return -1
+                    g0 = (x0 - 1 if x0 > 0 else 0) >> SEG_SHIFT
+                    g1 = (x1 + 1 if x1 + 1 < W else W - 1) >> SEG_SHIFT
+                    if g0 >> 5 == g1 >> 5:
+                        d = (dg[g0 >> 5] >> (g0 & 31)) & ((2 << (g1 - g0)) - 1)
+                    else:
+                        d = 0
+                        for g in range(g0, g1 + 1):
+                            d |= (dg[g >> 5] >> (g & 31)) & 1
+                    rx0[nr] = x0
+                    rx1[nr] = x1
+                    parent[nr] = nr
+                    state[nr] = 2 if fall != 0 else (1 if d != 0 else 0)
+                    # Union with the overlapping runs of the row above (lower index = root).
+                    if up != 0:
+                        while rx1[a] < x0:  # (a full cell above is in a kept run: one overlaps)
+                            a += 1
+                    b = a
+                    while up != 0 and b < prev_hi and rx0[b] <= x1:
+                        ra = b
+                        while parent[ra] != ra:
+                            parent[ra] = parent[parent[ra]]
+                            ra = parent[ra]
+                        rb = nr
+                        while parent[rb] != rb:
+                            parent[rb] = parent[parent[rb]]
+                            rb = parent[rb]
+                        if ra < rb:
+                            parent[rb] = ra
+                        elif rb < ra:
+                            parent[ra] = rb
+                        b += 1
+                    # A falling run alone (no full cell above or below: its row's run is a body of
+                    # its own that cannot move) is not kept: its slot is reused.
+                    nr += 0 if (fall != 0 and near == 0) else 1
         prev_lo = cur_lo
         prev_hi = nr
     rowstart[H] = nr
     if nr == 0:
         return 0
-    for y in range(H):
-        for g in range(nseg):
-            seg_seen[y, g] = wcount[y, g]
     # -- 2. Roots (a parent always has a lower index, so one hop after the earlier runs are
     # resolved; the root of a body is its first run) and each body's state: dirty if any run
     # is, falling if any run is.
@@ -323,18 +375,16 @@ def pressure_pass(opn, obits, water, flags, segstate, runs, best, plog, pmark, u
     for y in range(H):
         r_lo = rowstart[y]
         r_hi = rowstart[y + 1]
-        need = False
-        for r in range(r_lo, r_hi):
-            if state[parent[r]] == 1:
-                need = True
-                break
-        if not need:
+        r_need = r_lo  # the row's first run of a body to search (if any)
+        while r_need < r_hi and state[parent[r_need]] != 1:
+            r_need += 1
+        if r_need == r_hi:
             continue
         ya = y - 1 if y > 0 else 0
         wa = water[ya]
         oa = opn[ya]
         base = CAP * (H - 1 - y)
-        for r in range(r_lo, r_hi):
+        for r in range(r_need, r_hi):
             root = parent[r]
             if state[root] != 1:
                 continue
@@ -352,7 +402,7 @@ def pressure_pass(opn, obits, water, flags, segstate, runs, best, plog, pmark, u
             if y == 0:
                 if base + CAP > s_best:
                     s_best = base + CAP
-                    s_pos = x0
+                    s_pos = x0  # (row 0: y << 32 | x is x)
             else:
                 for k in range(x0 >> 5, (x1 >> 5) + 1):
                     lo = x0 - 32 * k if x0 > 32 * k else 0
@@ -367,24 +417,24 @@ def pressure_pass(opn, obits, water, flags, segstate, runs, best, plog, pmark, u
                             # an empty open cell above is a target.
                             if base + CAP > s_best:
                                 s_best = base + CAP
-                                s_pos = y * W + xa
+                                s_pos = (y << 32) | xa
                             if base + CAP < t_best and oa[xa] != 0:
                                 t_best = base + CAP
-                                t_pos = (y - 1) * W + xa
+                                t_pos = ((y - 1) << 32) | xa
                         else:
                             sv = base + CAP + lv
                             if sv > s_best:
                                 s_best = sv
-                                s_pos = (y - 1) * W + xa
+                                s_pos = ((y - 1) << 32) | xa
                             if sv < t_best:
                                 t_best = sv
-                                t_pos = (y - 1) * W + xa
+                                t_pos = ((y - 1) << 32) | xa
             if x0 > 0 and opn[y, x0 - 1] != 0 and base + int(water[y, x0 - 1]) < t_best:
                 t_best = base + int(water[y, x0 - 1])
-                t_pos = y * W + x0 - 1
+                t_pos = (y << 32) | (x0 - 1)
             if x1 + 1 < W and opn[y, x1 + 1] != 0 and base + int(water[y, x1 + 1]) < t_best:
                 t_best = base + int(water[y, x1 + 1])
-                t_pos = y * W + x1 + 1
+                t_pos = (y << 32) | (x1 + 1)
             bs[root] = s_best
             bsp[root] = s_pos
             bt[root] = t_best
@@ -397,10 +447,10 @@ def pressure_pass(opn, obits, water, flags, segstate, runs, best, plog, pmark, u
         r = roots[q]
         if bs[r] - bt[r] < 2:
             continue
-        sy = bsp[r] // W
-        sx = bsp[r] - sy * W
-        ty = btp[r] // W
-        tx = btp[r] - ty * W
+        sy = bsp[r] >> 32  # (positions are y << 32 | x: no division)
+        sx = bsp[r] & M32
+        ty = btp[r] >> 32
+        tx = btp[r] & M32
         ls = int(water[sy, sx])
         lt = int(water[ty, tx])
         m = (CAP * (H - 1 - sy) + ls - CAP * (H - 1 - ty) - lt) // 2
@@ -443,6 +493,19 @@ def open_bits(opn, obits):
     pack_rows(opn, 0, obits, 0, H)
 
 
+def kept_open_bits(pvalid, H, W):
+    """The open mask's bit rows (``open_bits``' layout) kept in ``pvalid[2:]`` (int64 words
+    after the two validity flags of ``water.pressure_state``; valid when pvalid[1] is 1), or a
+    (1, 1) array when ``pvalid`` has no room for them (``pressure_pass`` then makes the rows it
+    reads).  Kept, the tick pipeline's one-tick passes do not pack the mask again each tick."""
+    nw = (W + 31) >> 5
+    n = (H + 2) * nw
+    if pvalid.shape[0] >= 2 + n:
+        return pvalid[2 : 2 + n].reshape((H + 2, nw))
+    return np.empty((1, 1), np.int64)
+
+
+kept_open_bits_jit = kernel(kept_open_bits)
 pack_rows_jit = kernel(pack_rows)
 open_bits_jit = kernel(rebind(open_bits, "open_bits_jit", pack_rows=pack_rows_jit))
 pressure_pass_jit = kernel(rebind(pressure_pass, "pressure_pass_jit", pack_rows=pack_rows_jit))
@@ -488,9 +551,11 @@ def same_bytes(a, b):
     for y in range(H):
         a64 = a[y, : nwords * 8].view(np.int64)
         b64 = b[y, : nwords * 8].view(np.int64)
-        for k in range(nwords):
-            if a64[k] != b64[k]:
-                return False
+        acc = 0
+        for k in range(nwords):  # (no exit inside the row: the loop vectorizes)
+            acc |= a64[k] ^ b64[k]
+        if acc != 0:
+            return False
         for x in range(nwords * 8, W):
             if a[y, x] != b[y, x]:
                 return False
