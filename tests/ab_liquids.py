@@ -16,13 +16,13 @@ tick) and their sum.  Not a test: speed belongs to ``inprofundis bench``.
 from __future__ import annotations
 
 import argparse
-import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+
+from abref import load_modules
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -44,23 +44,6 @@ class _Timed:
         return getattr(self.mod, name)
 
 
-def load_reference(ref: str):
-    """``ref``'s liquids module (its pressure module bound in), imported from a temporary copy."""
-    d = Path(tempfile.mkdtemp(prefix="ab_liquids_"))
-    for name in ("liquids", "pressure_liquids"):
-        src = subprocess.run(["git", "-C", str(REPO), "show",
-                              f"{ref}:inprofundis_tui/simulation/{name}.py"],
-                             check=True, capture_output=True, text=True).stdout
-        if name == "liquids":
-            src = src.replace("from inprofundis_tui.simulation import pressure_liquids\n",
-                              "import ab_ref_pressure_liquids as pressure_liquids\n")
-        (d / f"ab_ref_{name}.py").write_text(src)
-    sys.path.insert(0, str(d))
-    import ab_ref_liquids
-
-    return ab_ref_liquids
-
-
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--ref", default="main")
@@ -78,7 +61,7 @@ def main() -> int:
     from inprofundis_tui.simulation import passes as P
     from inprofundis_tui.simulation.engine import Simulator
 
-    A = load_reference(a.ref)
+    A = load_modules(["pressure_liquids", "liquids"], a.ref, folder="ab_liquids")["liquids"]
     cave = generate_cave(1, a.width, a.height)
     world = (with_every_material if a.scene == "every" else with_oil_and_lava)(cave, seed=1)
     sim = Simulator(world, rules=a.rules, engine="numba")

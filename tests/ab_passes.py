@@ -17,37 +17,16 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import importlib.util
-import subprocess
+import importlib
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
+from abref import load_modules
+
 REPO = Path(__file__).resolve().parents[1]
-
-
-def load_ref(name: str, ref: str, tmp: Path, tag: str = "ref", src: str | None = None):
-    """The pass module ``name`` as of git revision ``ref`` (or the source ``src``), imported
-    from ``tmp`` as ``ab_<tag>_<name>``."""
-    if src is None:
-        src = subprocess.run(["git", "-C", str(REPO), "show",
-                              f"{ref}:inprofundis_tui/simulation/{name}.py"],
-                             check=True, capture_output=True, text=True).stdout
-    import hashlib
-
-    d = tmp / hashlib.sha256(src.encode()).hexdigest()[:16]  # one folder per source: numba's
-    d.mkdir(parents=True, exist_ok=True)  # cache beside it stays valid across runs
-    path = d / f"ab_{tag}_{name}.py"
-    if not path.exists() or path.read_text() != src:
-        path.write_text(src)
-    spec = importlib.util.spec_from_file_location(f"ab_{tag}_{name}", path)
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = mod
-    spec.loader.exec_module(mod)
-    return mod
 
 
 def _stamps(rs):
@@ -129,15 +108,16 @@ def main() -> int:
     from inprofundis_tui.simulation.engine import Simulator
 
     names = a.passes.split(",")
-    tmp = Path(tempfile.gettempdir()) / "ab_passes"
+    ref = {}
     new = {n: importlib.import_module(f"inprofundis_tui.simulation.{n}") for n in names}
-    ref = {n: load_ref(n, a.ref, tmp) for n in names}
-    for spec in a.ref_file:
-        n, f = spec.split("=", 1)
-        ref[n] = load_ref(n, "", tmp, "ref", Path(f).read_text())
+    ref_src = dict(spec.split("=", 1) for spec in a.ref_file)
+    for n in names:  # (each pass module on its own: they do not import one another)
+        given = {n: Path(ref_src[n]).read_text()} if n in ref_src else None
+        ref.update(load_modules([n], a.ref, given, folder="ab_passes"))
     for spec in a.new_file:
         n, f = spec.split("=", 1)
-        new[n] = load_ref(n, "", tmp, "new", Path(f).read_text())
+        new.update(load_modules([n], sources={n: Path(f).read_text()}, tag="new",
+                                folder="ab_passes"))
     times = {n: ([], []) for n in names}  # per pass: (ref, new) ms per tick
     harness: list[float] = []  # per tick: the wrappers' own time
     cur = {"t": 0.0, "tick": 0}

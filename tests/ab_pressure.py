@@ -28,47 +28,15 @@ Prints medians (ms) and ratios.  Not a test: speed belongs to ``inprofundis benc
 from __future__ import annotations
 
 import argparse
-import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
+from abref import load_modules
+
 REPO = Path(__file__).resolve().parents[1]
-
-
-def load_reference(ref: str):
-    """``ref``'s (pressure, water) modules, imported from a temporary copy as ab_ref_*."""
-    import hashlib
-    import importlib.util
-
-    srcs = {}
-    for name in ("pressure", "water"):
-        srcs[name] = subprocess.run(["git", "-C", str(REPO), "show",
-                                     f"{ref}:inprofundis_tui/simulation/{name}.py"],
-                                    check=True, capture_output=True, text=True).stdout
-    srcs["water"] = srcs["water"].replace("from inprofundis_tui.simulation.pressure import",
-                                          "from ab_ref_pressure import")
-    srcs["water"] = srcs["water"].replace("from inprofundis_tui.simulation import pressure as P",
-                                          "import ab_ref_pressure as P")
-    tag = hashlib.sha256("".join(srcs.values()).encode()).hexdigest()[:16]
-    d = Path(tempfile.gettempdir()) / "ab_pressure" / tag  # numba's cache stays valid
-    d.mkdir(parents=True, exist_ok=True)
-    for name, src in srcs.items():
-        path = d / f"ab_ref_{name}.py"
-        if not path.exists() or path.read_text() != src:
-            path.write_text(src)
-    sys.path.insert(0, str(d))
-    mods = []
-    for name in ("pressure", "water"):
-        spec = importlib.util.spec_from_file_location(f"ab_ref_{name}", d / f"ab_ref_{name}.py")
-        mod = importlib.util.module_from_spec(spec)
-        sys.modules[spec.name] = mod
-        spec.loader.exec_module(mod)
-        mods.append(mod)
-    return mods
 
 
 def scenes(width, height, names):
@@ -239,7 +207,8 @@ def main() -> int:
     ap.add_argument("--scenes", default="wet,cave,water-only,flood")
     ap.add_argument("--no-call", action="store_true", help="skip the whole-call measure")
     a = ap.parse_args()
-    ref_p, ref_w = load_reference(a.ref)
+    ref = load_modules(["pressure", "water"], a.ref, folder="ab_pressure")
+    ref_p, ref_w = ref["pressure"], ref["water"]
     names = a.scenes.split(",")
     med = lambda v: 1000 * float(np.median(v))  # noqa: E731
     print(f"{a.width}x{a.height}, {a.ref} -> working tree, results identical throughout")
