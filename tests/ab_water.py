@@ -26,30 +26,19 @@ and only the scan is timed.
 from __future__ import annotations
 
 import argparse
-import hashlib
-import importlib.util
-import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
-REPO = Path(__file__).resolve().parents[1]
-
 
 def load(src: str, tag: str):
-    d = Path(tempfile.gettempdir()) / "ab_water" / hashlib.sha256(src.encode()).hexdigest()[:16]
-    d.mkdir(parents=True, exist_ok=True)  # one folder per source: numba's cache stays valid
-    path = d / f"ab_{tag}_water.py"
-    if not path.exists() or path.read_text() != src:
-        path.write_text(src)
-    spec = importlib.util.spec_from_file_location(f"ab_{tag}_water", path)
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = mod
-    spec.loader.exec_module(mod)
-    return mod
+    """The water module of source ``src``, imported beside this tree's as ``ab_<tag>_water``
+    (``tests/abref.py``: a folder per source, so numba's cache beside it stays valid)."""
+    from abref import load_modules
+
+    return load_modules(["water"], sources={"water": src}, tag=tag, folder="ab_water")["water"]
 
 
 def scenes(names, width, height):
@@ -88,12 +77,9 @@ def main() -> int:
     from inprofundis_tui.simulation.engine import seed32
     from inprofundis_tui.simulation.pressure import changed_correction_jit
 
-    if a.ref_file:
-        ref_src = Path(a.ref_file).read_text()
-    else:
-        ref_src = subprocess.run(["git", "-C", str(REPO), "show",
-                                  f"{a.ref}:inprofundis_tui/simulation/water.py"],
-                                 check=True, capture_output=True, text=True).stdout
+    from abref import revision_source
+
+    ref_src = Path(a.ref_file).read_text() if a.ref_file else revision_source("water", a.ref)
     ref = load(ref_src, "ref")
     new = load(Path(a.new_file).read_text(), "new") if a.new_file else CUR
     rules_id = {"classic": CUR.RULES_CLASSIC, "level": CUR.RULES_LEVEL,
