@@ -98,7 +98,8 @@ def run(args) -> int:
         ("partial", "inprofundis_tui.bench.partial", "partial_table", "format_table",
          "Partial ticks: the longest lock hold, whole ticks vs a tick in pieces"),
         ("threads", "inprofundis_tui.bench.threads", "threads_table", "format_table",
-         "Threads: step(n) on one thread vs two (the wavefront across ticks), flood, numba"),
+         "Threads: step(n) on one thread vs two (the wavefront across ticks): the flood, the wet "
+         "cave, numba"),
     )
     for name, modname, table_fn, format_fn, heading in optional:
         if name not in only:
