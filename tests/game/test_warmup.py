@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[2]
 PROBE = """
 import sys
@@ -68,17 +70,21 @@ print(*first, done.is_set(), len(gases.gas_tick_jit.signatures), not errors)
 """
 
 
+def _probe(script: str) -> list[str]:
+    """Run ``script`` in a fresh interpreter (a warm-up happens once a process); its words."""
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    r = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=ROOT,
+                       env=env, timeout=300)
+    assert r.returncode == 0, r.stderr
+    return r.stdout.split()
+
+
+@pytest.mark.needs_jit  # (reads the dispatchers' compiled signatures: none with the JIT off)
 def test_a_level_waits_only_for_its_first_tick_s_kernels():
     """``play LEVEL``: the loading screen waits for what the level's first tick runs (a
     water-only level: not the gas pass); every other kernel loads once the UI's first frame is
     up (``ui_ready``)."""
-    if os.environ.get("NUMBA_DISABLE_JIT", "") not in ("", "0"):
-        return  # no dispatchers to look at with the JIT off
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
-    r = subprocess.run([sys.executable, "-c", LEVEL_PROBE], capture_output=True, text=True,
-                       cwd=ROOT, env=env, timeout=300)
-    assert r.returncode == 0, r.stderr
-    assert r.stdout.split() == ["False", "0", "True", "1", "True"], r.stdout
+    assert _probe(LEVEL_PROBE) == ["False", "0", "True", "1", "True"]
 
 
 RULES_PROBE = """
@@ -93,13 +99,8 @@ print(len(liquids.liquids_tick_classic.signatures), len(liquids.liquids_tick_lev
 """
 
 
+@pytest.mark.needs_jit  # (reads the dispatchers' compiled signatures: none with the JIT off)
 def test_a_level_s_first_kernels_are_those_of_its_rules():
     """``play LEVEL --rules classic`` on a level with oil: the loading screen waits for the
     classic liquids kernel, the one its first tick runs, not the default ruleset's."""
-    if os.environ.get("NUMBA_DISABLE_JIT", "") not in ("", "0"):
-        return  # no dispatchers to look at with the JIT off
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
-    r = subprocess.run([sys.executable, "-c", RULES_PROBE], capture_output=True, text=True,
-                       cwd=ROOT, env=env, timeout=300)
-    assert r.returncode == 0, r.stderr
-    assert r.stdout.split() == ["1", "0", "True"], r.stdout
+    assert _probe(RULES_PROBE) == ["1", "0", "True"]
