@@ -13,8 +13,8 @@ Target (issue 9): two threads >= 1.7x one thread under level and classic.
 
 A second scene, issue 9's wet target: the wet 4-5 cave at 1024x512 (``bench.scenes.wet_cave``:
 a fifth of its open cells holding 1..8 units), under the default rules (``pressure``) and
-``level``, one thread against the default thread count (``Simulator``'s ``threads=None``: every
-core, as ``sim`` and the app run), ``WET_TICKS`` ticks a call.  Target: <= 1.2 ms a tick with
+``level``, one thread against the default thread count (every core, as ``sim`` and the app
+run; "default" in the records), ``WET_TICKS`` ticks a call.  Target: <= 1.2 ms a tick with
 default threads (3x the samf1986/falling-sand peer's ~3.6 ms on such a cave here).
 
 A control row per ruleset ("2 worlds"): two independent copies of the world stepped at once on
@@ -130,7 +130,7 @@ def format_table(records: list[dict]) -> str:
             ok = r["ms_tick"] <= WET_TARGET_MS
             target = f"<= {WET_TARGET_MS} ms: {'met' if ok else 'NOT met'}"
         elif wet:
-            target = ""
+            pass  # (one thread: the reference of the row below)
         elif r["threads"] == "2 worlds":
             target = "(control: the machine's two-thread ceiling)"
         elif r["threads"] > 1:
