@@ -119,7 +119,6 @@ def main() -> int:
         new.update(load_modules([n], sources={n: Path(f).read_text()}, tag="new",
                                 folder="ab_passes"))
     times = {n: ([], []) for n in names}  # per pass: (ref, new) ms per tick
-    harness: list[float] = []  # per tick: the wrappers' own time
     cur = {"t": 0.0, "tick": 0}
     sims = {}
 

@@ -126,11 +126,10 @@ def format_table(records: list[dict]) -> str:
     for r in records:
         target = ""
         wet = r["scene"].startswith("wet")
-        if wet and r["threads"] == "default":
-            ok = r["ms_tick"] <= WET_TARGET_MS
-            target = f"<= {WET_TARGET_MS} ms: {'met' if ok else 'NOT met'}"
-        elif wet:
-            pass  # (one thread: the reference of the row below)
+        if wet:
+            if r["threads"] == "default":  # (the one-thread row is its reference)
+                ok = r["ms_tick"] <= WET_TARGET_MS
+                target = f"<= {WET_TARGET_MS} ms: {'met' if ok else 'NOT met'}"
         elif r["threads"] == "2 worlds":
             target = "(control: the machine's two-thread ceiling)"
         elif r["threads"] > 1:

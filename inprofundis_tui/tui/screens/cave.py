@@ -25,7 +25,6 @@ from textual.widgets import Static
 
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.levelfile import write_level
-from inprofundis_tui.core.world import FLUID_LAYERS
 from inprofundis_tui.tui import keymap
 from inprofundis_tui.tui.governor import FrameGovernor, writer_backlog
 from inprofundis_tui.tui.mapview import MapView
