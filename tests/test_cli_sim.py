@@ -121,6 +121,9 @@ def test_seed_option_is_used_and_reported(cli, tmp_path):
         (["--rules", "physics"], r"unknown rules 'physics'"),
         (["--engine", "jit"], r"unknown engine 'jit'"),
         (["--seed", "-2"], r"--seed must be 0 or more"),
+        # one message for every count below the least (it once said "0 or more" for -1)
+        (["--threads", "0"], r"--threads must be at least 1, got 0"),
+        (["--threads", "-1"], r"--threads must be at least 1, got -1"),
         (["--out", "{tmp}/end.png"], r"--out must end in .txt or .npz"),
         (["--out", "{tmp}/no/such/dir/end.txt"], r"does not exist"),
         (["--out", "{tmp}"], r"--out must end in|is a directory"),

@@ -115,8 +115,8 @@ def test_npz_round_trip_keeps_every_layer(tmp_path):
 def test_npz_refuses_other_versions_and_garbage(tmp_path):
     p = tmp_path / "junk.npz"
     p.write_bytes(b"not a zip")
-    with pytest.raises(LevelError, match="not a readable .npz"):
-        read_npz(p)
+    with pytest.raises(LevelError, match="not a readable .npz world: not an .npz archive$"):
+        read_npz(p)  # (not numpy's advice to load it as a pickle "unsafely")
     np.savez(p, water=np.zeros((2, 2), np.uint8))
     with pytest.raises(LevelError, match="version 1"):
         read_npz(p)

@@ -15,32 +15,19 @@ import json
 import time
 from pathlib import Path
 
-from inprofundis_tui.cli.errors import CliError, nonneg_int
+from inprofundis_tui.cli.errors import CliError, int_between, nonneg_int
 from inprofundis_tui.generation import caves
-
-
-def _bounded(name: str, lo: int, hi: int):
-    base = nonneg_int(name)
-
-    def parse(text: str) -> int:
-        value = base(text)
-        if not lo <= value <= hi:
-            raise CliError(f"{name} must be between {lo} and {hi}, got {value}")
-        return value
-
-    parse.__name__ = name
-    return parse
 
 
 def add_parser(sub, help_text: str) -> None:
     p = sub.add_parser("generate", help=help_text, description=help_text)
     p.add_argument("--seed", type=nonneg_int("--seed"), default=0,
                    help="any whole number >= 0 (default 0)")
-    p.add_argument("--width", type=_bounded("--width", caves.MIN_WIDTH, caves.MAX_WIDTH),
+    p.add_argument("--width", type=int_between("--width", caves.MIN_WIDTH, caves.MAX_WIDTH),
                    default=200, help=f"{caves.MIN_WIDTH}..{caves.MAX_WIDTH} (default 200)")
-    p.add_argument("--height", type=_bounded("--height", caves.MIN_HEIGHT, caves.MAX_HEIGHT),
+    p.add_argument("--height", type=int_between("--height", caves.MIN_HEIGHT, caves.MAX_HEIGHT),
                    default=60, help=f"{caves.MIN_HEIGHT}..{caves.MAX_HEIGHT} (default 60)")
-    p.add_argument("--depth", type=_bounded("--depth", 1, caves.MAX_DEPTH), default=1,
+    p.add_argument("--depth", type=int_between("--depth", 1, caves.MAX_DEPTH), default=1,
                    help=f"1..{caves.MAX_DEPTH}: deeper caves are tighter and wetter (default 1)")
     p.add_argument("--out", required=True, help="the level file to write")
     p.add_argument("--no-settle", action="store_true",

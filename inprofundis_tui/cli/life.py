@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from inprofundis_tui.cli.errors import CliError, nonneg_int
+from inprofundis_tui.cli.errors import CliError, nonneg_int, positive_int
 from inprofundis_tui.core.lifefile import MAX_SIDE, read_pattern, write_cells
 
 MARGIN = 16
@@ -28,9 +28,9 @@ def add_parser(sub, help_text: str) -> None:
     p = sub.add_parser("life", help=help_text, description=help_text)
     p.add_argument("pattern", help="a plaintext .cells or RLE pattern file")
     p.add_argument("--ticks", type=nonneg_int("--ticks"), default=100)
-    p.add_argument("--width", type=nonneg_int("--width"), default=None,
+    p.add_argument("--width", type=positive_int("--width"), default=None,
                    help=f"board width (default: the pattern's + {2 * MARGIN})")
-    p.add_argument("--height", type=nonneg_int("--height"), default=None,
+    p.add_argument("--height", type=positive_int("--height"), default=None,
                    help=f"board height (default: the pattern's + {2 * MARGIN})")
     p.add_argument("--wrap", action="store_true", help="join opposite edges (a torus)")
     p.add_argument("--out", default=None, help="write the final board as FILE.cells")

@@ -12,7 +12,7 @@ import argparse
 import os
 import sys
 
-from inprofundis_tui.cli.errors import CliError, choice, nonneg_int
+from inprofundis_tui.cli.errors import CliError, choice, int_between, nonneg_int, positive_int
 
 GLYPH_SETS = ("unicode", "ascii")
 MAX_FPS = 240
@@ -53,13 +53,13 @@ def add_common(p) -> None:
                    help="glyph set (default unicode; ascii when TERM=linux)")
     p.add_argument("--size", type=_size, default=None,
                    help="size of a generated cave, WIDTHxHEIGHT (default 160x60)")
-    p.add_argument("--fps", type=nonneg_int("--fps"), default=None,
+    p.add_argument("--fps", type=int_between("--fps", 1, MAX_FPS), default=None,
                    help="frame cap (default 30; 20 over SSH)")
-    p.add_argument("--rate", type=nonneg_int("--rate"), default=None,
+    p.add_argument("--rate", type=int_between("--rate", 1, MAX_RATE), default=None,
                    help="ticks per second at start (default 30)")
     p.add_argument("--rules", default=None, help="ruleset (default: the most accurate)")
     p.add_argument("--paused", action="store_true", help="start with the simulation paused")
-    p.add_argument("--threads", type=nonneg_int("--threads"), default=None,
+    p.add_argument("--threads", type=positive_int("--threads"), default=None,
                    help="simulation threads (SPEC 10; default: every core; same results for "
                         "every N): the sandbox runs batches of ticks of big water-only worlds "
                         "under the classic and level rules on them")

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from inprofundis_tui.cli.errors import CliError, choice, nonneg_int
+from inprofundis_tui.cli.errors import CliError, choice, nonneg_int, positive_int
 from inprofundis_tui.core.levelfile import write_level
 from inprofundis_tui.core.npzfile import read_world, write_npz
 from inprofundis_tui.simulation.engine import DEFAULT_ENGINE, DEFAULT_RULES, ENGINES, RULESETS
@@ -27,7 +27,7 @@ def add_parser(sub, help_text: str) -> None:
                    help="seed of the tick hash (default: the level's own, else 0)")
     p.add_argument("--engine", type=choice("engine", ENGINES), default=DEFAULT_ENGINE)
     p.add_argument("--out", default=None, help="write the final world: FILE.txt or FILE.npz")
-    p.add_argument("--threads", type=nonneg_int("--threads"), default=None,
+    p.add_argument("--threads", type=positive_int("--threads"), default=None,
                    help="threads (SPEC 10; default: every core).  Water-only worlds under the "
                         "classic and level rules run several ticks at once, bit-identical; "
                         "other scenes run one thread: the JSON's threads_used says which")

@@ -58,7 +58,10 @@ def read_npz(path: str | os.PathLike) -> World:
         with np.load(p, allow_pickle=False) as z:
             data = {k: z[k] for k in z.files}
     except (OSError, ValueError, zipfile.BadZipFile, EOFError) as e:
-        raise LevelError(shown, f"not a readable .npz world: {e}") from None
+        # numpy reads a file that is no zip archive as a pickle, refused (allow_pickle=False):
+        # its message then advises loading it unsafely, which this command never does.
+        why = "not an .npz archive" if "pickle" in str(e) else str(e)
+        raise LevelError(shown, f"not a readable .npz world: {why}") from None
     version = int(data.get("npz_version", 1))
     if version != NPZ_VERSION:
         raise LevelError(shown, f".npz world version {version}; this build reads {NPZ_VERSION}")
