@@ -18,8 +18,8 @@ from inprofundis_tui.core.world import World
 from inprofundis_tui.simulation import gases
 from inprofundis_tui.simulation import rowsleep as RS
 from inprofundis_tui.simulation.engine import seed32
-from inprofundis_tui.simulation.hashjit import PY_HASH
-from inprofundis_tui.simulation.jitconfig import kernel, rebind
+from inprofundis_tui.core.hashjit import PY_HASH
+from inprofundis_tui.core.jitconfig import kernel, rebind
 
 HOT = 100  # a condensation chance in 256 (the rule's is gases.CONDENSE_CHANCE)
 _hot = {}

@@ -11,7 +11,7 @@ from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import World
 from inprofundis_tui.simulation import growth as G
 from inprofundis_tui.simulation.engine import Simulator
-from inprofundis_tui.simulation.jitconfig import rebind
+from inprofundis_tui.core.jitconfig import rebind
 from inprofundis_tui.simulation.passes import TickContext
 from inprofundis_tui.simulation.rowsleep import RowSleep
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from numba.core import caching
 
-from inprofundis_tui.simulation import jitconfig as J
+from inprofundis_tui.core import jitconfig as J
 from inprofundis_tui.simulation import water
 
 

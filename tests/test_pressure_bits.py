@@ -13,7 +13,7 @@ import pytest
 from inprofundis_tui.core import hashing
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.simulation import pressure as P
-from inprofundis_tui.simulation.jitconfig import rebind
+from inprofundis_tui.core.jitconfig import rebind
 from inprofundis_tui.simulation.water import SEG
 
 import naive

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from inprofundis_tui.simulation.jitconfig import kernel
+from inprofundis_tui.core.jitconfig import kernel
 
 
 def rule_mask(counts: str) -> int:

@@ -11,8 +11,8 @@ Grids here are uint8 ``open_`` arrays (1 open, 0 rock), full resolution, edited 
 
 from __future__ import annotations
 
-from inprofundis_tui.simulation.hashjit import hash4
-from inprofundis_tui.simulation.jitconfig import kernel
+from inprofundis_tui.core.hashjit import hash4
+from inprofundis_tui.core.jitconfig import kernel
 
 P_X, P_Y, P_LEN, P_SIDE, P_LIP, P_WIDTH = 1, 2, 3, 4, 5, 6
 

@@ -26,7 +26,7 @@ import numpy as np
 
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.generation import walkable as wk
-from inprofundis_tui.simulation.jitconfig import kernel
+from inprofundis_tui.core.jitconfig import kernel
 
 inline = wk.inline
 

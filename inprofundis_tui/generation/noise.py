@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from inprofundis_tui.simulation.hashjit import hash4
-from inprofundis_tui.simulation.jitconfig import kernel
+from inprofundis_tui.core.hashjit import hash4
+from inprofundis_tui.core.jitconfig import kernel
 
 #: Noise values are 16-bit: 0..65535.
 

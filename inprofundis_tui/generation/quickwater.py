@@ -42,7 +42,7 @@ import numpy as np
 
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.generation.segments import Segments
-from inprofundis_tui.simulation.jitconfig import kernel
+from inprofundis_tui.core.jitconfig import kernel
 
 CAP = 8
 

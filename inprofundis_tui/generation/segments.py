@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from inprofundis_tui.simulation.jitconfig import kernel
+from inprofundis_tui.core.jitconfig import kernel
 
 
 @kernel

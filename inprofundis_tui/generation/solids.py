@@ -28,7 +28,7 @@ import numpy as np
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.hashing import hash4
 from inprofundis_tui.generation.noise import blur_noise, white_noise
-from inprofundis_tui.simulation.jitconfig import kernel
+from inprofundis_tui.core.jitconfig import kernel
 
 #: Most bridges one cave gets (2x this many are tried).
 MAX_BRIDGES = 8

@@ -42,7 +42,7 @@ import numpy as np
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.generation.movement import (  # noqa: F401 (re-exported)
     GAS_CHOKE, HEAD_WET, SAFE_FALL, SWIM_LEVEL, TICKS_PER_TURN)
-from inprofundis_tui.simulation.jitconfig import JIT_OPTIONS, kernel
+from inprofundis_tui.core.jitconfig import JIT_OPTIONS, kernel
 
 # Water over the head deep enough to stop breathing is deep enough to swim in, so keeping
 # SWIM_LEVEL out of every neighbour keeps HEAD_WET out of the cell above too.

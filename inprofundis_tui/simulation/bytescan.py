@@ -14,7 +14,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from inprofundis_tui.simulation.jitconfig import kernel
+from inprofundis_tui.core.jitconfig import kernel
 
 LOW = 0x0101010101010101
 HIGH = 0x8080808080808080

@@ -57,8 +57,8 @@ from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import LAYER_INDEX
 from inprofundis_tui.simulation import bytescan
 from inprofundis_tui.simulation import rowsleep as RS
-from inprofundis_tui.simulation.hashjit import PY_HASH, hash_cell, hash_key, hash_purpose
-from inprofundis_tui.simulation.jitconfig import kernel, rebind
+from inprofundis_tui.core.hashjit import PY_HASH, hash_cell, hash_key, hash_purpose
+from inprofundis_tui.core.jitconfig import kernel, rebind
 
 L_MAT = LAYER_INDEX["mat"]
 L_WATER = LAYER_INDEX["water"]

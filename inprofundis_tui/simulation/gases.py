@@ -70,14 +70,14 @@ import numpy as np
 
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.simulation import rowsleep as RS
-from inprofundis_tui.simulation.hashjit import (
+from inprofundis_tui.core.hashjit import (
     PY_HASH,
     hash_at,
     hash_cell,
     hash_key,
     hash_purpose,
 )
-from inprofundis_tui.simulation.jitconfig import kernel, rebind
+from inprofundis_tui.core.jitconfig import kernel, rebind
 
 CAP = M.CAPACITY
 STEAM = M.STEAM

@@ -44,8 +44,8 @@ from inprofundis_tui.core import hashing
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.world import FLUID_LAYERS, GAS_LAYERS, LAYER_INDEX, LIQUID_LAYERS
 from inprofundis_tui.simulation import rowsleep as RS
-from inprofundis_tui.simulation.hashjit import PY_HASH, hash_at, hash_key, leading_zeros, trailing_zeros
-from inprofundis_tui.simulation.jitconfig import kernel, rebind
+from inprofundis_tui.core.hashjit import PY_HASH, hash_at, hash_key, leading_zeros, trailing_zeros
+from inprofundis_tui.core.jitconfig import kernel, rebind
 
 AIR = M.AIR
 BOULDER = M.BOULDER

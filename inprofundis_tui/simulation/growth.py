@@ -30,8 +30,8 @@ import numpy as np
 
 from inprofundis_tui.simulation import bytescan
 from inprofundis_tui.simulation import rowsleep as RS
-from inprofundis_tui.simulation.hashjit import PY_HASH, hash_at, hash_key
-from inprofundis_tui.simulation.jitconfig import kernel, rebind
+from inprofundis_tui.core.hashjit import PY_HASH, hash_at, hash_key
+from inprofundis_tui.core.jitconfig import kernel, rebind
 
 L_MAT = LAYER_INDEX["mat"]
 L_WATER = LAYER_INDEX["water"]

@@ -55,7 +55,7 @@ import sys
 
 import numpy as np
 
-from inprofundis_tui.simulation.jitconfig import kernel, rebind
+from inprofundis_tui.core.jitconfig import kernel, rebind
 
 U = np.uint64
 M01 = U(0x0101010101010101)  # bit 0 of every byte

@@ -173,8 +173,8 @@ from inprofundis_tui.core.world import FLUID_LAYERS
 from inprofundis_tui.simulation import pressure_liquids
 from inprofundis_tui.simulation import water as Wk
 from inprofundis_tui.simulation import rowsleep as RS
-from inprofundis_tui.simulation.hashjit import PY_HASH, hash_at, hash_key, leading_zeros, trailing_zeros
-from inprofundis_tui.simulation.jitconfig import kernel, rebind
+from inprofundis_tui.core.hashjit import PY_HASH, hash_at, hash_key, leading_zeros, trailing_zeros
+from inprofundis_tui.core.jitconfig import kernel, rebind
 
 RULES_CLASSIC = Wk.RULES_CLASSIC
 RULES_LEVEL = Wk.RULES_LEVEL

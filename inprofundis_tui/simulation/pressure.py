@@ -121,8 +121,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from inprofundis_tui.simulation.hashjit import trailing_zeros
-from inprofundis_tui.simulation.jitconfig import kernel, rebind
+from inprofundis_tui.core.hashjit import trailing_zeros
+from inprofundis_tui.core.jitconfig import kernel, rebind
 
 CAP = 8
 SEG = 64  # must equal water.SEG (the sleep segment width)

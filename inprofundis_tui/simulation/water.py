@@ -95,8 +95,8 @@ import weakref
 
 import numpy as np
 
-from inprofundis_tui.simulation.hashjit import hash5, leading_zeros, trailing_zeros
-from inprofundis_tui.simulation.jitconfig import kernel, rebind
+from inprofundis_tui.core.hashjit import hash5, leading_zeros, trailing_zeros
+from inprofundis_tui.core.jitconfig import kernel, rebind
 from inprofundis_tui.simulation.pressure import BEST_ROWS, RUN_ROWS
 from inprofundis_tui.simulation.pressure import EVERY as P_EVERY
 from inprofundis_tui.simulation.pressure import UNITS as P_UNITS

@@ -8,7 +8,7 @@ stand in for them and every kernel runs as ordinary Python.
 import numba
 
 from inprofundis_tui.core import hashing as _h
-from inprofundis_tui.simulation.jitconfig import kernel, rebind
+from inprofundis_tui.core.jitconfig import kernel, rebind
 
 if numba.config.DISABLE_JIT:
     leading_zeros = _h.leading_zeros64
