@@ -132,6 +132,8 @@ LOW_BITS = 0x0101010101010101
 LOW7 = 0x00FFFFFFFFFFFFFF  # the low seven bytes of a word
 NO_TARGET = 1 << 40
 #: Units one move may carry at most (a cell's worth), and passes run every tick: the defaults.
+#: (A pass every 2nd-8th tick ran the wet cave 12-22% faster but let a waterfall's mound stand
+#: 17-24 units high, against 3: ``tests/measure_pressure_every.py``, docs/threads.md (d).)
 UNITS = 8
 EVERY = 1
 M32 = 0xFFFFFFFF  # a bit row's word holds 32 cells (non-negative int64: no sign, no wrap)
