@@ -47,9 +47,10 @@ def speed(reps: int) -> dict:
 
 
 def mound(every: int) -> int:
+    from test_pressure import _pool_surface
+
     from inprofundis_tui.bench.pressure import ParamSim
     from inprofundis_tui.core.levelfile import read_level
-    from test_pressure import _pool_surface
 
     world = read_level(REPO / "levels" / "waterfall_pool.txt")
     sim = ParamSim(world, "pressure", 8, every)

@@ -8,10 +8,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from inprofundis_tui.core import materials as M
+from inprofundis_tui.core.jitconfig import rebind
 from inprofundis_tui.core.world import World
 from inprofundis_tui.simulation import growth as G
 from inprofundis_tui.simulation.engine import Simulator
-from inprofundis_tui.core.jitconfig import rebind
 from inprofundis_tui.simulation.passes import TickContext
 from inprofundis_tui.simulation.rowsleep import RowSleep
 

@@ -28,10 +28,10 @@ from pathlib import Path
 import numpy as np
 
 from inprofundis_tui.core import materials as M
+from inprofundis_tui.core.jitconfig import kernel
 from inprofundis_tui.core.levelfile import read_level
 from inprofundis_tui.simulation import water as W
 from inprofundis_tui.simulation.engine import compile_kernels, seed32
-from inprofundis_tui.core.jitconfig import kernel
 
 LEVELS_DIR = Path(__file__).resolve().parents[2] / "levels"
 CAP = M.CAPACITY

@@ -25,8 +25,8 @@ from __future__ import annotations
 import numpy as np
 
 from inprofundis_tui.core import materials as M
-from inprofundis_tui.generation import walkable as wk
 from inprofundis_tui.core.jitconfig import kernel
+from inprofundis_tui.generation import walkable as wk
 
 inline = wk.inline
 

@@ -41,8 +41,8 @@ from __future__ import annotations
 import numpy as np
 
 from inprofundis_tui.core import materials as M
-from inprofundis_tui.generation.segments import Segments
 from inprofundis_tui.core.jitconfig import kernel
+from inprofundis_tui.generation.segments import Segments
 
 CAP = 8
 

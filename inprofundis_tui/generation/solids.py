@@ -27,8 +27,8 @@ import numpy as np
 
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.hashing import hash4
-from inprofundis_tui.generation.noise import blur_noise, white_noise
 from inprofundis_tui.core.jitconfig import kernel
+from inprofundis_tui.generation.noise import blur_noise, white_noise
 
 #: Most bridges one cave gets (2x this many are tried).
 MAX_BRIDGES = 8

@@ -36,11 +36,11 @@ from __future__ import annotations
 import numpy as np
 
 from inprofundis_tui.core import materials as M
+from inprofundis_tui.core.jitconfig import kernel
 from inprofundis_tui.generation.noise import white_noise
 from inprofundis_tui.generation.regions import label_regions
 from inprofundis_tui.generation.segments import Segments
 from inprofundis_tui.generation.solids import dilate, dilate4
-from inprofundis_tui.core.jitconfig import kernel
 
 LAVA_NEAR_WATER = 3  # no water or oil within this many cells of lava (Chebyshev)
 LAVA_NEAR_FUEL = 2

@@ -54,11 +54,11 @@ from __future__ import annotations
 import numpy as np
 
 from inprofundis_tui.core import materials as M
+from inprofundis_tui.core.hashjit import PY_HASH, hash_cell, hash_key, hash_purpose
+from inprofundis_tui.core.jitconfig import kernel, rebind
 from inprofundis_tui.core.world import LAYER_INDEX
 from inprofundis_tui.simulation import bytescan
 from inprofundis_tui.simulation import rowsleep as RS
-from inprofundis_tui.core.hashjit import PY_HASH, hash_cell, hash_key, hash_purpose
-from inprofundis_tui.core.jitconfig import kernel, rebind
 
 L_MAT = LAYER_INDEX["mat"]
 L_WATER = LAYER_INDEX["water"]

@@ -69,7 +69,6 @@ from __future__ import annotations
 import numpy as np
 
 from inprofundis_tui.core import materials as M
-from inprofundis_tui.simulation import rowsleep as RS
 from inprofundis_tui.core.hashjit import (
     PY_HASH,
     hash_at,
@@ -78,6 +77,7 @@ from inprofundis_tui.core.hashjit import (
     hash_purpose,
 )
 from inprofundis_tui.core.jitconfig import kernel, rebind
+from inprofundis_tui.simulation import rowsleep as RS
 
 CAP = M.CAPACITY
 STEAM = M.STEAM

@@ -34,9 +34,9 @@ import numpy as np
 
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core import world as WL
+from inprofundis_tui.core.jitconfig import kernel
 from inprofundis_tui.simulation import water as W
 from inprofundis_tui.simulation.engine import Simulator, seed32
-from inprofundis_tui.core.jitconfig import kernel
 
 #: Fluids in ledger order (fluid ids), and the ``cells`` plane of each.
 FLUIDS = M.FLUID_NAMES

@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 
 from inprofundis_tui.core import materials as M
-from inprofundis_tui.core.world import LAYER_NAMES, World
 from inprofundis_tui.core.jitconfig import kernel
+from inprofundis_tui.core.world import LAYER_NAMES, World
 
 LOW = 0x0101010101010101
 HIGH = np.uint64(0x8080808080808080)

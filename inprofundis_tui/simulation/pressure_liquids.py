@@ -91,9 +91,9 @@ import numpy as np
 
 from inprofundis_tui.core import hashing
 from inprofundis_tui.core import materials as M
-from inprofundis_tui.core.world import LAYER_INDEX
 from inprofundis_tui.core.hashjit import trailing_zeros
 from inprofundis_tui.core.jitconfig import JIT_OPTIONS, kernel, rebind
+from inprofundis_tui.core.world import LAYER_INDEX
 
 CAP = M.CAPACITY
 WATER = M.WATER

@@ -48,8 +48,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from inprofundis_tui.core.world import GAS_LAYERS, LAYER_INDEX, LAYER_NAMES, LIQUID_LAYERS
 from inprofundis_tui.core.jitconfig import kernel, rebind
+from inprofundis_tui.core.world import GAS_LAYERS, LAYER_INDEX, LAYER_NAMES, LIQUID_LAYERS
 
 LOW8 = 0x0101010101010101
 HIGH8 = 0x8080808080808080

@@ -35,10 +35,10 @@ from __future__ import annotations
 import numpy as np
 
 from inprofundis_tui.core import materials as M
+from inprofundis_tui.core.jitconfig import kernel
 from inprofundis_tui.core.world import World
 from inprofundis_tui.simulation import invariants as I
 from inprofundis_tui.simulation.engine import Simulator
-from inprofundis_tui.core.jitconfig import kernel
 
 MATERIAL_LAYOUTS = ("mix", "mix_full", "mix_solid", "mix_checker", "sand_rain", "quiet",
                     "burning", "lava")
