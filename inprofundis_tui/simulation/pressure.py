@@ -108,6 +108,12 @@ liquid sums unrolled, positions without division -- none changed its time (1.16-
 tick on the oil and lava cave): its cost is spread over every run (~6,500 water runs of ~2
 cells, 10-25 ns each per step), not in the cells a word trick could skip.
 
+Where a pass's time goes (``python tests/measure_pressure_steps.py``: copies of the pass cut
+short before each step, 22 Dec 12:35 UTC, machine shared), wet 4-5 cave, 0.569 ms a pass: bit
+rows and dirty masks 0.064, runs and unions 0.217, roots 0.022, sources and targets 0.188,
+moves 0.078; the water-only cave, 0.265 ms: 0.063, 0.138, 0.001, 0.051, 0.011.  Step 1's
+~10,000 runs and step 3's searches are the cost, ~20-40 ns a run, mostly unpredictable branches.
+
 Changed count: the pass logs each cell's state before its first write (``plog``) and after the
 pass; once the ordinary tick is done, ``changed_correction`` turns the ordinary kernel's count
 (which started from the post-pressure state) into the exact count from the tick's start.
