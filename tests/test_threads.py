@@ -68,7 +68,7 @@ def check_calls(base: World, rules: str, threads: int, calls, band=None) -> None
     assert np.array_equal(sa.step(5), sb.step(5)) and a.same_cells(b)
 
 
-@pytest.mark.parametrize("rules", ["level", "classic"])
+@pytest.mark.parametrize("rules", ["level", "classic", "pressure"])
 @pytest.mark.parametrize("threads", [2, 3])
 @pytest.mark.parametrize("size", [(97, 41), (130, 64), (64, 20), (200, 1), (71, 2), (9, 3)])
 def test_threads_equal_one_thread(rules, threads, size):
@@ -80,7 +80,7 @@ def test_threads_equal_one_thread(rules, threads, size):
 
 @settings(FAST, max_examples=40)
 @given(seed=st.integers(0, 2**16), w=st.integers(1, 150), h=st.integers(1, 24),
-       rules=st.sampled_from(["level", "classic"]), threads=st.sampled_from([2, 3]),
+       rules=st.sampled_from(["level", "classic", "pressure"]), threads=st.sampled_from([2, 3]),
        band=st.integers(1, 9), calls=st.lists(st.integers(1, 12), min_size=1, max_size=4))
 def test_random_worlds_threads_equal_one_thread(seed, w, h, rules, threads, band, calls):
     check_calls(random_world(seed, w, h), rules, threads, calls, band)
@@ -88,7 +88,7 @@ def test_random_worlds_threads_equal_one_thread(seed, w, h, rules, threads, band
 
 @settings(FAST, max_examples=25)
 @given(seed=st.integers(0, 2**16), w=st.integers(1, 90), h=st.integers(1, 16),
-       rules=st.sampled_from(["level", "classic"]), slots=st.integers(1, 4),
+       rules=st.sampled_from(["level", "classic", "pressure"]), slots=st.integers(1, 4),
        band=st.integers(1, 4), order=st.integers(0, 2**32), mixed=st.booleans())
 def test_any_order_the_lag_allows_is_exact(seed, w, h, rules, slots, band, order, mixed):
     """The band operations in a random order obeying the bound (the exact lag 1 and the
@@ -104,8 +104,9 @@ def test_any_order_the_lag_allows_is_exact(seed, w, h, rules, slots, band, order
         seg = np.zeros_like(sw._segstate)
         WF.Wavefront(W.rows_function(W.RULESET_NAMES[rules], "numba"), got.mat, got.water,
                      got.flags, sw._solid, sw.seed32, 0, seg, out,
-                     [WF.Scratch(w) for _ in range(slots)], 1, band=band,
-                     lag=lag).interleaved(np.random.default_rng(order), mixed)
+                     [WF.Scratch(w) for _ in range(slots)], 1, band=band, lag=lag,
+                     pressure=WF.open_bits_of(got.mat, sw._solid) if rules == "pressure"
+                     else None).interleaved(np.random.default_rng(order), mixed)
         assert np.array_equal(out, c_want), lag
         assert got.same_cells(want), lag
 
@@ -125,6 +126,34 @@ def test_a_lag_below_the_bound_is_caught():
                      sw._solid, sw.seed32, 0, np.zeros_like(sw._segstate), out,
                      [WF.Scratch(97) for _ in range(3)], 1, band=2,
                      lag=0).interleaved(np.random.default_rng(order))
+        wrong += not (np.array_equal(out, c_want) and got.same_cells(want))
+    assert wrong > 0
+
+
+def test_the_pressure_pass_bound_is_not_vacuous(monkeypatch):
+    """Under pressure a tick's scan waits for its own pass (``Wavefront.pass_bound``): let it
+    run as far as the tick before allows while the pass is still taking rows above it, and the
+    results change."""
+    base = flowing_cave(97, 41, seed=5)
+    want = base.copy()
+    sw = Simulator(want, "pressure")
+    c_want = sw.step(8)
+    real = WF.Wavefront.pass_bound
+
+    def careless(self, i, slot, before, most=None):
+        real(self, i, slot, before, most)  # the pass goes on, but its bound is ignored
+        return self.lowest(before) if before else 0
+
+    monkeypatch.setattr(WF.Wavefront, "pass_bound", careless)
+    wrong = 0
+    for order in range(5):
+        got = base.copy()
+        out = np.zeros(8, np.int64)
+        WF.Wavefront(W.rows_function(W.RULES_PRESSURE, "numba"), got.mat, got.water, got.flags,
+                     sw._solid, sw.seed32, 0, np.zeros_like(sw._segstate), out,
+                     [WF.Scratch(97) for _ in range(3)], 1, band=2,
+                     pressure=WF.open_bits_of(got.mat, sw._solid)).interleaved(
+                         np.random.default_rng(order))
         wrong += not (np.array_equal(out, c_want) and got.same_cells(want))
     assert wrong > 0
 
@@ -167,7 +196,7 @@ def test_fallbacks_run_one_thread_and_say_so():
     base = flowing_cave(97, 41, seed=3)
     sim = threaded(base.copy(), "pressure", 2)
     sim.step(5)
-    assert sim.threads_used == 1  # the pressure pass: a barrier every tick
+    assert sim.threads_used == 2  # (not a fallback any more: the pass is built bottom-up)
     sim = Simulator(base.copy(), "level", engine="python", threads=2)
     sim.thread_min_cells = 0
     sim.step(3)
@@ -213,21 +242,22 @@ def test_a_failing_band_stops_every_thread_and_raises():
 
 
 def test_sim_threads_json(cli, tmp_path):
-    """``sim --threads``: a water-only world under level uses its threads and says so, with
-    the hash of one thread; pressure (the default) and the python engine say 1."""
+    """``sim --threads``: a water-only world under level and under pressure (the default)
+    uses its threads and says so, with the hash of one thread; the python engine and one-tick
+    runs say 1."""
     world = flowing_cave(256, 256, seed=6)  # thread_min_cells: the smallest that threads
     path = tmp_path / "flood.npz"
     write_npz(world, path)
-    runs = {}
-    for n in ("1", "2", "3"):
-        rc, out, err = cli("sim", path, "--ticks", "6", "--rules", "level", "--threads", n)
-        assert rc == 0, err
-        runs[n] = json.loads(out)
-        assert runs[n]["threads"] == int(n) and runs[n]["threads_used"] == int(n)
-    assert runs["1"]["hash"] == runs["2"]["hash"] == runs["3"]["hash"]
-    assert runs["1"]["changed"] == runs["2"]["changed"] > 0
-    for extra in (["--rules", "pressure", "--ticks", "3"],
-                  ["--rules", "level", "--engine", "python", "--ticks", "2"],
+    for rules in ("level", "pressure"):
+        runs = {}
+        for n in ("1", "2", "3"):
+            rc, out, err = cli("sim", path, "--ticks", "6", "--rules", rules, "--threads", n)
+            assert rc == 0, err
+            runs[n] = json.loads(out)
+            assert runs[n]["threads"] == int(n) and runs[n]["threads_used"] == int(n)
+        assert runs["1"]["hash"] == runs["2"]["hash"] == runs["3"]["hash"]
+        assert runs["1"]["changed"] == runs["2"]["changed"] > 0
+    for extra in (["--rules", "level", "--engine", "python", "--ticks", "2"],
                   ["--rules", "level", "--ticks", "1"]):
         rc, out, err = cli("sim", path, "--threads", "2", *extra)
         assert rc == 0, err

@@ -227,9 +227,9 @@ class Simulator:
     # ------------------------------------------------------------------ the two paths
     def wave_threads(self, ticks: int) -> int:
         """Threads a fast-path call of ``ticks`` ticks runs: 1 unless the wavefront applies
-        (``simulation/wavefront.py``): classic or level rules (pressure's pass is a barrier
-        per tick), the numba engine (the python engine holds the GIL), at least two ticks, a
-        world of at least ``thread_min_cells`` cells."""
+        (``simulation/wavefront.py``): any ruleset (pressure's pass is built bottom-up behind
+        the tick before), the numba engine (the python engine holds the GIL), at least two
+        ticks, a world of at least ``thread_min_cells`` cells."""
         from inprofundis_tui.simulation import wavefront
 
         wd = self.world
@@ -259,7 +259,9 @@ class Simulator:
             wave = wavefront.Wavefront(
                 W.rows_function(self._rules_id, self.engine), wd.mat, wd.water, wd.flags,
                 self._solid, self.seed32, tick0, self._segstate, out, sc[:n],
-                1 if self._awake else 0, band=self.thread_band)
+                1 if self._awake else 0, band=self.thread_band,
+                pressure=wavefront.open_bits_of(wd.mat, self._solid)
+                if self._rules_id == W.RULES_PRESSURE else None)
             quiet = wavefront.QUIET_SECONDS if self.thread_quiet is None else self.thread_quiet
             self.threads_used = wave.run(rest, quiet)
             self._awake = False

@@ -58,12 +58,14 @@ from inprofundis_tui.simulation.pressure import (
     pack_rows_jit,
 )
 
-#: Rows of ``runs``: x0, x1, row, union-find parent.
-RUNS = 4
-#: Rows of ``body`` (by root): top, bottom, key, state (1 falling, 2 closed, 4 decided),
-#: source S, its scan key, its position, target T, its scan key, its position.
-BODY = 10
-B_TOP, B_BOT, B_KEY, B_STATE, B_S, B_SK, B_SP, B_T, B_TK, B_TP = range(BODY)
+#: Columns of ``runs`` (a row per run, so one run's fields share a cache line): x0, x1, row,
+#: union-find parent, the next run of its body (-1: the last).
+RUNS = 5
+#: Columns of ``body`` (a row per root): bottom row, key (its top row << 32 | that row's
+#: leftmost run's x0), state (1 falling, 2 closed, 4 decided), the last run of its list, the
+#: chosen source's and target's positions.
+BODY = 6
+B_BOT, B_KEY, B_STATE, B_TAIL, B_SP, B_TP = range(BODY)
 FALLING = 1
 CLOSED = 2
 DECIDED = 4
@@ -91,132 +93,29 @@ def up_begin(water, fb, lhead, st):
     st[4] = H
 
 
-def _find(parent, r):
-    while parent[r] != r:
-        parent[r] = parent[parent[r]]
-        r = parent[r]
-    return r
-
-
-def _run_at(runs, rowstart, rowend, y, x):
-    """The run of row y holding column x (a full cell there), by bisection."""
-    lo = rowstart[y]
-    hi = rowend[y] - 1
-    while lo < hi:
-        mid = (lo + hi + 1) >> 1
-        if runs[0, mid] <= x:
-            lo = mid
-        else:
-            hi = mid - 1
-    return lo
-
-
-def _blocked(c, runs, rowstart, rowend, body, fb, b, H, W):
-    """Whether the move of body b must wait for another body that may write cell c
-    (``y << 32 | x``): one with a run under c or beside it, open, or before b and undecided."""
-    cy = c >> 32
-    cx = c & M32
-    if (fb[cy + 1, cx >> 5] >> (cx & 31)) & 1:
-        return False  # a full cell: its own body's only
-    parent = runs[3]
-    for k in range(3):
-        ny = cy + 1 if k == 0 else cy
-        nx = cx if k == 0 else (cx - 1 if k == 1 else cx + 1)
-        if ny >= H or nx < 0 or nx >= W:
-            continue
-        if ((fb[ny + 1, nx >> 5] >> (nx & 31)) & 1) == 0:
-            continue
-        a = _find(parent, _run_at(runs, rowstart, rowend, ny, nx))
-        if a == b:
-            continue
-        sa = body[B_STATE, a]
-        if sa & CLOSED == 0:
-            return True
-        if sa & DECIDED == 0 and body[B_KEY, a] < body[B_KEY, b]:
-            return True
-    return False
-
-
-def _log(c, water, flags, plog, pmark, lhead, lnext, st):
-    """Log cell c before its first write this pass; returns its log index."""
-    cy = c >> 32
-    cx = c & M32
-    if pmark[cy, cx] == 0:
-        pmark[cy, cx] = 1
-        i = st[3]
-        st[3] = i + 1
-        plog[0, i] = cy
-        plog[1, i] = cx
-        plog[2, i] = water[cy, cx]
-        plog[3, i] = flags[cy, cx]
-        lnext[i] = lhead[cy]
-        lhead[cy] = i
-        return i
-    i = lhead[cy]
-    while plog[1, i] != cx:
-        i = lnext[i]
-    return i
-
-
-def _move(b, body, water, flags, segstate, plog, pmark, lhead, lnext, st, units, H):
-    """``pressure_pass``'s step 4 for body b: the amount from the current levels, then the
-    writes, the log (its post-pass state kept up to date) and the write counters."""
-    sp = body[B_SP, b]
-    tp = body[B_TP, b]
-    sy = sp >> 32
-    sx = sp & M32
-    ty = tp >> 32
-    tx = tp & M32
-    ls = int(water[sy, sx])
-    lt = int(water[ty, tx])
-    m = (CAP * (H - 1 - sy) + ls - CAP * (H - 1 - ty) - lt) // 2
-    if m > ls:
-        m = ls
-    if m > CAP - lt:
-        m = CAP - lt
-    if m > units:
-        m = units
-    if m <= 0:
-        return
-    wcount = segstate[1]
-    rcnt = segstate[5]
-    i_s = _log(sp, water, flags, plog, pmark, lhead, lnext, st)
-    i_t = _log(tp, water, flags, plog, pmark, lhead, lnext, st)
-    wcount[sy, sx // SEG] += 1
-    rcnt[sy, 0] += 1
-    wcount[ty, tx // SEG] += 1
-    rcnt[ty, 0] += 1
-    water[sy, sx] = ls - m
-    if ls == m:
-        flags[sy, sx] = 0
-    water[ty, tx] = lt + m
-    plog[4, i_s] = int(water[sy, sx]) | (int(flags[sy, sx]) << 8)
-    plog[4, i_t] = int(water[ty, tx]) | (int(flags[ty, tx]) << 8)
-
-
-def up_rows(opn, ob, water, flags, segstate, fb, runs, rowstart, rowend, body, pend, plog,
+def up_rows(opn, ob, water, flags, segstate, fb, runs, rid, rowstart, rowend, body, pend, plog,
             pmark, lhead, lnext, st, y_stop, units):
     """Take rows st[0] - 1 down to ``y_stop`` (all rows below them taken), decide the bodies
     that close and make every move no longer waiting; after row 0, finish the pass.  Returns
     the lowest row a scan of this tick may run down to (st[4]).
 
     opn: uint8 (H, W) open mask; ob: int64 (H + 2, nw) its bit rows (``pressure.open_bits``);
-    fb: int64 (H + 2, nw) scratch (full bits); runs: int64 (RUNS, >= H * ((W + 1) // 2));
-    rowstart, rowend: int64 (H,); body: int64 (BODY, runs' cap); pend: int64 (runs' cap,);
-    plog: int64 (5, 2 * runs' cap); pmark: uint8 (H, W) all zero at the start (cleared by
-    ``up_correct``); lhead: int64 (H,); lnext: int64 (2 * runs' cap,); st: int64 (ST,)."""
+    fb: int64 (H + 2, nw) scratch (full bits); runs: int64 (cap >= H * ((W + 1) // 2), RUNS);
+    rid: int32 (H, W) scratch (each full cell's run);
+    rowstart, rowend: int64 (H,); body: int64 (cap, BODY); pend: int64 (2 cap,); plog: int64
+    (5, 2 cap); pmark: uint8 (H, W) all zero at the start (cleared by ``up_correct``);
+    lhead: int64 (H,); lnext: int64 (2 cap,); st: int64 (ST,).  (Everything per run is inline:
+    a helper taking arrays costs more than the work, see the README's numba notes.)"""
     H = water.shape[0]
     W = water.shape[1]
     nw = fb.shape[1]
-    rx0 = runs[0]
-    rx1 = runs[1]
-    ry = runs[2]
-    parent = runs[3]
+    half = pend.shape[0] >> 1
+    wcount = segstate[1]
+    rcnt = segstate[5]
     y = st[0] - 1
     while y >= y_stop and y >= 0:
         if y > 0:
             pack_rows(water, 3, fb, y - 1, y)  # row y - 1, as the pass found it
-        base = CAP * (H - 1 - y)
         nr = st[1]
         rowstart[y] = nr
         a = rowstart[y + 1] if y + 1 < H else 0  # the first run below that may overlap
@@ -245,181 +144,255 @@ def up_rows(opn, ob, water, flags, segstate, fb, runs, rowstart, rowend, body, p
                 start = -1
                 r = nr
                 nr += 1
-                rx0[r] = x0
-                rx1[r] = x1
-                ry[r] = y
-                parent[r] = r
+                runs[r, 0] = x0
+                runs[r, 1] = x1
+                runs[r, 2] = y
+                runs[r, 3] = r
                 fall = 0
                 for k in range(x0 >> 5, (x1 >> 5) + 1):
                     lo = x0 - 32 * k if x0 > 32 * k else 0
                     hi = x1 - 32 * k if x1 < 32 * k + 31 else 31
                     rm = ((1 << (hi - lo + 1)) - 1) << lo
                     fall |= rm & ob[y + 2, k] & ~fb[y + 2, k]
-                body[B_TOP, r] = y
-                body[B_BOT, r] = y
-                body[B_KEY, r] = (y << 32) | x0
-                body[B_STATE, r] = FALLING if fall != 0 else 0
-                # The run's candidates (pressure_pass step 3), each with its scan key.
+                body[r, B_BOT] = y
+                body[r, B_KEY] = (y << 32) | x0
+                body[r, B_STATE] = FALLING if fall != 0 else 0
+                body[r, B_TAIL] = r
+                runs[r, 4] = -1  # the next run of its body (a list from the root)
+                for x in range(x0, x1 + 1):
+                    rid[y, x] = r  # (only full cells: read where fb says full)
+                # Join the runs below it overlaps (in x order, like this row's).
+                while a < a_end and runs[a, 1] < x0:
+                    a += 1
+                b = a
+                while b < a_end and runs[b, 0] <= x1:
+                    ra = b
+                    while runs[ra, 3] != ra:
+                        runs[ra, 3] = runs[runs[ra, 3], 3]
+                        ra = runs[ra, 3]
+                    rb = r
+                    while runs[rb, 3] != rb:
+                        runs[rb, 3] = runs[runs[rb, 3], 3]
+                        rb = runs[rb, 3]
+                    if ra != rb:
+                        lo_r = ra if ra < rb else rb
+                        hi_r = rb if ra < rb else ra
+                        runs[hi_r, 3] = lo_r
+                        if body[hi_r, B_BOT] > body[lo_r, B_BOT]:
+                            body[lo_r, B_BOT] = body[hi_r, B_BOT]
+                        if body[hi_r, B_KEY] < body[lo_r, B_KEY]:
+                            body[lo_r, B_KEY] = body[hi_r, B_KEY]
+                        body[lo_r, B_STATE] |= body[hi_r, B_STATE]
+                        runs[body[lo_r, B_TAIL], 4] = hi_r
+                        body[lo_r, B_TAIL] = body[hi_r, B_TAIL]
+                    b += 1
+        rowend[y] = nr
+        st[1] = nr
+        st[0] = y
+        # Close the bodies whose top row is y + 1 (they joined nothing in row y; after row 0,
+        # row 0's too), in key order: row by row upwards, each row's runs left to right (a
+        # body is met first at its top row's leftmost run).  Those with a move join the list
+        # of moves to make, ahead of the waiting ones (their keys are smaller: higher tops).
+        nnew = 0
+        for q in range(2):
+            yc = (0 if q == 0 else 1) if y == 0 else (y + 1 if q == 0 else -1)
+            if yc < 0 or yc >= H:
+                continue
+            for r in range(rowstart[yc], rowend[yc]):
+                b = r
+                while runs[b, 3] != b:
+                    runs[b, 3] = runs[runs[b, 3], 3]
+                    b = runs[b, 3]
+                sb = body[b, B_STATE]
+                if sb & CLOSED != 0 or (body[b, B_KEY] >> 32) != yc:
+                    continue
+                if sb & FALLING != 0:
+                    body[b, B_STATE] = sb | CLOSED | DECIDED
+                    continue
+                # Its sources and targets (pressure_pass step 3), run by run, each candidate
+                # with its scan key (the first met in the top-down scan wins a tie).  Its
+                # cells still hold what the pass found: a move writing one would be another
+                # body's that shares the cell with this one, and that waited while it was open.
                 s_best = -1
                 s_key = NO_KEY
                 s_pos = 0
                 t_best = NO_TARGET
                 t_key = NO_KEY
                 t_pos = 0
-                kbase = (y << 42) | (x0 << 21)
-                if y == 0:
-                    s_best = base + CAP
-                    s_key = kbase
-                    s_pos = x0
-                else:
-                    wa = water[y - 1]
-                    oa = opn[y - 1]
-                    for k in range(x0 >> 5, (x1 >> 5) + 1):
-                        lo = x0 - 32 * k if x0 > 32 * k else 0
-                        hi = x1 - 32 * k if x1 < 32 * k + 31 else 31
-                        cand = (((1 << (hi - lo + 1)) - 1) << lo) & ~fb[y, k]
-                        while cand != 0:
-                            xa = 32 * k + trailing_zeros(cand)
-                            cand &= cand - 1
-                            lv = int(wa[xa])
-                            kk = kbase | (xa - x0)
-                            if lv == 0:
-                                if base + CAP > s_best:
-                                    s_best = base + CAP
-                                    s_key = kk
-                                    s_pos = (y << 32) | xa
-                                if base + CAP < t_best and oa[xa] != 0:
-                                    t_best = base + CAP
-                                    t_key = kk
-                                    t_pos = ((y - 1) << 32) | xa
-                            else:
+                rr = b
+                while rr >= 0:
+                    x0 = runs[rr, 0]
+                    x1 = runs[rr, 1]
+                    yr = runs[rr, 2]
+                    rr = runs[rr, 4]
+                    base = CAP * (H - 1 - yr)
+                    kbase = (yr << 42) | (x0 << 21)
+                    if yr == 0:
+                        if base + CAP > s_best or (base + CAP == s_best and kbase < s_key):
+                            s_best = base + CAP
+                            s_key = kbase
+                            s_pos = x0
+                    else:
+                        wa = water[yr - 1]
+                        oa = opn[yr - 1]
+                        for k in range(x0 >> 5, (x1 >> 5) + 1):
+                            lo = x0 - 32 * k if x0 > 32 * k else 0
+                            hi = x1 - 32 * k if x1 < 32 * k + 31 else 31
+                            cand = (((1 << (hi - lo + 1)) - 1) << lo) & ~fb[yr, k]
+                            while cand != 0:
+                                xa = 32 * k + trailing_zeros(cand)
+                                cand &= cand - 1
+                                lv = int(wa[xa])
+                                kk = kbase | (xa - x0)
                                 sv = base + CAP + lv
-                                if sv > s_best:
+                                sp_ = ((yr - 1) << 32) | xa
+                                if lv == 0:
+                                    sp_ = (yr << 32) | xa
+                                if sv > s_best or (sv == s_best and kk < s_key):
                                     s_best = sv
                                     s_key = kk
-                                    s_pos = ((y - 1) << 32) | xa
-                                if sv < t_best:
+                                    s_pos = sp_
+                                if (lv != 0 or oa[xa] != 0) and (
+                                        sv < t_best or (sv == t_best and kk < t_key)):
                                     t_best = sv
                                     t_key = kk
-                                    t_pos = ((y - 1) << 32) | xa
-                if x0 > 0 and opn[y, x0 - 1] != 0 and base + int(water[y, x0 - 1]) < t_best:
-                    t_best = base + int(water[y, x0 - 1])
-                    t_key = kbase | SUB_LEFT
-                    t_pos = (y << 32) | (x0 - 1)
-                if x1 + 1 < W and opn[y, x1 + 1] != 0 and base + int(water[y, x1 + 1]) < t_best:
-                    t_best = base + int(water[y, x1 + 1])
-                    t_key = kbase | SUB_RIGHT
-                    t_pos = (y << 32) | (x1 + 1)
-                body[B_S, r] = s_best
-                body[B_SK, r] = s_key
-                body[B_SP, r] = s_pos
-                body[B_T, r] = t_best
-                body[B_TK, r] = t_key
-                body[B_TP, r] = t_pos
-                # Join the runs below it overlaps (in x order, like this row's).
-                while a < a_end and rx1[a] < x0:
-                    a += 1
-                b = a
-                while b < a_end and rx0[b] <= x1:
-                    ra = _find(parent, b)
-                    rb = _find(parent, r)
-                    if ra != rb:
-                        lo_r = ra if ra < rb else rb
-                        hi_r = rb if ra < rb else ra
-                        parent[hi_r] = lo_r
-                        if body[B_TOP, hi_r] < body[B_TOP, lo_r]:
-                            body[B_TOP, lo_r] = body[B_TOP, hi_r]
-                        if body[B_BOT, hi_r] > body[B_BOT, lo_r]:
-                            body[B_BOT, lo_r] = body[B_BOT, hi_r]
-                        if body[B_KEY, hi_r] < body[B_KEY, lo_r]:
-                            body[B_KEY, lo_r] = body[B_KEY, hi_r]
-                        body[B_STATE, lo_r] |= body[B_STATE, hi_r]
-                        if body[B_S, hi_r] > body[B_S, lo_r] or (
-                                body[B_S, hi_r] == body[B_S, lo_r]
-                                and body[B_SK, hi_r] < body[B_SK, lo_r]):
-                            body[B_S, lo_r] = body[B_S, hi_r]
-                            body[B_SK, lo_r] = body[B_SK, hi_r]
-                            body[B_SP, lo_r] = body[B_SP, hi_r]
-                        if body[B_T, hi_r] < body[B_T, lo_r] or (
-                                body[B_T, hi_r] == body[B_T, lo_r]
-                                and body[B_TK, hi_r] < body[B_TK, lo_r]):
-                            body[B_T, lo_r] = body[B_T, hi_r]
-                            body[B_TK, lo_r] = body[B_TK, hi_r]
-                            body[B_TP, lo_r] = body[B_TP, hi_r]
-                    b += 1
-        rowend[y] = nr
-        st[1] = nr
-        st[0] = y
-        # Bodies whose top is row y + 1 joined nothing in row y: closed, decided or pending.
-        if y + 1 < H:
-            _close_row(y + 1, runs, rowstart, rowend, body, pend, st)
-        if y == 0:
-            _close_row(0, runs, rowstart, rowend, body, pend, st)
-        _settle_pending(runs, rowstart, rowend, body, pend, fb, water, flags, segstate, plog,
-                        pmark, lhead, lnext, st, units, H, W)
-        # The scan's bound: below every open body, pending move and row still to be read.
+                                    t_pos = ((yr - 1) << 32) | xa
+                    if x0 > 0 and opn[yr, x0 - 1] != 0:
+                        tv = base + int(water[yr, x0 - 1])
+                        kk = kbase | SUB_LEFT
+                        if tv < t_best or (tv == t_best and kk < t_key):
+                            t_best = tv
+                            t_key = kk
+                            t_pos = (yr << 32) | (x0 - 1)
+                    if x1 + 1 < W and opn[yr, x1 + 1] != 0:
+                        tv = base + int(water[yr, x1 + 1])
+                        kk = kbase | SUB_RIGHT
+                        if tv < t_best or (tv == t_best and kk < t_key):
+                            t_best = tv
+                            t_key = kk
+                            t_pos = (yr << 32) | (x1 + 1)
+                body[b, B_SP] = s_pos
+                body[b, B_TP] = t_pos
+                if s_best - t_best >= 2:
+                    body[b, B_STATE] = sb | CLOSED
+                    pend[half + nnew] = b
+                    nnew += 1
+                else:
+                    body[b, B_STATE] = sb | CLOSED | DECIDED
+        npend = st[2]
+        if nnew > 0:
+            for q in range(npend - 1, -1, -1):
+                pend[q + nnew] = pend[q]
+            for q in range(nnew):
+                pend[q] = pend[half + q]
+            npend += nnew
+        # Make each move that waits for nothing, in key order (one that waited for a move made
+        # in this loop sees it made): pressure_pass step 4's order wherever two moves share a
+        # cell.  A move waits while a body that may write its source or target cell (a run
+        # under the cell or beside it) is open, or closed, before it and not yet decided.
+        kept = 0
+        for q in range(npend):
+            b = pend[q]
+            kb = body[b, B_KEY]
+            wait = False
+            for c2 in range(2):
+                c = body[b, B_SP] if c2 == 0 else body[b, B_TP]
+                cy = c >> 32
+                cx = c & M32
+                if (fb[cy + 1, cx >> 5] >> (cx & 31)) & 1:
+                    continue  # a full cell: its own body's only
+                for k3 in range(3):
+                    ny = cy + 1 if k3 == 0 else cy
+                    nx = cx if k3 == 0 else (cx - 1 if k3 == 1 else cx + 1)
+                    if ny >= H or nx < 0 or nx >= W:
+                        continue
+                    if ((fb[ny + 1, nx >> 5] >> (nx & 31)) & 1) == 0:
+                        continue
+                    ra = rid[ny, nx]  # the run of row ny holding column nx
+                    while runs[ra, 3] != ra:
+                        runs[ra, 3] = runs[runs[ra, 3], 3]
+                        ra = runs[ra, 3]
+                    if ra == b:
+                        continue
+                    sa = body[ra, B_STATE]
+                    if sa & CLOSED == 0 or (sa & DECIDED == 0 and body[ra, B_KEY] < kb):
+                        wait = True
+                        break
+                if wait:
+                    break
+            if wait:
+                pend[kept] = b
+                kept += 1
+                continue
+            body[b, B_STATE] |= DECIDED
+            # pressure_pass step 4: the amount from the current levels, then the writes.
+            sp = body[b, B_SP]
+            tp = body[b, B_TP]
+            sy = sp >> 32
+            sx = sp & M32
+            ty = tp >> 32
+            tx = tp & M32
+            ls = int(water[sy, sx])
+            lt = int(water[ty, tx])
+            fs = int(flags[sy, sx])
+            m = (CAP * (H - 1 - sy) + ls - CAP * (H - 1 - ty) - lt) // 2
+            if m > ls:
+                m = ls
+            if m > CAP - lt:
+                m = CAP - lt
+            if m > units:
+                m = units
+            if m <= 0:
+                continue
+            water[sy, sx] = ls - m
+            if ls == m:
+                flags[sy, sx] = 0
+            water[ty, tx] = lt + m
+            for c2 in range(2):  # the log (state before the first write, after the last)
+                cy = sy if c2 == 0 else ty
+                cx = sx if c2 == 0 else tx
+                wcount[cy, cx // SEG] += 1
+                rcnt[cy, 0] += 1
+                i = -1
+                if pmark[cy, cx] != 0:  # written before in this pass: its entry
+                    i = lhead[cy]
+                    while i >= 0 and plog[1, i] != cx:
+                        i = lnext[i]
+                if i < 0:  # (a mark without an entry only if the pass was misused: log anew)
+                    pmark[cy, cx] = 1
+                    i = st[3]
+                    st[3] = i + 1
+                    plog[0, i] = cy
+                    plog[1, i] = cx
+                    plog[2, i] = (ls if c2 == 0 else lt)
+                    plog[3, i] = flags[cy, cx] if (c2 == 1 or ls != m) else fs
+                    lnext[i] = lhead[cy]
+                    lhead[cy] = i
+                plog[4, i] = int(water[cy, cx]) | (int(flags[cy, cx]) << 8)
+        st[2] = kept
+        # The scan's bound: below every open body, waiting move and row still to be read.
         low = y + 1
         if y == 0:
             low = 0
         else:
             for r in range(rowstart[y], rowend[y]):
-                bb = body[B_BOT, _find(parent, r)] + 1
+                b = r
+                while runs[b, 3] != b:
+                    b = runs[b, 3]
+                bb = body[b, B_BOT] + 1
                 if bb > low:
                     low = bb
-            for q in range(st[2]):
+            for q in range(kept):
                 pb = pend[q]
-                yy = (body[B_SP, pb] >> 32) + 1
+                yy = (body[pb, B_SP] >> 32) + 1
                 if yy > low:
                     low = yy
-                yy = (body[B_TP, pb] >> 32) + 1
+                yy = (body[pb, B_TP] >> 32) + 1
                 if yy > low:
                     low = yy
         st[4] = low
         y -= 1
     return st[4]
-
-
-def _close_row(yc, runs, rowstart, rowend, body, pend, st):
-    """Close the bodies whose top row is yc: a resting body with S - T >= 2 is pending, any
-    other is decided (no move)."""
-    parent = runs[3]
-    for r in range(rowstart[yc], rowend[yc]):
-        b = _find(parent, r)
-        s = body[B_STATE, b]
-        if s & CLOSED != 0 or body[B_TOP, b] != yc:
-            continue
-        body[B_STATE, b] = s | CLOSED
-        if s & FALLING == 0 and body[B_S, b] - body[B_T, b] >= 2:
-            pend[st[2]] = b
-            st[2] += 1
-        else:
-            body[B_STATE, b] |= DECIDED
-
-
-def _settle_pending(runs, rowstart, rowend, body, pend, fb, water, flags, segstate, plog, pmark,
-                    lhead, lnext, st, units, H, W):
-    """Make every pending move that waits for nothing, in key order (so a move that waited
-    for one made in this round sees it made); keep the others pending, in key order."""
-    n = st[2]
-    for i in range(1, n):  # insertion sort by key (the list is short and mostly sorted)
-        v = pend[i]
-        kv = body[B_KEY, v]
-        j = i - 1
-        while j >= 0 and body[B_KEY, pend[j]] > kv:
-            pend[j + 1] = pend[j]
-            j -= 1
-        pend[j + 1] = v
-    kept = 0
-    for i in range(n):
-        b = pend[i]
-        if (_blocked(body[B_SP, b], runs, rowstart, rowend, body, fb, b, H, W)
-                or _blocked(body[B_TP, b], runs, rowstart, rowend, body, fb, b, H, W)):
-            pend[kept] = b
-            kept += 1
-            continue
-        _move(b, body, water, flags, segstate, plog, pmark, lhead, lnext, st, units, H)
-        body[B_STATE, b] |= DECIDED
-    st[2] = kept
 
 
 def up_correct(water, flags, plog, pmark, lhead, lnext, y_lo, y_hi):
@@ -448,11 +421,12 @@ class UpScratch:
         nw = (width + 31) >> 5
         cap = height * ((width + 1) // 2) + 1
         self.fb = np.zeros((height + 2, nw), np.int64)
-        self.runs = np.zeros((RUNS, cap), np.int64)
+        self.runs = np.zeros((cap, RUNS), np.int64)
+        self.rid = np.zeros((height, width), np.int32)
         self.rowstart = np.zeros(height, np.int64)
         self.rowend = np.zeros(height, np.int64)
-        self.body = np.zeros((BODY, cap), np.int64)
-        self.pend = np.zeros(cap, np.int64)
+        self.body = np.zeros((cap, BODY), np.int64)
+        self.pend = np.zeros(2 * cap, np.int64)
         self.plog = np.zeros((5, 2 * cap), np.int64)
         self.pmark = np.zeros((height, width), np.uint8)
         self.lhead = np.zeros(height, np.int64)
@@ -463,15 +437,6 @@ class UpScratch:
         return self.pmark.shape == (height, width)
 
 
-_find_jit = kernel(_find)
-_run_at_jit = kernel(_run_at)
-_blocked_jit = kernel(rebind(_blocked, "_blocked_jit", _find=_find_jit, _run_at=_run_at_jit))
-_log_jit = kernel(_log)
-_move_jit = kernel(rebind(_move, "_move_jit", _log=_log_jit))
-_close_row_jit = kernel(rebind(_close_row, "_close_row_jit", _find=_find_jit))
-_settle_pending_jit = kernel(rebind(_settle_pending, "_settle_pending_jit",
-                                    _blocked=_blocked_jit, _move=_move_jit))
 up_begin_jit = kernel(rebind(up_begin, "up_begin_jit", pack_rows=pack_rows_jit))
-up_rows_jit = kernel(rebind(up_rows, "up_rows_jit", pack_rows=pack_rows_jit, _find=_find_jit,
-                            _close_row=_close_row_jit, _settle_pending=_settle_pending_jit))
+up_rows_jit = kernel(rebind(up_rows, "up_rows_jit", pack_rows=pack_rows_jit))
 up_correct_jit = kernel(up_correct)

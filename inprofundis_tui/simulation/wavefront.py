@@ -57,6 +57,7 @@ import time
 
 import numpy as np
 
+from inprofundis_tui.simulation import pressure_up as PU
 from inprofundis_tui.simulation import water as W
 
 #: Tick i + 1 runs rows [a, b) once tick i has finished every row >= a - LAG (exact: 1).
@@ -75,24 +76,46 @@ BANDS_MIN = 16
 #: A thread retires once a tick of its took less CPU time than this (the world is quiet: the
 #: threads would only take turns); the caller's thread then runs the rest alone.
 QUIET_SECONDS = 1e-3
-#: Rulesets the wavefront runs (pressure: a global pass before each tick, a barrier).
-RULES = (W.RULES_CLASSIC, W.RULES_LEVEL)
+#: Rulesets the wavefront runs (pressure: its pass built bottom-up behind the tick before,
+#: ``simulation/pressure_up.py``).
+RULES = (W.RULES_CLASSIC, W.RULES_LEVEL, W.RULES_PRESSURE)
 
 
 def can_thread(rules_id: int) -> bool:
     return rules_id in RULES
 
 
+def open_bits_of(mat, solid):
+    """(open mask, its bit rows): what a pressure wavefront's passes read (the rock does not
+    change during a call)."""
+    from inprofundis_tui.simulation import pressure as P
+
+    h, w = mat.shape
+    opn = np.empty((h, w), np.uint8)
+    P.open_mask_jit(mat, solid, opn)
+    ob = np.empty((h + 2, (w + 31) >> 5), np.int64)
+    P.open_bits_jit(opn, ob)
+    return opn, ob
+
+
 class Scratch:
-    """One tick in flight's own buffers (``mark``, ``touch``, ``tcnt``), one set per thread."""
+    """One tick in flight's own buffers (``mark``, ``touch``, ``tcnt``; under pressure the
+    bottom-up pass's, ``up``), one set per thread."""
 
     def __init__(self, width: int):
         self.mark = np.zeros(width, np.int64)
         self.touch = np.zeros((8, width), np.int64)
         self.tcnt = np.zeros(2, np.int64)
+        self.up = None
 
     def fits(self, width: int) -> bool:
         return self.mark.shape[0] == width
+
+    def up_for(self, height: int, width: int) -> PU.UpScratch:
+        """The pressure pass's arrays (made on first use: zeroed pages cost nothing untouched)."""
+        if self.up is None or not self.up.fits(height, width):
+            self.up = PU.UpScratch(height, width)
+        return self.up
 
 
 def bands(height: int, band: int) -> list[tuple[int, int]]:
@@ -126,10 +149,16 @@ class Wavefront:
     the bound is in rows."""
 
     def __init__(self, fn, mat, water, flags, solid, seed, tick0, segstate, out, scratch,
-                 awake, band=None, lag=LAG):
+                 awake, band=None, lag=LAG, pressure=None):
         self.fn = fn
         self.args = (mat, water, flags, solid, int(seed))
         self.water = water
+        #: Under the pressure rules: (open mask, its bit rows); each tick's pass is then built
+        #: bottom-up behind the tick before (``pass_bound``) and its changed-count correction
+        #: made band by band (``correct``).
+        self.pressure = pressure
+        self.started = [False] * out.shape[0]  # tick i's pass begun
+        self.final = [water.shape[0]] * out.shape[0]  # rows >= final[i] of tick i corrected
         self.tick0 = int(tick0)
         self.segstate = segstate
         self.out = out
@@ -171,6 +200,43 @@ class Wavefront:
         c = self.fn(mat, water, flags, solid, seed, self.tick0 + i, s.mark, s.touch, s.tcnt,
                     self.segstate, i + 1, a, b)
         self.out[i] += c
+
+    def pass_bound(self, i: int, slot: int, before: int, most: int | None = None) -> int:
+        """Tick i's pressure pass taken as far as the tick before allows (it has finished every
+        row >= ``before``; 0: finished, or no tick before): taking row q reads rows q - 1 ..
+        q + 1, final once that tick is done with row q - 2.  Returns the lowest row tick i's
+        scan may run down to (``pressure_up.up_rows``); the whole height while it may not
+        start."""
+        h = self.h
+        u = self.scratch[slot].up_for(h, self.water.shape[1])
+        if not self.started[i]:
+            if before != 0 and before > h - 3:
+                return h
+            PU.up_begin_jit(self.water, u.fb, u.lhead, u.st)
+            self.started[i] = True
+        stop = 0 if before == 0 else before + 2
+        if most is not None:  # (the tests' orders: fewer rows than allowed)
+            stop = max(stop, int(u.st[0]) - most)
+        if stop < u.st[0]:
+            mat, water, flags, solid, seed = self.args
+            opn, ob = self.pressure
+            PU.up_rows_jit(opn, ob, water, flags, self.segstate, u.fb, u.runs, u.rid, u.rowstart,
+                           u.rowend, u.body, u.pend, u.plog, u.pmark, u.lhead, u.lnext, u.st,
+                           stop, W.P_UNITS)
+        return int(u.st[4])
+
+    def correct(self, i: int, slot: int, a: int) -> None:
+        """After tick i's scan band ending at row a: the pass's changed-count correction for
+        the rows that became final (>= a + 1; every row once a is 0), before anyone else may
+        touch them (the progress is announced after this)."""
+        lo = a + 1 if a > 0 else 0
+        hi = self.final[i]
+        if lo < hi:
+            u = self.scratch[slot].up
+            mat, water, flags, solid, seed = self.args
+            self.out[i] += PU.up_correct_jit(water, flags, u.plog, u.pmark, u.lhead, u.lnext,
+                                             lo, hi)
+            self.final[i] = lo
 
     # -------------------------------------------------------------- threads
     def run(self, rest=None, quiet: float = QUIET_SECONDS) -> int:
@@ -219,19 +285,27 @@ class Wavefront:
                     spent = 0.0
                     y = self.h
                     while y > 0:
-                        # As far down as the tick before allows (its progress + the lag), at
-                        # most ``most`` rows: a band [a, y) needs done[i - 1] <= max(a - lag, 0).
-                        low = self.lowest(done[i - 1]) if i > 0 else 0
+                        # As far down as the tick before allows (its progress + the lag; under
+                        # pressure also this tick's pass), at most ``most`` rows: a band
+                        # [a, y) needs done[i - 1] <= max(a - lag, 0).
+                        before = done[i - 1] if i > 0 else 0
+                        low = self.lowest(before) if i > 0 else 0
+                        if self.pressure is not None:
+                            t0 = time.thread_time()
+                            low = max(low, self.pass_bound(i, k, before))
+                            spent += time.thread_time() - t0
                         if low >= y:
                             with cond:
-                                while not failed and self.lowest(done[i - 1]) >= y:
+                                while not failed and done[i - 1] == before:
                                     cond.wait()
                             if failed:
                                 return
-                            low = self.lowest(done[i - 1])
+                            continue
                         a = max(low, y - most)
                         t0 = time.thread_time()
                         self.run_band(i, a, y, k)
+                        if self.pressure is not None:
+                            self.correct(i, k, a)
                         spent += time.thread_time() - t0
                         y = a
                         with cond:
@@ -260,6 +334,8 @@ class Wavefront:
         i - 1's progress, and for tick i - T, which used its scratch, to finish).
         ``mixed``: each tick cut into random bands of 1 .. 2 * band rows (as the timed sizes
         vary from tick to tick)."""
+        if self.pressure is not None:
+            return self._interleaved_pressure(rng)
         n = self.out.shape[0]
         slots = len(self.scratch)
         cuts = []
@@ -289,3 +365,34 @@ class Wavefront:
             done[i] = a
             nxt[i] += 1
             left -= 1
+
+    def _interleaved_pressure(self, rng: np.random.Generator) -> None:
+        """``interleaved`` under pressure: at each step a random tick that may act takes its
+        pass a random number of rows further (as far as the tick before allows) and, if its
+        bound lets it, runs a band of random size.  The earliest unfinished tick can always
+        finish (the tick before it is done), so the loop ends."""
+        n = self.out.shape[0]
+        slots = len(self.scratch)
+        h = self.h
+        done = [h] * n
+        while done[n - 1] != 0:
+            ready = []
+            for i in range(n):
+                if done[i] == 0:
+                    continue
+                if i >= slots and done[i - slots] != 0:
+                    break  # its scratch is in use; later ticks wait too
+                ready.append(i)
+                if not self.started[i]:
+                    break  # ticks that have not started start in order
+            i = ready[int(rng.integers(len(ready)))]
+            slot = i % slots
+            before = done[i - 1] if i > 0 else 0
+            low = self.lowest(before) if i > 0 else 0
+            low = max(low, self.pass_bound(i, slot, before, int(rng.integers(1, h + 1))))
+            if low >= done[i]:
+                continue
+            a = max(low, done[i] - int(rng.integers(1, 2 * (self.band or BAND) + 1)))
+            self.run_band(i, a, done[i], slot)
+            self.correct(i, slot, a)
+            done[i] = a
