@@ -128,10 +128,11 @@ def _dangers(game) -> set[str]:
     return out
 
 
-def follow(game, plan, known: np.ndarray, act=None) -> tuple[int, str]:
+def follow(game, plan, known: np.ndarray, act=None, seen=None) -> tuple[int, str]:
     """Take the plan's actions one by one; returns (steps taken, why it stopped or '').
 
-    ``known`` is updated with what comes into sight.  Stops on: a new danger in sight, harm,
+    ``known`` is updated with what comes into sight, and ``seen(visible)`` (if given: the
+    screen's memory) is called with it after every step.  Stops on: a new danger in sight, harm,
     a question (a deadly step), or the world having moved the way."""
     act = act or game.act
     steps = 0
@@ -142,7 +143,10 @@ def follow(game, plan, known: np.ndarray, act=None) -> tuple[int, str]:
         if act(action):
             return steps, "the way is deadly"
         steps += 1
-        known |= game.visible()
+        vis = game.visible()
+        known |= vis
+        if seen is not None:
+            seen(vis)
         if game.over or game.depth != depth:
             return steps, ""
         new = _dangers(game) - before
@@ -155,7 +159,8 @@ def follow(game, plan, known: np.ndarray, act=None) -> tuple[int, str]:
     return steps, ""
 
 
-def travel_to(game, target, known: np.ndarray, act=None, max_replans: int = 3) -> str:
+def travel_to(game, target, known: np.ndarray, act=None, max_replans: int = 3,
+              seen=None) -> str:
     """Go to ``target`` (the exit); a message saying how it went."""
     for _ in range(max_replans):
         if game.player.pos == target:
@@ -163,7 +168,7 @@ def travel_to(game, target, known: np.ndarray, act=None, max_replans: int = 3) -
         plan = plan_to(game, target, known)
         if not plan:
             return "No safe way there that you know of."
-        _steps, why = follow(game, plan, known, act)
+        _steps, why = follow(game, plan, known, act, seen)
         if why and why != "the way has changed":
             return f"You stop: {why}."
         if game.over:
@@ -171,7 +176,7 @@ def travel_to(game, target, known: np.ndarray, act=None, max_replans: int = 3) -
     return "You are at the exit." if game.player.pos == target else "The way keeps changing."
 
 
-def explore(game, known: np.ndarray, act=None, max_steps: int = 300) -> str:
+def explore(game, known: np.ndarray, act=None, max_steps: int = 300, seen=None) -> str:
     """Auto-explore: collect known treasure, then walk to the edge of what is known."""
     taken = 0
     duds: set = set()
@@ -179,7 +184,7 @@ def explore(game, known: np.ndarray, act=None, max_steps: int = 300) -> str:
         plan, what = plan_explore(game, known, duds)
         if not plan:
             return "Nothing left to explore that you can safely reach."
-        steps, why = follow(game, plan[: max(1, min(len(plan), 12))], known, act)
+        steps, why = follow(game, plan[: max(1, min(len(plan), 12))], known, act, seen)
         taken += steps
         if why and why != "the way has changed":
             return f"You stop exploring: {why}."

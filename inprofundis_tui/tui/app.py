@@ -249,7 +249,7 @@ class InProfundisApp(App, inherit_bindings=False):
         if self.options.record:  # a recording replays from the first turn: not from a save
             self.notify("a continued game is not recorded (--record starts with a new game)",
                         severity="warning")
-        self._show_game_screen(game, record=False)
+        self._show_game_screen(game, record=False, from_save=True)
 
     def view_replay(self, doc: dict) -> None:
         from inprofundis_tui.game.record import game_of
@@ -281,10 +281,10 @@ class InProfundisApp(App, inherit_bindings=False):
                     win_depth=opts.win_depth or WIN_DEPTH, name=title, generated=generated)
         self._show_game_screen(game)
 
-    def _show_game_screen(self, game, record: bool = True) -> None:
+    def _show_game_screen(self, game, record: bool = True, from_save: bool = False) -> None:
         from inprofundis_tui.tui.screens.game import GameScreen
 
-        screen = GameScreen(game, self.options.record if record else None)
+        screen = GameScreen(game, self.options.record if record else None, from_save=from_save)
         if len(self.screen_stack) > 1:
             self.switch_screen(screen)
         else:

@@ -15,6 +15,7 @@ import numpy as np
 from rich.style import Style
 
 from inprofundis_tui.core import materials as M
+from inprofundis_tui.core.world import LAYER_INDEX
 from inprofundis_tui.tui import palette as P
 from inprofundis_tui.tui.cosmetics import Cosmetics
 from inprofundis_tui.tui.mapview import MapView
@@ -54,6 +55,7 @@ class GameMap(MapView):
         self.in_sight = None  # bool (H, W): cells in sight (None: everything)
         self.treasure: dict = {}
         self._memory = None
+        self._remembered = None  # the in_sight array last remembered
         #: Cosmetic effects (``tui/cosmetics.py``): drawn after everything else, from their
         #: own hash stream; ``phase`` is the animation step the screen's timer advances.
         self.cosmetics_on = False
@@ -87,6 +89,7 @@ class GameMap(MapView):
         self.runner.world = world
         self.world = world
         self._memory = None
+        self._remembered = None
         self.virtual_size = Size(world.width, world.height)
         self._key = None
 
@@ -124,12 +127,10 @@ class GameMap(MapView):
                 if x0 <= tx < x1 and y0 <= ty < y1 and not M.SOLID[mat[ty - y0, tx - x0]]:
                     block[ty - y0, tx - x0] = self.treasure_code
             if self.in_sight is not None:
-                if self._memory is None or self._memory.shape != wd.mat.shape:
-                    self._memory = np.full(wd.mat.shape, pal.outside_code, np.uint16)
+                if self._remembered is not self.in_sight:
+                    self.remember(self.in_sight)
                 mem = self._memory[y0:y1, x0:x1]
-                vis = self.in_sight[y0:y1, x0:x1]
-                mem[vis] = block[vis]
-                hidden = ~vis
+                hidden = ~self.in_sight[y0:y1, x0:x1]
                 m = mem[hidden]
                 dim = np.where(m == self.treasure_code, self.dim0 + pal.n, self.dim0 + m)
                 block[hidden] = np.where(m == pal.outside_code, pal.outside_code, dim)
@@ -143,6 +144,36 @@ class GameMap(MapView):
             self.cosmetics.apply(canvas, ox, oy, wd, self.cosmetic_seed, self.phase,
                                  self._sight_box())
         return canvas
+
+    def remember(self, seen: np.ndarray) -> None:
+        """Remember the cells of ``seen`` (bool (H, W)) as they are now, the explorer left out
+        (remembered as the open cell it stands in: it will not be there when the cell is
+        drawn from memory).  The redraw remembers what is in sight; travel and explore call it
+        after every step, so what they passed is remembered as it was when seen (the treasure
+        taken on the way is gone, no ghost ``@`` stays behind)."""
+        wd = self.world
+        pal = self.palette
+        if self._memory is None or self._memory.shape != wd.mat.shape:
+            self._memory = np.full(wd.mat.shape, pal.outside_code, np.uint16)
+        self._remembered = seen
+        if seen.shape != wd.mat.shape:  # not this world's (a new depth): nothing to remember
+            return
+        rows = np.flatnonzero(seen.any(axis=1))
+        if not len(rows):
+            return
+        cols = np.flatnonzero(seen.any(axis=0))
+        x0, x1, y0, y1 = int(cols[0]), int(cols[-1]) + 1, int(rows[0]), int(rows[-1]) + 1
+
+        def no_player(cells, bx, by):
+            mat = cells[LAYER_INDEX["mat"], 3:]
+            mat[mat == M.PLAYER] = M.AIR
+
+        codes = self.world_codes(x0, y0, x1, y1, cells_hook=no_player)
+        for (tx, ty) in self.treasure:
+            if x0 <= tx < x1 and y0 <= ty < y1 and not M.SOLID[wd.mat[ty, tx]]:
+                codes[ty - y0, tx - x0] = self.treasure_code
+        vis = seen[y0:y1, x0:x1]
+        self._memory[y0:y1, x0:x1][vis] = codes[vis]
 
     def _sight_box(self):
         """World (x0, y0, x1, y1) around the cells in sight (None: all in sight), computed once

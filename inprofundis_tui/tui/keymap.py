@@ -101,8 +101,8 @@ KEYS: tuple[KeySpec, ...] = (
     # --- the game
     _game("left", "left,h", "move('left')", "Walk / swim left (climbs a step, digs dirt)"),
     _game("right", "right,l", "move('right')", "Walk / swim right (climbs a step, digs dirt)"),
-    _game("up", "up,k", "move('up')", "Swim up, or dig the ceiling"),
-    _game("down", "down,j", "move('down')", "Swim down, or dig the floor"),
+    _game("up", "up,k", "move('up')", "Climb / swim up, or dig the ceiling"),
+    _game("down", "down,j", "move('down')", "Climb / swim down, or dig the floor"),
     _game("dig_left", "shift+left,H", "move('dig_left')", "Dig left (never climbs)"),
     _game("dig_right", "shift+right,L", "move('dig_right')", "Dig right (never climbs)"),
     _game("dig_up", "shift+up,K", "move('dig_up')", "Dig up"),
@@ -111,6 +111,7 @@ KEYS: tuple[KeySpec, ...] = (
     _game("rest", "Z", "move('rest')", "Rest until something happens"),
     _game("descend", "greater_than_sign", "descend", "On the exit: go deeper; elsewhere: travel to the exit"),
     _game("explore", "x", "explore", "Auto-explore (treasure first; stops at any new danger)"),
+    _game("confirm", "exclamation_mark", "confirm", "Confirm a deadly step (or its key again)"),
     _game("look", "semicolon", "look", "Examine: move a cursor to see what is there"),
     _game("look.leave", "escape", "leave", "Leave examine mode / cancel a question"),
     _game("messages", "M", "messages", "Message archive (scrollable)"),

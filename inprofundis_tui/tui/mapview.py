@@ -183,23 +183,37 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         x0, x1 = max(ox, 0), min(ox + vw, W)
         y0, y1 = max(oy, 0), min(oy + vh, H)
         if x1 > x0 and y1 > y0:
-            ey0 = max(0, y0 - 3)
-            with self.runner.lock:
-                # the drawn layers of the view (plus three rows above, for the depth colours)
-                cells = wd.cells[: P.DRAWN_LAYERS, ey0:y1, x0:x1].copy()
-            if y0 - ey0 < 3:  # rows above the world hold nothing
-                pad = np.zeros((cells.shape[0], 3 - (y0 - ey0), x1 - x0), np.uint8)
-                cells = np.concatenate([pad, cells], axis=1)
-            codes = P.cell_codes(pal, cells, self._texture(x0, y0, x1 - x0, y1 - y0))
-            for pos, code in ((wd.start, pal.start_code), (wd.exit, pal.exit_code)):
-                if pos is not None:
-                    px, py = pos
-                    # a marker shows over air or gas (not over liquid, fire, moss, solids)
-                    if x0 <= px < x1 and y0 <= py < y1 and pal.marker_ok[codes[py - y0, px - x0]]:
-                        codes[py - y0, px - x0] = code
-            canvas[y0 - oy : y1 - oy, x0 - ox : x1 - ox] = codes
+            canvas[y0 - oy : y1 - oy, x0 - ox : x1 - ox] = self.world_codes(
+                x0, y0, x1, y1, self._texture(x0, y0, x1 - x0, y1 - y0))
         self._overlay(canvas, ox, oy)
         return canvas
+
+    def world_codes(self, x0: int, y0: int, x1: int, y1: int, tex: np.ndarray | None = None,
+                    cells_hook=None) -> np.ndarray:
+        """Normal-layer codes of the world box [x0, x1) x [y0, y1) (inside the world), markers
+        included.  ``tex``: its texture variants (computed when None); ``cells_hook(cells,
+        x0, y0)`` may edit the copied cells (three padding rows on top) before they are drawn."""
+        pal = self.palette
+        wd = self.world
+        ey0 = max(0, y0 - 3)
+        with self.runner.lock:
+            # the drawn layers of the box (plus three rows above, for the depth colours)
+            cells = wd.cells[: P.DRAWN_LAYERS, ey0:y1, x0:x1].copy()
+        if y0 - ey0 < 3:  # rows above the world hold nothing
+            pad = np.zeros((cells.shape[0], 3 - (y0 - ey0), x1 - x0), np.uint8)
+            cells = np.concatenate([pad, cells], axis=1)
+        if cells_hook is not None:
+            cells_hook(cells, x0, y0)
+        if tex is None:
+            tex = P.texture_variants(x0, y0, x1 - x0, y1 - y0)
+        codes = P.cell_codes(pal, cells, tex)
+        for pos, code in ((wd.start, pal.start_code), (wd.exit, pal.exit_code)):
+            if pos is not None:
+                px, py = pos
+                # a marker shows over air or gas (not over liquid, fire, moss, solids)
+                if x0 <= px < x1 and y0 <= py < y1 and pal.marker_ok[codes[py - y0, px - x0]]:
+                    codes[py - y0, px - x0] = code
+        return codes
 
     def _overlay(self, canvas: np.ndarray, ox: int, oy: int) -> None:
         pal = self.palette

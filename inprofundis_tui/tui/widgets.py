@@ -7,6 +7,7 @@ Each one only calls ``update`` when its text really changed: an unchanged panel 
 from __future__ import annotations
 
 import numpy as np
+from rich.style import Style
 from rich.text import Text
 from textual.widgets import Static
 
@@ -163,9 +164,10 @@ def ledger_text(units, ledger, reactions) -> str:
     return "\n".join(lines) if lines else "no fluid"
 
 
-def legend_text(pal: P.Palette) -> Text:
+def legend_text(pal: P.Palette, game: bool = False) -> Text:
     """Glyph legend generated from the palette and the tables (every material and fluid, so
-    it always matches the glyph set)."""
+    it always matches the glyph set).  ``game``: the game's legend (its treasure, and no start
+    marker: the explorer's ``@`` is the player)."""
     t = Text()
 
     def add(code: int, label: str) -> None:
@@ -185,7 +187,13 @@ def legend_text(pal: P.Palette) -> Text:
             add(int(pal.liquid_code[k, M.CAPACITY - 1, P.DEPTH_BUCKETS - 1]), "deep water")
     for k, f in enumerate(M.GASES):
         add(int(pal.gas_code[k, M.CAPACITY - 1]), M.FLUID_NAMES[f])
-    add(pal.start_code, "start")
+    if game:
+        from inprofundis_tui.tui.gamemap import TREASURE_COLOR, TREASURE_GLYPH
+
+        t.append(TREASURE_GLYPH, Style(color=TREASURE_COLOR, bold=True))
+        t.append(" treasure\n")
+    else:
+        add(pal.start_code, "start")
     add(pal.exit_code, "exit")
     t.rstrip()
     return t

@@ -53,9 +53,12 @@ def direction(dx: int, dy: int, ascii_only: bool) -> str:
 class GameScreen(Screen):
     BINDINGS = keymap.bindings("game")
 
-    def __init__(self, game, record_path: str | None = None) -> None:
+    def __init__(self, game, record_path: str | None = None, from_save: bool = False) -> None:
         super().__init__()
         self.game = game
+        #: the game was continued from the save: when it ends, the save is played out and
+        #: removed (a new game leaves the save of another game alone)
+        self.from_save = from_save
         self.recorder = Recorder(game)
         self.record_path = record_path
         self.host = GameHost(game.world)
@@ -270,6 +273,11 @@ class GameScreen(Screen):
         if g.over:
             self.game_over()
 
+    def action_confirm(self) -> None:
+        """``!``: take the deadly step the status line asks about (as its key again would)."""
+        if self.pending is not None and self.map.mode != "look":
+            self.action_move(self.pending)
+
     def _auto(self, run) -> None:
         """Travel or explore: plain actions through the recorder, then one redraw."""
         g = self.game
@@ -296,12 +304,14 @@ class GameScreen(Screen):
             g.say("You have not found the exit yet (x explores).")
             self.redraw()
             return
-        self._auto(lambda: travel.travel_to(g, g.exit, self.known, self.recorder.act))
+        self._auto(lambda: travel.travel_to(g, g.exit, self.known, self.recorder.act,
+                                            seen=self.map.remember))
 
     def action_explore(self) -> None:
         from inprofundis_tui.game import travel
 
-        self._auto(lambda: travel.explore(self.game, self.known, self.recorder.act))
+        self._auto(lambda: travel.explore(self.game, self.known, self.recorder.act,
+                                          seen=self.map.remember))
 
     def action_look(self) -> None:
         m = self.map
@@ -378,10 +388,11 @@ class GameScreen(Screen):
             where = "DATA/morgue/" if self.app.options.deterministic else str(self.morgue_path)
         except (OSError, sqlite3.Error) as e:  # never lose the end screen over a file
             where = f"(not written: {e})"
-        try:
-            userdata.save_path().unlink()
-        except OSError:
-            pass
+        if self.from_save:
+            try:
+                userdata.save_path().unlink()
+            except OSError:
+                pass
         self.write_recording()
         from inprofundis_tui.tui.screens.gamedialogs import DeathScreen
 

@@ -70,7 +70,7 @@ class HelpScreen(ModalScreen[None]):
                 yield Markdown(help_markdown(app.effective_keys, ascii_only, GAME_GROUPS),
                                id="help-md")
             yield Static("Glyphs", classes="help-head")
-            yield Static(legend_text(pal), id="help-legend")
+            yield Static(legend_text(pal, game=self.game), id="help-legend")
             if not self.game:
                 yield Markdown(help_markdown(app.effective_keys, ascii_only), id="help-md")
 

@@ -1,0 +1,111 @@
+"""What a new player ran into (QA of the game screen): each test is one problem found."""
+
+import pytest
+
+from inprofundis_tui.game import userdata
+from inprofundis_tui.tui.keymap import KEYS
+
+from .gamehelpers import game_app, wait_game
+from .helpers import screen_text
+
+
+@pytest.fixture(autouse=True)
+def data_home(tmp_path, monkeypatch):
+    monkeypatch.setenv("XDG_DATA_HOME", str(tmp_path / "data"))
+    return tmp_path / "data" / "inprofundis"
+
+
+def map_glyphs(gs) -> list[str]:
+    m = gs.map
+    pal = m.palette
+    return ["".join(pal.glyph_of(int(c)) for c in row) for row in m.compose_codes()]
+
+
+async def test_explore_remembers_the_way_as_it_was_seen():
+    """Cells out of sight are drawn as they were seen.  Explore (and travel) walk many steps
+    and redraw once: the explorer stood in the start cell at the last redraw, and the corridor's
+    treasure lay there, but explore took it on the way.  One @ on the map, never a ghost
+    where it stood, and no treasure drawn where it was picked up."""
+    app = game_app("corridor")
+    async with app.run_test(size=(80, 24)) as pilot:
+        gs = await wait_game(pilot)
+        assert sum(r.count("@") for r in map_glyphs(gs)) == 1
+        await pilot.press("x")  # explore: many steps, one redraw at the end
+        g = gs.game
+        assert g.turn > 12 and not gs.map.in_sight[1, 1]  # the start is out of sight now
+        rows = map_glyphs(gs)
+        assert sum(r.count("@") for r in rows) == 1, "\n".join(rows)
+        assert g.score > 0 and not g.treasure  # the corridor's treasure was taken
+        assert not any("$" in r for r in rows), "\n".join(rows)
+
+
+async def test_ending_a_new_game_leaves_the_saved_game_alone(data_home):
+    """A save belongs to the game it saved.  Starting a new game and ending it (quit without
+    saving, or dying) used to delete the save of the other game; continuing the saved game
+    and ending it removes that save (it has been played out)."""
+    from inprofundis_tui.core.levelfile import read_level
+    from inprofundis_tui.game.explorer import Game
+    from inprofundis_tui.game.saves import write_save
+
+    from .gamehelpers import GAME_LEVELS
+    from .helpers import title_app
+
+    other = Game(7, world=read_level(GAME_LEVELS / "walk.txt"), name="the saved one")
+    other.act("right")
+    path = userdata.save_path()
+    write_save(other, path)
+    before = path.read_bytes()
+    app = game_app("walk")
+    async with app.run_test(size=(80, 24)) as pilot:
+        await wait_game(pilot)
+        await pilot.press("l", "q")
+        await pilot.pause()
+        await pilot.press("a")  # quit without saving: this game ends and is scored
+        await pilot.pause()
+        assert type(app.screen).__name__ == "DeathScreen"
+    assert path.exists() and path.read_bytes() == before
+    app = title_app()
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.pause()
+        await pilot.press("c")  # continue the saved game, then end it
+        gs = await wait_game(pilot)
+        assert gs.game.seed == 7 and gs.game.turn == 1
+        await pilot.press("q")
+        await pilot.pause()
+        await pilot.press("a")
+        await pilot.pause()
+        assert type(app.screen).__name__ == "DeathScreen"
+    assert not path.exists()
+
+
+async def test_bang_confirms_a_deadly_step_as_the_question_says():
+    """The question says '(same key again, or ! to confirm)': ! had no binding and did
+    nothing.  It confirms, is in the help with its binding id, and alone it does nothing."""
+    app = game_app("lava")
+    async with app.run_test(size=(80, 24)) as pilot:
+        gs = await wait_game(pilot)
+        g = gs.game
+        await pilot.press("exclamation_mark")  # nothing asked: nothing happens
+        assert g.turn == 0 and g.alive
+        await pilot.press("l", "l")
+        assert "! to confirm" in screen_text(app)
+        assert g.alive and g.player.pos == (2, 1)
+        await pilot.press("exclamation_mark")
+        await pilot.pause()
+        assert g.outcome == "dead: burned" and g.inputs[-1] == "right!"
+    from inprofundis_tui.tui.screens.help import GAME_GROUPS, help_markdown
+
+    assert "`game.confirm`" in help_markdown({k.id: k.keys for k in KEYS}, False, GAME_GROUPS)
+
+
+async def test_the_game_help_names_the_treasure_glyph():
+    """The help's glyph legend is the sandbox's: it had no $ (the treasure the game is
+    scored by) and listed a start marker the game never draws."""
+    app = game_app("walk")
+    async with app.run_test(size=(80, 24)) as pilot:
+        await wait_game(pilot)
+        await pilot.press("question_mark")
+        await pilot.pause()
+        legend = str(app.screen.query_one("#help-legend").content)
+        assert "$ treasure" in legend and "@ player" in legend and "> exit" in legend
+        assert "start" not in legend
