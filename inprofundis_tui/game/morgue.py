@@ -92,6 +92,6 @@ def finish(game, environ=None) -> tuple[Path, object]:
     from inprofundis_tui.game import userdata
     from inprofundis_tui.game.scores import add_score
 
-    row = add_score(userdata.scores_path(environ), game)
-    path = write_morgue(userdata.morgue_dir(environ), game)
+    path = write_morgue(userdata.morgue_dir(environ), game)  # first: a damaged database
+    row = add_score(userdata.scores_path(environ), game)  # must not cost the morgue file
     return path, row

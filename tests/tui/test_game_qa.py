@@ -109,3 +109,24 @@ async def test_the_game_help_names_the_treasure_glyph():
         legend = str(app.screen.query_one("#help-legend").content)
         assert "$ treasure" in legend and "@ player" in legend and "> exit" in legend
         assert "start" not in legend
+
+
+async def test_a_damaged_scores_file_still_gets_the_morgue_and_is_kept(data_home):
+    """The score row was written first: a scores.sqlite3 that is not a database made the
+    morgue file go unwritten too.  The morgue is written, the damaged file is left as it was,
+    and the death screen says the score was not recorded."""
+    data_home.mkdir(parents=True)
+    scores = userdata.scores_path()
+    scores.write_bytes(b"not a database, but the user's file\n" * 50)
+    before = scores.read_bytes()
+    app = game_app("lava")
+    async with app.run_test(size=(80, 24)) as pilot:
+        gs = await wait_game(pilot)
+        await pilot.press("l", "l", "l")
+        await pilot.pause()
+        assert gs.game.outcome == "dead: burned"
+        assert type(app.screen).__name__ == "DeathScreen"
+        text = screen_text(app)
+        assert "score not recorded" in text and "Traceback" not in text
+    assert len(list((data_home / "morgue").glob("morgue-*.txt"))) == 1
+    assert scores.read_bytes() == before

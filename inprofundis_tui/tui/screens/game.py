@@ -378,16 +378,22 @@ class GameScreen(Screen):
         if self.finished:
             return
         self.finished = True
-        from inprofundis_tui.game.morgue import finish, morgue_text
+        from inprofundis_tui.game.morgue import morgue_text, write_morgue
+        from inprofundis_tui.game.scores import add_score
 
         g = self.game
-        where = ""
+        # The morgue file, then the score row: neither failing (a full disk, a damaged
+        # scores.sqlite3, which is left as it is) keeps the other or the end screen from us.
         try:
-            self.morgue_path, _row = finish(g)
+            self.morgue_path = write_morgue(userdata.morgue_dir(), g)
             # Deterministic mode (tests, snapshots): no temporary path or time stamp on screen.
             where = "DATA/morgue/" if self.app.options.deterministic else str(self.morgue_path)
-        except (OSError, sqlite3.Error) as e:  # never lose the end screen over a file
-            where = f"(not written: {e})"
+        except OSError as e:
+            where = f"(not written: {e.strerror or e})"
+        try:
+            add_score(userdata.scores_path(), g)
+        except (OSError, sqlite3.Error) as e:
+            where += f"\nscore not recorded: {userdata.scores_path().name}: {e}"
         if self.from_save:
             try:
                 userdata.save_path().unlink()
