@@ -9,10 +9,14 @@ folder, fsync, rename): a save killed mid-write leaves the previous save as it w
 
 from __future__ import annotations
 
+import base64
+import binascii
 import hashlib
 import io
 import json
 import zipfile
+
+import numpy as np
 
 from inprofundis_tui import __version__
 from inprofundis_tui.core.levelfile import LevelError, atomic_write_bytes
@@ -29,8 +33,10 @@ class SaveError(ValueError):
     """A save that cannot be loaded; ``str()`` is one line."""
 
 
-def game_state(game: Game) -> dict:
-    return {
+def game_state(game: Game, known=None) -> dict:
+    """The state as JSON; ``known`` (bool (H, W), the cells the explorer has seen on this
+    depth: travel's map and the screen's memory) is kept too when given."""
+    out = {
         "seed": game.seed, "size": list(game.size), "depth": game.depth, "turn": game.turn,
         "score": game.score, "outcome": game.outcome, "win_depth": game.win_depth,
         "rules": game.rules, "name": game.name, "level_text": game.level_text,
@@ -41,10 +47,25 @@ def game_state(game: Game) -> dict:
         "messages": game.log.to_json(), "inputs": list(game.inputs),
         "hash": game.state_hash(),
     }
+    if known is not None and known.shape == game.world.mat.shape:
+        out["known"] = base64.b64encode(np.packbits(known.astype(bool)).tobytes()).decode("ascii")
+    return out
 
 
-def save_bytes(game: Game) -> bytes:
-    state = json.dumps(game_state(game), sort_keys=True).encode("utf-8")
+def known_of(state: dict, world):
+    """The saved ``known`` cells (None in a save without them)."""
+    text = state.get("known")
+    if text is None:
+        return None
+    bits = np.frombuffer(base64.b64decode(str(text), validate=True), np.uint8)
+    n = world.height * world.width
+    if len(bits) != (n + 7) // 8:
+        raise ValueError("known cells of another size than the world")
+    return np.unpackbits(bits, count=n).astype(bool).reshape(world.height, world.width)
+
+
+def save_bytes(game: Game, known=None) -> bytes:
+    state = json.dumps(game_state(game, known), sort_keys=True).encode("utf-8")
     world = npz_bytes(game.world)
     header = {
         "format": FORMAT, "version": VERSION, "game_version": __version__,
@@ -60,12 +81,12 @@ def save_bytes(game: Game) -> bytes:
     return buf.getvalue()
 
 
-def write_save(game: Game, path) -> None:
+def write_save(game: Game, path, known=None) -> None:
     """Save atomically (OSError on failure; any previous save is left untouched)."""
     from pathlib import Path
 
     Path(path).parent.mkdir(parents=True, exist_ok=True)
-    atomic_write_bytes(path, save_bytes(game))
+    atomic_write_bytes(path, save_bytes(game, known))
 
 
 def read_save(path, engine: str = "numba") -> Game:
@@ -98,7 +119,7 @@ def read_save(path, engine: str = "numba") -> Game:
         state = json.loads(members["state.json"])
         world = _world_from(members["world.npz"], path)
         return restore(state, world, engine)
-    except (KeyError, TypeError, ValueError) as e:
+    except (KeyError, TypeError, ValueError, binascii.Error) as e:
         if isinstance(e, SaveError):
             raise
         raise SaveError(f"{path}: damaged save ({type(e).__name__}: {e})") from None
@@ -147,4 +168,5 @@ def restore(state: dict, world, engine: str = "numba") -> Game:
     g.sim = Simulator(world, rules=g.rules or DEFAULT_RULES, engine=engine)
     if g.state_hash() != state["hash"]:
         raise SaveError("the restored game's hash differs from the saved one")
+    g.known = known_of(state, world)  # not part of the game's state (nor of its hash)
     return g

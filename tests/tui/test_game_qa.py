@@ -130,3 +130,34 @@ async def test_a_damaged_scores_file_still_gets_the_morgue_and_is_kept(data_home
         assert "score not recorded" in text and "Traceback" not in text
     assert len(list((data_home / "morgue").glob("morgue-*.txt"))) == 1
     assert scores.read_bytes() == before
+
+
+async def test_continue_remembers_what_was_seen(data_home):
+    """What the explorer had seen (travel's map and the dimmed cells) was the screen's only:
+    after save and continue the map was blank beyond sight and > said the exit was not found
+    though it had been seen."""
+    from .helpers import title_app
+
+    app = game_app("walk")
+    async with app.run_test(size=(80, 24)) as pilot:
+        gs = await wait_game(pilot)
+        await pilot.press(*["l"] * 5)  # onto the dirt step: the exit comes into sight
+        assert gs.known[2, 8]
+        await pilot.press("h", "h", "h")  # back behind the step: the exit is out of sight
+        assert not gs.map.in_sight[2, 8] and gs.known[2, 8]
+        before = map_glyphs(gs)
+        known = gs.known.copy()
+        await pilot.press("q")
+        await pilot.pause()
+        await pilot.press("s")
+        await pilot.pause()
+    app = title_app()
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.pause()
+        await pilot.press("c")
+        gs = await wait_game(pilot)
+        assert (gs.known == known).all()
+        assert map_glyphs(gs) == before
+        turn = gs.game.turn
+        await pilot.press("greater_than_sign")  # travel to the exit it has seen
+        assert gs.game.player.pos == gs.game.exit and gs.game.turn > turn

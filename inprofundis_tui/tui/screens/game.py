@@ -69,8 +69,9 @@ class GameScreen(Screen):
         self.turn_ms: list[float] = []  # action + redraw, for the benchmark
         self._turn_before = 0  # the turn the last action started on (its messages are bold)
         self._drawn = False  # the first frame's redraw has run
-        self.known = None  # bool (H, W): cells seen on this depth (travel and explore use it)
-        self._known_depth = 0
+        #: bool (H, W): cells seen on this depth (travel and explore use it; a save keeps it)
+        self.known = getattr(game, "known", None)
+        self._known_depth = game.depth if self.known is not None else 0
         self.repeats = RepeatFilter()  # held keys never queue up (tui/keyrepeat.py)
         #: (pressed, handled, ran a turn) per turn key, when a benchmark asks (a list)
         self.key_trace: list | None = None
@@ -142,6 +143,8 @@ class GameScreen(Screen):
         if self._drawn:
             return
         self._drawn = True
+        if self.known is not None:  # a continued game: what was seen, as it is now
+            self.map.remember(self.known)
         self.redraw()
         from inprofundis_tui.tui.app import startup_done
 
@@ -360,7 +363,7 @@ class GameScreen(Screen):
 
         path = userdata.save_path()
         try:
-            write_save(self.game, path)
+            write_save(self.game, path, known=self.known)
         except OSError as e:
             return f"cannot save to {path}: {e.strerror or e} (nothing was changed)"
         return None
