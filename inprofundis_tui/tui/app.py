@@ -353,6 +353,7 @@ class InProfundisApp(App, inherit_bindings=False):
 
     def get_system_commands(self, screen):
         from inprofundis_tui.tui.screens.cave import CaveScreen
+        from inprofundis_tui.tui.screens.game import GameScreen
 
         yield SystemCommand("Help", "Every key and the glyph legend", self.action_help)
         yield SystemCommand("Switch glyphs", "unicode <-> ascii", self.action_toggle_glyphs)
@@ -360,6 +361,13 @@ class InProfundisApp(App, inherit_bindings=False):
             for title, help_text, action in CAVE_COMMANDS:
                 yield SystemCommand(title, help_text,
                                     lambda a=action, s=screen: self.call_next(s.run_action, a))
+        elif isinstance(screen, GameScreen):
+            # Leaving a game goes through its quit dialog (save, or end it and be scored):
+            # "New cave" and a plain exit would drop the game, neither saved nor scored.
+            if not screen.finished:
+                yield SystemCommand("Quit", "Quit the game (offers to save)",
+                                    screen.action_quit_game)
+                return
         else:
             yield SystemCommand("New cave", "Generate a cave from a random seed",
                                 lambda: self.open_generated(secrets.randbelow(1_000_000)))

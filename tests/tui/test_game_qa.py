@@ -161,3 +161,34 @@ async def test_continue_remembers_what_was_seen(data_home):
         turn = gs.game.turn
         await pilot.press("greater_than_sign")  # travel to the exit it has seen
         assert gs.game.player.pos == gs.game.exit and gs.game.turn > turn
+
+
+def test_the_game_help_lists_only_keys_that_work_in_the_game():
+    """The game's help showed the sandbox's T (back to the title: nothing in the game), its
+    save dialog's esc, and q twice (the app's 'Quit (restores the terminal)' under the game's
+    'Quit (offers to save)', which is what q does)."""
+    from inprofundis_tui.tui.keymap import effective_keys
+    from inprofundis_tui.tui.screens.help import GAME_GROUPS, help_markdown
+
+    md = help_markdown(effective_keys({}), False, GAME_GROUPS)
+    assert "`game.quit`" in md and "`quit.now`" in md and "`glyphs`" in md
+    assert "`title`" not in md and "`save.cancel`" not in md and "`quit`" not in md
+    remapped = help_markdown(effective_keys({"game.quit": "Q"}), False, GAME_GROUPS)
+    assert "`quit`" in remapped  # q is the app's quit again when the game's is remapped
+
+
+async def test_the_command_palette_in_a_game_quits_through_the_quit_dialog():
+    """ctrl+p offered 'New cave' and 'Quit and restore the terminal' in the game: either
+    dropped the game on the spot, neither saved nor scored."""
+    app = game_app("walk")
+    async with app.run_test(size=(80, 24)) as pilot:
+        gs = await wait_game(pilot)
+        await pilot.press("l")
+        commands = {c.title: c for c in app.get_system_commands(gs)}
+        assert "New cave" not in commands
+        commands["Quit"].callback()
+        await pilot.pause()
+        assert type(app.screen).__name__ == "QuitGameScreen" and app.is_running
+        await pilot.press("escape")
+        await pilot.pause()
+        assert app.screen is gs and gs.game.turn == 1

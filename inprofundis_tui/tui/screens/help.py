@@ -17,6 +17,8 @@ from inprofundis_tui.tui.widgets import legend_text
 
 #: The groups of keys the game's help shows, in this order (the sandbox's are left out).
 GAME_GROUPS = ("Game", "General", "Dialogs")
+#: The scopes whose keys work around the game (the sandbox's ``T`` and save dialog do not).
+GAME_SCOPES = ("app", "game", "help", "quitgame", "death", "list")
 GAME_PROSE = """# The game
 
 You are `@`, deep in a living cave: the water, sand, fire and gas around you move by the
@@ -35,11 +37,18 @@ def help_markdown(effective: dict[str, str], ascii_only: bool, only=None) -> str
     just these groups, in this order, then the game's prose)."""
     out = ["# Keys", ""]
     groups: dict[str, list] = {}
+    shadowed: set[str] = set()  # the game's keys: an app key among them does the game's thing
     if only is not None:
         groups = {g: [] for g in only}
+        for k in keymap.KEYS:
+            if k.scope == "game":
+                shadowed.update(effective[k.id].split(","))
     for k in keymap.KEYS:
-        if only is not None and k.group not in groups:
-            continue
+        if only is not None:
+            if k.group not in groups or k.scope not in GAME_SCOPES:
+                continue
+            if k.scope == "app" and set(effective[k.id].split(",")) <= shadowed:
+                continue
         groups.setdefault(k.group, []).append(k)
     for group, specs in groups.items():
         out += [f"## {group}", "", "| Keys | Does | Binding id |", "|---|---|---|"]
