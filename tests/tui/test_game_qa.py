@@ -60,6 +60,7 @@ async def test_ending_a_new_game_leaves_the_saved_game_alone(data_home):
         await wait_game(pilot)
         await pilot.press("l", "q")
         await pilot.pause()
+        assert "replaces the other saved game" in screen_text(app)  # s would replace it
         await pilot.press("a")  # quit without saving: this game ends and is scored
         await pilot.pause()
         assert type(app.screen).__name__ == "DeathScreen"
@@ -72,6 +73,7 @@ async def test_ending_a_new_game_leaves_the_saved_game_alone(data_home):
         assert gs.game.seed == 7 and gs.game.turn == 1
         await pilot.press("q")
         await pilot.pause()
+        assert "continue later" in screen_text(app)  # its own save: nothing else replaced
         await pilot.press("a")
         await pilot.pause()
         assert type(app.screen).__name__ == "DeathScreen"

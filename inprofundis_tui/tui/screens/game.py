@@ -355,7 +355,8 @@ class GameScreen(Screen):
                 self.recorder.act("quit")
                 self.game_over()
 
-        self.app.push_screen(QuitGameScreen(), done)
+        replaces = not self.from_save and userdata.save_path().exists()
+        self.app.push_screen(QuitGameScreen(replaces), done)
 
     # ------------------------------------------------------------ ends
     def save_game(self) -> str | None:

@@ -19,11 +19,18 @@ def _key(screen, kid: str) -> str:
 class QuitGameScreen(ModalScreen[str | None]):
     BINDINGS = keymap.bindings("quitgame")
 
+    def __init__(self, replaces: bool = False) -> None:
+        super().__init__()
+        #: another game's save is there: saving this one replaces it (there is one save)
+        self.replaces = replaces
+
     def compose(self) -> ComposeResult:
+        later = ("replaces the other saved game" if self.replaces
+                 else "continue later from the title screen")
         with Vertical(id="quit-box", classes="dialog"):
             yield Static("Quit the game?", classes="dialog-title")
-            yield Static(f"{_key(self, 'quitgame.save')}  save and quit (continue later from the "
-                         f"title screen)\n{_key(self, 'quitgame.abandon')}  quit without saving "
+            yield Static(f"{_key(self, 'quitgame.save')}  save and quit ({later})"
+                         f"\n{_key(self, 'quitgame.abandon')}  quit without saving "
                          f"(the game ends and is scored)\n{_key(self, 'quitgame.cancel')}  back "
                          "to the game")
 
