@@ -194,3 +194,17 @@ async def test_the_command_palette_in_a_game_quits_through_the_quit_dialog():
         await pilot.press("escape")
         await pilot.pause()
         assert app.screen is gs and gs.game.turn == 1
+
+
+async def test_a_narrow_terminal_still_shows_health_breath_and_effects():
+    """Below 72 columns the panel folds away and the status line is all there is; it began
+    with depth, turn, score and seed, so at 40-62 columns hp and breath were cut off (and
+    burning or wet were never shown).  Narrow, they come first."""
+    app = game_app("pond")
+    async with app.run_test(size=(44, 14)) as pilot:
+        gs = await wait_game(pilot)
+        assert gs.has_class("-narrow")
+        await pilot.press("l", "j")  # into the water: wet
+        last = screen_text(app).splitlines()[-1]
+        p = gs.game.player
+        assert f"hp {p.hp}/20  breath {p.breath}/12" in last and "wet" in last, last

@@ -190,6 +190,12 @@ class GameScreen(Screen):
         help_key = keymap.display_keys(self.app.effective_keys["help"], ascii_only).split()[0]
         if self.question:  # a question takes the whole line (it must be read)
             status = Text(self.question, "bold reverse")
+        elif self.has_class("-narrow") or self.has_class("-tiny"):
+            # No panel: what keeps the explorer alive first (the line is cut at the right).
+            effects = "".join(f"  {k} {v}" for k, v in sorted(p.effects.items()))
+            status = Text(f"hp {p.hp}/{MAX_HP}  breath {p.breath}/{MAX_BREATH}{effects}  "
+                          f"depth {g.depth}  turn {g.turn}  score {g.score}  seed {g.seed}  ")
+            status.append(f"{help_key} help", "dim")
         else:
             status = Text(f"depth {g.depth}  turn {g.turn}  score {g.score}  seed {g.seed}  "
                           f"hp {p.hp}/{MAX_HP}  breath {p.breath}/{MAX_BREATH}  ")
