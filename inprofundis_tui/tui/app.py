@@ -337,6 +337,9 @@ class InProfundisApp(App, inherit_bindings=False):
 
                 screen.query_one("#legend", Quiet).show(legend_text(screen.map.palette))
                 screen.after_change()
+            elif hasattr(screen, "refresh_info"):  # the game: its map (no clock redraws
+                screen.map.sync()  # it) and its panel's bars and arrows
+                screen.refresh_info(screen.map.in_sight)
         self.notify(f"glyphs: {self.glyphs}", timeout=2)
 
     def action_command_palette(self) -> None:

@@ -208,3 +208,21 @@ async def test_a_narrow_terminal_still_shows_health_breath_and_effects():
         last = screen_text(app).splitlines()[-1]
         p = gs.game.player
         assert f"hp {p.hp}/20  breath {p.breath}/12" in last and "wet" in last, last
+
+
+async def test_switching_glyphs_redraws_the_game_panel():
+    """g rebuilt the map's palette, but the map (only the cosmetics' timer redraws it between
+    turns: never with --no-cosmetics) and the panel's bars and arrows stayed unicode until the
+    next turn."""
+    from inprofundis_tui.tui import palette as P
+
+    app = game_app("walk")
+    async with app.run_test(size=(80, 24)) as pilot:
+        gs = await wait_game(pilot)
+        assert P.contains_block_elements(str(gs.query_one("#g-stats").content))
+        await pilot.press("g")
+        await pilot.pause()
+        text = screen_text(app)
+        assert "##########" in text  # the map is ascii
+        stats = str(gs.query_one("#g-stats").content)  # (the toast saying so has a block border)
+        assert "HP     ########## 20" in stats and not P.contains_block_elements(stats), stats
