@@ -226,3 +226,16 @@ async def test_switching_glyphs_redraws_the_game_panel():
         assert "##########" in text  # the map is ascii
         stats = str(gs.query_one("#g-stats").content)  # (the toast saying so has a block border)
         assert "HP     ########## 20" in stats and not P.contains_block_elements(stats), stats
+
+
+async def test_the_quit_dialog_fits_a_small_terminal():
+    """The dialogs were 64 columns wide whatever the terminal: at 40x12 the quit dialog's
+    right side (its border, the end of each choice) was cut off."""
+    app = game_app("walk")
+    async with app.run_test(size=(40, 12)) as pilot:
+        await wait_game(pilot)
+        await pilot.press("q")
+        await pilot.pause()
+        text = screen_text(app)
+        assert "╮" in text and "╯" in text, text  # the whole box is on screen
+        assert "is scored" in " ".join(text.split()) and "back to the game" in text, text
