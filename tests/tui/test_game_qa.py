@@ -239,3 +239,30 @@ async def test_the_quit_dialog_fits_a_small_terminal():
         text = screen_text(app)
         assert "╮" in text and "╯" in text, text  # the whole box is on screen
         assert "is scored" in " ".join(text.split()) and "back to the game" in text, text
+
+
+async def test_a_high_score_is_one_line():
+    """A score row (60 columns with its date and time) was wider than the 58 columns inside
+    the dialog: every row's time wrapped onto a line of its own."""
+    from inprofundis_tui.core.levelfile import read_level
+    from inprofundis_tui.game.explorer import Game
+    from inprofundis_tui.game.scores import add_score
+
+    from .gamehelpers import GAME_LEVELS
+    from .helpers import title_app
+
+    g = Game(123456, world=read_level(GAME_LEVELS / "walk.txt"), name="walk")
+    g.act("right")
+    g.outcome = "quit"
+    add_score(userdata.scores_path(), g, date="2026-01-03 03:04:05")
+    for size in ((80, 24), (50, 16)):
+        app = title_app()
+        async with app.run_test(size=size) as pilot:
+            await pilot.pause()
+            await pilot.press("S")
+            await pilot.pause()
+            rows = [r for r in screen_text(app).splitlines() if "quit" in r and "123456" in r]
+            assert len(rows) == 1, screen_text(app)
+            if size == (80, 24):
+                assert "2026-01-03 03:04" in rows[0]
+            assert "03:04" not in screen_text(app).replace(rows[0], "")  # never wrapped

@@ -86,13 +86,14 @@ class ListScreen(ModalScreen[None]):
 
     BINDINGS = keymap.bindings("list")
 
-    def __init__(self, title: str, lines: list[str]) -> None:
+    def __init__(self, title: str, lines: list[str], table: bool = False) -> None:
         super().__init__()
         self.list_title = title
         self.lines = lines
+        self.table = table  # rows of columns: wider, and a row is cut, never wrapped
 
     def compose(self) -> ComposeResult:
-        with Vertical(id="list-box", classes="dialog"):
+        with Vertical(id="list-box", classes="dialog -table" if self.table else "dialog"):
             yield Static(f"{self.list_title}  ({_key(self, 'list.close')} closes)",
                          classes="dialog-title")
             with VerticalScroll(id="list-scroll"):
@@ -120,4 +121,4 @@ def score_lines(rows) -> list[str]:
 
 
 def ScoresScreen(rows) -> ListScreen:  # noqa: N802 - a screen factory
-    return ListScreen("High scores", score_lines(rows))
+    return ListScreen("High scores", score_lines(rows), table=True)
