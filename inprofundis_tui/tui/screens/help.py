@@ -27,7 +27,7 @@ you can watch water rise. Walk into a one-cell step to climb it, into dirt, sand
 to dig it (rock never gives way). In deep water you swim up and down; with water over your
 head your breath runs out, and then you drown. Gas chokes, fire and lava burn, a long fall
 hurts, falling boulders and sand crush. Collect treasure (`$`) and take the exit (`>`) with
-`>`: each depth is a new cave, darker and more dangerous. Reach the bottom of the last depth
+`>`: each depth is a new cave, darker and more dangerous. Take the exit of the last depth
 to win. `q` offers to save; the title screen continues a saved game.
 """
 
