@@ -49,8 +49,9 @@ from inprofundis_tui.generation.movement import (  # noqa: F401 (re-exported)
     GAS_CHOKE, HEAD_WET, SAFE_FALL, SWIM_LEVEL, TICKS_PER_TURN)
 
 #: Version of the rules: a recording or save made by other rules is refused.
-RULES_VERSION = 3  # 2: climbing walls (up beside a solid cell, clinging until let go);
-#: 3: a fall that ends on a turn's last pull lands that turn (its count no longer carries over)
+RULES_VERSION = 4  # 2: climbing walls (up beside a solid cell, clinging until let go);
+#: 3: a fall that ends on a turn's last pull lands that turn (its count no longer carries over);
+#: 4: resting does not wait for "wet" to wear off (beside deep water it never does)
 # TICKS_PER_TURN, SWIM_LEVEL, HEAD_WET, GAS_CHOKE, SAFE_FALL: generation.movement (imported
 # above), shared with the walker that generation guarantees every cave's exit for and travel
 # plans with.
@@ -429,7 +430,11 @@ class Game:
 
     def _rest(self) -> None:
         p = self.player
-        needs = p.hp < MAX_HP or p.breath < MAX_BREATH or bool(p.effects)
+
+        def harmful() -> bool:  # effects to wait out ("wet" is renewed beside deep water)
+            return any(k != "wet" for k in p.effects)
+
+        needs = p.hp < MAX_HP or p.breath < MAX_BREATH or harmful()
         before = self.dangers()
         self.say("You rest.")
         for _ in range(REST_MAX if not needs else 10 * REST_MAX):
@@ -445,7 +450,7 @@ class Game:
             if p.hp < hp or p.breath < breath:
                 self.say("You stop resting: something is wrong.", danger=True)
                 return
-            if needs and p.hp >= MAX_HP and p.breath >= MAX_BREATH and not p.effects:
+            if needs and p.hp >= MAX_HP and p.breath >= MAX_BREATH and not harmful():
                 self.say("You feel rested.")
                 return
             before = now
