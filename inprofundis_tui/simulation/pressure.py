@@ -108,6 +108,12 @@ liquid sums unrolled, positions without division -- none changed its time (1.16-
 tick on the oil and lava cave): its cost is spread over every run (~6,500 water runs of ~2
 cells, 10-25 ns each per step), not in the cells a word trick could skip.
 
+Where a pass's time goes (``python tests/measure_pressure_steps.py``: copies of the pass cut
+short before each step, 22 Dec 12:35 UTC, machine shared), wet 4-5 cave, 0.569 ms a pass: bit
+rows and dirty masks 0.064, runs and unions 0.217, roots 0.022, sources and targets 0.188,
+moves 0.078; the water-only cave, 0.265 ms: 0.063, 0.138, 0.001, 0.051, 0.011.  Step 1's
+~10,000 runs and step 3's searches are the cost, ~20-40 ns a run, mostly unpredictable branches.
+
 Changed count: the pass logs each cell's state before its first write (``plog``) and after the
 pass; once the ordinary tick is done, ``changed_correction`` turns the ordinary kernel's count
 (which started from the post-pressure state) into the exact count from the tick's start.
@@ -121,8 +127,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from inprofundis_tui.simulation.hashjit import trailing_zeros
-from inprofundis_tui.simulation.jitconfig import kernel, rebind
+from inprofundis_tui.core.hashjit import trailing_zeros
+from inprofundis_tui.core.jitconfig import kernel, rebind
 
 CAP = 8
 SEG = 64  # must equal water.SEG (the sleep segment width)
@@ -132,6 +138,8 @@ LOW_BITS = 0x0101010101010101
 LOW7 = 0x00FFFFFFFFFFFFFF  # the low seven bytes of a word
 NO_TARGET = 1 << 40
 #: Units one move may carry at most (a cell's worth), and passes run every tick: the defaults.
+#: (A pass every 2nd-8th tick ran the wet cave 12-22% faster but let a waterfall's mound stand
+#: 17-24 units high, against 3: ``tests/measure_pressure_every.py``, docs/threads.md (d).)
 UNITS = 8
 EVERY = 1
 M32 = 0xFFFFFFFF  # a bit row's word holds 32 cells (non-negative int64: no sign, no wrap)
