@@ -458,7 +458,8 @@ class Game:
     def _descend(self) -> None:
         if self.player.pos != self.exit:
             self.inputs.pop()
-            self.say("There is no way down here: find the exit (>).")
+            self.say("This cave has no exit." if self.exit is None
+                     else "There is no way down here: find the exit (>).")
             return
         if self.depth >= self.win_depth:
             self.outcome = "won"

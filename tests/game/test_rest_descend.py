@@ -1,4 +1,5 @@
-"""Resting (Z) beside deep water: being wet is not something to recover from."""
+"""Resting (Z) beside deep water (being wet is not something to recover from), and what > says
+in a cave without an exit."""
 
 from inprofundis_tui.game import explorer as E
 from inprofundis_tui.game.player import MAX_BREATH, MAX_HP
@@ -30,3 +31,17 @@ def test_rest_while_wet_and_hurt_stops_when_healed():
     assert g.player.hp == MAX_HP and "wet" in g.player.effects
     assert g.log.entries[-1].text == "You feel rested."
     assert g.turn - t <= 4 * 5 + 5  # 1 health every 5 turns
+
+
+def test_descend_in_a_cave_without_an_exit_says_so():
+    """A level without '>': '>' said 'find the exit (>)', sending the player looking for
+    something that is not there."""
+    from inprofundis_tui.core.levelfile import parse_level
+
+    g = E.Game(1, world=parse_level("#####\n#@  #\n#####\n"), name="closed")
+    g.act("descend")
+    assert g.turn == 0 and g.inputs == []
+    assert g.log.entries[-1].text == "This cave has no exit."
+    g = level_game("walk")
+    g.act("descend")
+    assert g.log.entries[-1].text == "There is no way down here: find the exit (>)."
