@@ -284,7 +284,16 @@ class InProfundisApp(App, inherit_bindings=False):
     def _show_game_screen(self, game, record: bool = True, from_save: bool = False) -> None:
         from inprofundis_tui.tui.screens.game import GameScreen
 
-        screen = GameScreen(game, self.options.record if record else None, from_save=from_save)
+        path = self.options.record if record else None
+        if path and getattr(self, "_recorded", False):
+            # --record FILE holds the first game: a later one (n on the death screen, a new
+            # game from the title) would overwrite it
+            self.notify(f"this game is not recorded ({path} holds the first game)",
+                        severity="warning")
+            path = None
+        elif path:
+            self._recorded = True
+        screen = GameScreen(game, path, from_save=from_save)
         if len(self.screen_stack) > 1:
             self.switch_screen(screen)
         else:

@@ -266,3 +266,27 @@ async def test_a_high_score_is_one_line():
             if size == (80, 24):
                 assert "2026-01-03 03:04" in rows[0]
             assert "03:04" not in screen_text(app).replace(rows[0], "")  # never wrapped
+
+
+async def test_a_second_game_does_not_overwrite_the_recording(tmp_path):
+    """play --record F, die, n for a new game: the new game was recorded to F too, and the
+    first game's recording was lost when it ended.  F keeps the first game."""
+    import json
+
+    rec = tmp_path / "game.json"
+    app = game_app("lava", record=str(rec), cave_size=(80, 24))
+    async with app.run_test(size=(80, 24)) as pilot:
+        await wait_game(pilot)
+        await pilot.press("l", "l", "l")
+        await pilot.pause()
+        assert type(app.screen).__name__ == "DeathScreen"
+        first = rec.read_text()
+        assert json.loads(first)["final"]["outcome"] == "dead: burned"
+        await pilot.press("n")  # a new game (generated)
+        gs = await wait_game(pilot)
+        assert gs.record_path is None
+        await pilot.press("full_stop", "q")
+        await pilot.pause()
+        await pilot.press("a")
+        await pilot.pause()
+    assert rec.read_text() == first
