@@ -149,6 +149,7 @@ _DISPLAY = {
     "right_square_bracket": "]",
     "space": "space",
     "greater_than_sign": ">",
+    "exclamation_mark": "!",
     "begin": "numpad5",
     "enter": "enter",
     "escape": "esc",

@@ -97,7 +97,8 @@ async def test_bang_confirms_a_deadly_step_as_the_question_says():
         assert g.outcome == "dead: burned" and g.inputs[-1] == "right!"
     from inprofundis_tui.tui.screens.help import GAME_GROUPS, help_markdown
 
-    assert "`game.confirm`" in help_markdown({k.id: k.keys for k in KEYS}, False, GAME_GROUPS)
+    md = help_markdown({k.id: k.keys for k in KEYS}, False, GAME_GROUPS)
+    assert "| `!` | Confirm a deadly step" in md and "`game.confirm`" in md
 
 
 async def test_the_game_help_names_the_treasure_glyph():
@@ -290,3 +291,14 @@ async def test_a_second_game_does_not_overwrite_the_recording(tmp_path):
         await pilot.press("a")
         await pilot.pause()
     assert rec.read_text() == first
+
+
+async def test_the_deadly_step_question_names_the_remapped_confirm_key():
+    app = game_app("lava", keymap={"game.confirm": "c"})
+    async with app.run_test(size=(80, 24)) as pilot:
+        gs = await wait_game(pilot)
+        await pilot.press("l", "l")
+        assert "or c to confirm" in screen_text(app)
+        await pilot.press("c")
+        await pilot.pause()
+        assert gs.game.outcome == "dead: burned"

@@ -273,7 +273,9 @@ class GameScreen(Screen):
         q = self.recorder.act(name)
         if q:
             self.pending = name.rstrip("!")
-            self.question = q
+            key = keymap.display_keys(self.app.effective_keys["game.confirm"],
+                                      self.app.glyphs == "ascii").split(" ")[0]
+            self.question = q.replace("or ! to confirm", f"or {key} to confirm")
         self.redraw()
         self.turn_ms.append((time.perf_counter() - t0) * 1000)
         self.repeats.done(name.rstrip("!"), started, self.app.now())
