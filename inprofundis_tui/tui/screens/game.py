@@ -401,10 +401,13 @@ class GameScreen(Screen):
             # Deterministic mode (tests, snapshots): no temporary path or time stamp on screen.
             where = "DATA/morgue/" if self.app.options.deterministic else str(self.morgue_path)
         except OSError as e:
-            where = f"(not written: {e.strerror or e})"
+            where = f"(not written: {e.filename or userdata.morgue_dir()}: {e.strerror or e})"
         try:
             add_score(userdata.scores_path(), g)
-        except (OSError, sqlite3.Error) as e:
+        except OSError as e:
+            where += (f"\nscore not recorded: {e.filename or userdata.scores_path()}: "
+                      f"{e.strerror or e}")
+        except sqlite3.Error as e:
             where += f"\nscore not recorded: {userdata.scores_path().name}: {e}"
         if self.from_save:
             try:
