@@ -302,3 +302,20 @@ async def test_the_deadly_step_question_names_the_remapped_confirm_key():
         await pilot.press("c")
         await pilot.pause()
         assert gs.game.outcome == "dead: burned"
+
+
+async def test_descend_after_explore_ran_out_does_not_send_the_player_back_to_x():
+    """x said 'Nothing left to explore that you can safely reach.', then > said 'You have
+    not found the exit yet (x explores)' -- pressing x again does nothing.  After explore has
+    run out (and nothing new was seen since), > says what is left: digging, swimming, drops."""
+    app = game_app("walled")
+    async with app.run_test(size=(80, 24)) as pilot:
+        gs = await wait_game(pilot)
+        await pilot.press("x")
+        assert "Nothing left to explore" in gs.game.log.entries[-1].text
+        await pilot.press("greater_than_sign")
+        last = gs.game.log.entries[-1].text
+        assert "x explores" not in last and "dig" in last, last
+        await pilot.press(*["l"] * 4)  # walk on, digging the wall: the exit comes into sight
+        await pilot.press("greater_than_sign")  # travel there
+        assert gs.game.player.pos == gs.game.exit

@@ -73,6 +73,7 @@ class GameScreen(Screen):
         self.known = getattr(game, "known", None)
         self._known_depth = game.depth if self.known is not None else 0
         self.repeats = RepeatFilter()  # held keys never queue up (tui/keyrepeat.py)
+        self._explored_out = None  # (depth, cells known) when explore last had nothing left
         #: (pressed, handled, ran a turn) per turn key, when a benchmark asks (a list)
         self.key_trace: list | None = None
 
@@ -312,17 +313,34 @@ class GameScreen(Screen):
             self.action_move("descend")
             return
         if not self.known[g.exit[1], g.exit[0]]:
-            g.say("You have not found the exit yet (x explores).")
+            if self._explored_out == self._explore_key():  # x has nothing left to show
+                g.say("You have not found the exit yet, and walking shows nothing more: "
+                      "dig, swim or risk a drop.")
+            else:
+                g.say("You have not found the exit yet (x explores).")
             self.redraw()
             return
         self._auto(lambda: travel.travel_to(g, g.exit, self.known, self.recorder.act,
                                             seen=self.map.remember))
 
+    def _explore_key(self):
+        """What explore's verdict depends on: the depth and what is known (it only grows)."""
+        return (self.game.depth, int(self.known.sum()) if self.known is not None else -1)
+
     def action_explore(self) -> None:
         from inprofundis_tui.game import travel
 
-        self._auto(lambda: travel.explore(self.game, self.known, self.recorder.act,
-                                          seen=self.map.remember))
+        def run() -> str:
+            msg = travel.explore(self.game, self.known, self.recorder.act,
+                                 seen=self.map.remember)
+            # "Nothing left ...": until something new is seen, > will not send the player
+            # back to x (the key is taken after the redraw adds what is in sight)
+            self._explored_out = "run out" if msg.startswith("Nothing left") else None
+            return msg
+
+        self._auto(run)
+        if self._explored_out == "run out":
+            self._explored_out = self._explore_key()
 
     def action_look(self) -> None:
         m = self.map
