@@ -136,6 +136,14 @@ class InProfundisApp(App, inherit_bindings=False):
 
     # ------------------------------------------------------------ start-up
     def on_mount(self) -> None:
+        if not self.options.deterministic:  # tests run in-process: no handler of theirs
+            import asyncio
+            import signal
+
+            try:
+                asyncio.get_running_loop().add_signal_handler(signal.SIGHUP, self.hang_up)
+            except (AttributeError, NotImplementedError, RuntimeError, ValueError):
+                pass  # no SIGHUP (Windows), or not the main thread
         if self.options.keymap:
             self.set_keymap(self.options.keymap)
         self.set_class(self.glyphs == "ascii", "-ascii")
@@ -321,6 +329,16 @@ class InProfundisApp(App, inherit_bindings=False):
             self.switch_screen(screen)
         else:
             self.push_screen(screen)
+
+    def hang_up(self) -> None:
+        """The terminal went away (SIGHUP: its window closed, the SSH link dropped): the game
+        in play is saved, as NetHack and DCSS do, and its recording written; then exit."""
+        from inprofundis_tui.tui.screens.game import GameScreen
+
+        for screen in self.screen_stack:
+            if isinstance(screen, GameScreen):
+                screen.hang_up()
+        self.exit(0)
 
     # ------------------------------------------------------------ app actions
     def action_help(self) -> None:

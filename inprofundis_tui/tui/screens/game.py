@@ -385,6 +385,17 @@ class GameScreen(Screen):
         self.app.push_screen(QuitGameScreen(replaces), done)
 
     # ------------------------------------------------------------ ends
+    def hang_up(self) -> bool:
+        """The terminal is gone: save the game (unless it is over, or saving would replace
+        another game's save) and write its recording.  True if it was saved."""
+        if self.finished or self.game.over:
+            return False
+        saved = False
+        if self.from_save or not userdata.save_path().exists():
+            saved = self.save_game() is None
+        self.write_recording()
+        return saved
+
     def save_game(self) -> str | None:
         from inprofundis_tui.game.saves import write_save
 

@@ -29,6 +29,9 @@ class ReplayScreen(GameScreen, inherit_bindings=False):
         self.desync: int | None = None
         self._timer = None
 
+    def hang_up(self) -> bool:
+        return False  # a replay writes nothing
+
     def on_mount(self) -> None:
         super().on_mount()
         if not self.app.options.deterministic:
