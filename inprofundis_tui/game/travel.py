@@ -128,16 +128,27 @@ def _dangers(game) -> set[str]:
     return out
 
 
-def follow(game, plan, known: np.ndarray, act=None, seen=None) -> tuple[int, str]:
+#: Dangers seen (kinds of hazard in sight), as opposed to the player's own state.
+SIGHT_DANGERS = frozenset(("lava", "fire", "gas", "boulder"))
+
+
+def follow(game, plan, known: np.ndarray, act=None, seen=None,
+           noticed: set | None = None) -> tuple[int, str]:
     """Take the plan's actions one by one; returns (steps taken, why it stopped or '').
 
     ``known`` is updated with what comes into sight, and ``seen(visible)`` (if given: the
     screen's memory) is called with it after every step.  Stops on: a new danger in sight, harm,
-    a question (a deadly step), or the world having moved the way."""
+    a question (a deadly step), or the world having moved the way.  ``noticed``: the kinds of
+    hazard already in sight during this command (grown here; explore and travel keep one per
+    key press), which do not stop it again when they come back into sight -- a resting boulder
+    flickers in and out of sight as rays pass it at shallow angles."""
     act = act or game.act
     steps = 0
+    if noticed is None:
+        noticed = set()
     for action, expected in plan:
         before = _dangers(game)
+        noticed |= before & SIGHT_DANGERS
         hp = game.player.hp
         depth = game.depth
         if act(action):
@@ -149,7 +160,7 @@ def follow(game, plan, known: np.ndarray, act=None, seen=None) -> tuple[int, str
             seen(vis)
         if game.over or game.depth != depth:
             return steps, ""
-        new = _dangers(game) - before
+        new = _dangers(game) - before - noticed
         if new:
             return steps, f"{', '.join(sorted(new))}"
         if game.player.hp < hp:
@@ -162,13 +173,14 @@ def follow(game, plan, known: np.ndarray, act=None, seen=None) -> tuple[int, str
 def travel_to(game, target, known: np.ndarray, act=None, max_replans: int = 3,
               seen=None) -> str:
     """Go to ``target`` (the exit); a message saying how it went."""
+    noticed: set = set()
     for _ in range(max_replans):
         if game.player.pos == target:
             return "You are at the exit."
         plan = plan_to(game, target, known)
         if not plan:
             return "No safe way there that you know of."
-        _steps, why = follow(game, plan, known, act, seen)
+        _steps, why = follow(game, plan, known, act, seen, noticed)
         if why and why != "the way has changed":
             return f"You stop: {why}."
         if game.over:
@@ -180,11 +192,13 @@ def explore(game, known: np.ndarray, act=None, max_steps: int = 300, seen=None) 
     """Auto-explore: collect known treasure, then walk to the edge of what is known."""
     taken = 0
     duds: set = set()
+    noticed: set = set()
     while taken < max_steps and game.alive:
         plan, what = plan_explore(game, known, duds)
         if not plan:
             return "Nothing left to explore that you can safely reach."
-        steps, why = follow(game, plan[: max(1, min(len(plan), 12))], known, act, seen)
+        steps, why = follow(game, plan[: max(1, min(len(plan), 12))], known, act, seen,
+                            noticed)
         taken += steps
         if why and why != "the way has changed":
             return f"You stop exploring: {why}."
