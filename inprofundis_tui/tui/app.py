@@ -136,6 +136,14 @@ class InProfundisApp(App, inherit_bindings=False):
 
     # ------------------------------------------------------------ start-up
     def on_mount(self) -> None:
+        if not self.options.deterministic:  # tests run in-process: no handler of theirs
+            import asyncio
+            import signal
+
+            try:
+                asyncio.get_running_loop().add_signal_handler(signal.SIGHUP, self.hang_up)
+            except (AttributeError, NotImplementedError, RuntimeError, ValueError):
+                pass  # no SIGHUP (Windows), or not the main thread
         if self.options.keymap:
             self.set_keymap(self.options.keymap)
         self.set_class(self.glyphs == "ascii", "-ascii")
@@ -249,7 +257,7 @@ class InProfundisApp(App, inherit_bindings=False):
         if self.options.record:  # a recording replays from the first turn: not from a save
             self.notify("a continued game is not recorded (--record starts with a new game)",
                         severity="warning")
-        self._show_game_screen(game, record=False)
+        self._show_game_screen(game, record=False, from_save=True)
 
     def view_replay(self, doc: dict) -> None:
         from inprofundis_tui.game.record import game_of
@@ -281,10 +289,19 @@ class InProfundisApp(App, inherit_bindings=False):
                     win_depth=opts.win_depth or WIN_DEPTH, name=title, generated=generated)
         self._show_game_screen(game)
 
-    def _show_game_screen(self, game, record: bool = True) -> None:
+    def _show_game_screen(self, game, record: bool = True, from_save: bool = False) -> None:
         from inprofundis_tui.tui.screens.game import GameScreen
 
-        screen = GameScreen(game, self.options.record if record else None)
+        path = self.options.record if record else None
+        if path and getattr(self, "_recorded", False):
+            # --record FILE holds the first game: a later one (n on the death screen, a new
+            # game from the title) would overwrite it
+            self.notify(f"this game is not recorded ({path} holds the first game)",
+                        severity="warning")
+            path = None
+        elif path:
+            self._recorded = True
+        screen = GameScreen(game, path, from_save=from_save)
         if len(self.screen_stack) > 1:
             self.switch_screen(screen)
         else:
@@ -313,6 +330,16 @@ class InProfundisApp(App, inherit_bindings=False):
         else:
             self.push_screen(screen)
 
+    def hang_up(self) -> None:
+        """The terminal went away (SIGHUP: its window closed, the SSH link dropped): the game
+        in play is saved, as NetHack and DCSS do, and its recording written; then exit."""
+        from inprofundis_tui.tui.screens.game import GameScreen
+
+        for screen in self.screen_stack:
+            if isinstance(screen, GameScreen):
+                screen.hang_up()
+        self.exit(0)
+
     # ------------------------------------------------------------ app actions
     def action_help(self) -> None:
         from inprofundis_tui.tui.screens.help import HelpScreen
@@ -337,6 +364,9 @@ class InProfundisApp(App, inherit_bindings=False):
 
                 screen.query_one("#legend", Quiet).show(legend_text(screen.map.palette))
                 screen.after_change()
+            elif hasattr(screen, "refresh_info"):  # the game: its map (no clock redraws
+                screen.map.sync()  # it) and its panel's bars and arrows
+                screen.refresh_info(screen.map.in_sight)
         self.notify(f"glyphs: {self.glyphs}", timeout=2)
 
     def action_command_palette(self) -> None:
@@ -353,6 +383,7 @@ class InProfundisApp(App, inherit_bindings=False):
 
     def get_system_commands(self, screen):
         from inprofundis_tui.tui.screens.cave import CaveScreen
+        from inprofundis_tui.tui.screens.game import GameScreen
 
         yield SystemCommand("Help", "Every key and the glyph legend", self.action_help)
         yield SystemCommand("Switch glyphs", "unicode <-> ascii", self.action_toggle_glyphs)
@@ -360,6 +391,13 @@ class InProfundisApp(App, inherit_bindings=False):
             for title, help_text, action in CAVE_COMMANDS:
                 yield SystemCommand(title, help_text,
                                     lambda a=action, s=screen: self.call_next(s.run_action, a))
+        elif isinstance(screen, GameScreen):
+            # Leaving a game goes through its quit dialog (save, or end it and be scored):
+            # "New cave" and a plain exit would drop the game, neither saved nor scored.
+            if not screen.finished:
+                yield SystemCommand("Quit", "Quit the game (offers to save)",
+                                    screen.action_quit_game)
+                return
         else:
             yield SystemCommand("New cave", "Generate a cave from a random seed",
                                 lambda: self.open_generated(secrets.randbelow(1_000_000)))

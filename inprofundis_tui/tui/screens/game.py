@@ -53,9 +53,12 @@ def direction(dx: int, dy: int, ascii_only: bool) -> str:
 class GameScreen(Screen):
     BINDINGS = keymap.bindings("game")
 
-    def __init__(self, game, record_path: str | None = None) -> None:
+    def __init__(self, game, record_path: str | None = None, from_save: bool = False) -> None:
         super().__init__()
         self.game = game
+        #: the game was continued from the save: when it ends, the save is played out and
+        #: removed (a new game leaves the save of another game alone)
+        self.from_save = from_save
         self.recorder = Recorder(game)
         self.record_path = record_path
         self.host = GameHost(game.world)
@@ -66,9 +69,11 @@ class GameScreen(Screen):
         self.turn_ms: list[float] = []  # action + redraw, for the benchmark
         self._turn_before = 0  # the turn the last action started on (its messages are bold)
         self._drawn = False  # the first frame's redraw has run
-        self.known = None  # bool (H, W): cells seen on this depth (travel and explore use it)
-        self._known_depth = 0
+        #: bool (H, W): cells seen on this depth (travel and explore use it; a save keeps it)
+        self.known = getattr(game, "known", None)
+        self._known_depth = game.depth if self.known is not None else 0
         self.repeats = RepeatFilter()  # held keys never queue up (tui/keyrepeat.py)
+        self._explored_out = None  # (depth, cells known) when explore last had nothing left
         #: (pressed, handled, ran a turn) per turn key, when a benchmark asks (a list)
         self.key_trace: list | None = None
 
@@ -139,6 +144,8 @@ class GameScreen(Screen):
         if self._drawn:
             return
         self._drawn = True
+        if self.known is not None:  # a continued game: what was seen, as it is now
+            self.map.remember(self.known)
         self.redraw()
         from inprofundis_tui.tui.app import startup_done
 
@@ -184,6 +191,12 @@ class GameScreen(Screen):
         help_key = keymap.display_keys(self.app.effective_keys["help"], ascii_only).split()[0]
         if self.question:  # a question takes the whole line (it must be read)
             status = Text(self.question, "bold reverse")
+        elif self.has_class("-narrow") or self.has_class("-tiny"):
+            # No panel: what keeps the explorer alive first (the line is cut at the right).
+            effects = "".join(f"  {k} {v}" for k, v in sorted(p.effects.items()))
+            status = Text(f"hp {p.hp}/{MAX_HP}  breath {p.breath}/{MAX_BREATH}{effects}  "
+                          f"depth {g.depth}  turn {g.turn}  score {g.score}  seed {g.seed}  ")
+            status.append(f"{help_key} help", "dim")
         else:
             status = Text(f"depth {g.depth}  turn {g.turn}  score {g.score}  seed {g.seed}  "
                           f"hp {p.hp}/{MAX_HP}  breath {p.breath}/{MAX_BREATH}  ")
@@ -261,7 +274,9 @@ class GameScreen(Screen):
         q = self.recorder.act(name)
         if q:
             self.pending = name.rstrip("!")
-            self.question = q
+            key = keymap.display_keys(self.app.effective_keys["game.confirm"],
+                                      self.app.glyphs == "ascii").split(" ")[0]
+            self.question = q.replace("or ! to confirm", f"or {key} to confirm")
         self.redraw()
         self.turn_ms.append((time.perf_counter() - t0) * 1000)
         self.repeats.done(name.rstrip("!"), started, self.app.now())
@@ -269,6 +284,11 @@ class GameScreen(Screen):
             self.key_trace.append((self.app.key_pressed_at(), self.app.now(), True))
         if g.over:
             self.game_over()
+
+    def action_confirm(self) -> None:
+        """``!``: take the deadly step the status line asks about (as its key again would)."""
+        if self.pending is not None and self.map.mode != "look":
+            self.action_move(self.pending)
 
     def _auto(self, run) -> None:
         """Travel or explore: plain actions through the recorder, then one redraw."""
@@ -293,15 +313,34 @@ class GameScreen(Screen):
             self.action_move("descend")
             return
         if not self.known[g.exit[1], g.exit[0]]:
-            g.say("You have not found the exit yet (x explores).")
+            if self._explored_out == self._explore_key():  # x has nothing left to show
+                g.say("You have not found the exit yet, and walking shows nothing more: "
+                      "dig, swim or risk a drop.")
+            else:
+                g.say("You have not found the exit yet (x explores).")
             self.redraw()
             return
-        self._auto(lambda: travel.travel_to(g, g.exit, self.known, self.recorder.act))
+        self._auto(lambda: travel.travel_to(g, g.exit, self.known, self.recorder.act,
+                                            seen=self.map.remember))
+
+    def _explore_key(self):
+        """What explore's verdict depends on: the depth and what is known (it only grows)."""
+        return (self.game.depth, int(self.known.sum()) if self.known is not None else -1)
 
     def action_explore(self) -> None:
         from inprofundis_tui.game import travel
 
-        self._auto(lambda: travel.explore(self.game, self.known, self.recorder.act))
+        def run() -> str:
+            msg = travel.explore(self.game, self.known, self.recorder.act,
+                                 seen=self.map.remember)
+            # "Nothing left ...": until something new is seen, > will not send the player
+            # back to x (the key is taken after the redraw adds what is in sight)
+            self._explored_out = "run out" if msg.startswith("Nothing left") else None
+            return msg
+
+        self._auto(run)
+        if self._explored_out == "run out":
+            self._explored_out = self._explore_key()
 
     def action_look(self) -> None:
         m = self.map
@@ -342,15 +381,27 @@ class GameScreen(Screen):
                 self.recorder.act("quit")
                 self.game_over()
 
-        self.app.push_screen(QuitGameScreen(), done)
+        replaces = not self.from_save and userdata.save_path().exists()
+        self.app.push_screen(QuitGameScreen(replaces), done)
 
     # ------------------------------------------------------------ ends
+    def hang_up(self) -> bool:
+        """The terminal is gone: save the game (unless it is over, or saving would replace
+        another game's save) and write its recording.  True if it was saved."""
+        if self.finished or self.game.over:
+            return False
+        saved = False
+        if self.from_save or not userdata.save_path().exists():
+            saved = self.save_game() is None
+        self.write_recording()
+        return saved
+
     def save_game(self) -> str | None:
         from inprofundis_tui.game.saves import write_save
 
         path = userdata.save_path()
         try:
-            write_save(self.game, path)
+            write_save(self.game, path, known=self.known)
         except OSError as e:
             return f"cannot save to {path}: {e.strerror or e} (nothing was changed)"
         return None
@@ -368,20 +419,30 @@ class GameScreen(Screen):
         if self.finished:
             return
         self.finished = True
-        from inprofundis_tui.game.morgue import finish, morgue_text
+        from inprofundis_tui.game.morgue import morgue_text, write_morgue
+        from inprofundis_tui.game.scores import add_score
 
         g = self.game
-        where = ""
+        # The morgue file, then the score row: neither failing (a full disk, a damaged
+        # scores.sqlite3, which is left as it is) keeps the other or the end screen from us.
         try:
-            self.morgue_path, _row = finish(g)
+            self.morgue_path = write_morgue(userdata.morgue_dir(), g)
             # Deterministic mode (tests, snapshots): no temporary path or time stamp on screen.
             where = "DATA/morgue/" if self.app.options.deterministic else str(self.morgue_path)
-        except (OSError, sqlite3.Error) as e:  # never lose the end screen over a file
-            where = f"(not written: {e})"
+        except OSError as e:
+            where = f"(not written: {e.filename or userdata.morgue_dir()}: {e.strerror or e})"
         try:
-            userdata.save_path().unlink()
-        except OSError:
-            pass
+            add_score(userdata.scores_path(), g)
+        except OSError as e:
+            where += (f"\nscore not recorded: {e.filename or userdata.scores_path()}: "
+                      f"{e.strerror or e}")
+        except sqlite3.Error as e:
+            where += f"\nscore not recorded: {userdata.scores_path().name}: {e}"
+        if self.from_save:
+            try:
+                userdata.save_path().unlink()
+            except OSError:
+                pass
         self.write_recording()
         from inprofundis_tui.tui.screens.gamedialogs import DeathScreen
 

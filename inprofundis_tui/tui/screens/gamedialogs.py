@@ -19,11 +19,18 @@ def _key(screen, kid: str) -> str:
 class QuitGameScreen(ModalScreen[str | None]):
     BINDINGS = keymap.bindings("quitgame")
 
+    def __init__(self, replaces: bool = False) -> None:
+        super().__init__()
+        #: another game's save is there: saving this one replaces it (there is one save)
+        self.replaces = replaces
+
     def compose(self) -> ComposeResult:
+        later = ("replaces the other saved game" if self.replaces
+                 else "continue later from the title screen")
         with Vertical(id="quit-box", classes="dialog"):
             yield Static("Quit the game?", classes="dialog-title")
-            yield Static(f"{_key(self, 'quitgame.save')}  save and quit (continue later from the "
-                         f"title screen)\n{_key(self, 'quitgame.abandon')}  quit without saving "
+            yield Static(f"{_key(self, 'quitgame.save')}  save and quit ({later})"
+                         f"\n{_key(self, 'quitgame.abandon')}  quit without saving "
                          f"(the game ends and is scored)\n{_key(self, 'quitgame.cancel')}  back "
                          "to the game")
 
@@ -79,13 +86,14 @@ class ListScreen(ModalScreen[None]):
 
     BINDINGS = keymap.bindings("list")
 
-    def __init__(self, title: str, lines: list[str]) -> None:
+    def __init__(self, title: str, lines: list[str], table: bool = False) -> None:
         super().__init__()
         self.list_title = title
         self.lines = lines
+        self.table = table  # rows of columns: wider, and a row is cut, never wrapped
 
     def compose(self) -> ComposeResult:
-        with Vertical(id="list-box", classes="dialog"):
+        with Vertical(id="list-box", classes="dialog -table" if self.table else "dialog"):
             yield Static(f"{self.list_title}  ({_key(self, 'list.close')} closes)",
                          classes="dialog-title")
             with VerticalScroll(id="list-scroll"):
@@ -113,4 +121,4 @@ def score_lines(rows) -> list[str]:
 
 
 def ScoresScreen(rows) -> ListScreen:  # noqa: N802 - a screen factory
-    return ListScreen("High scores", score_lines(rows))
+    return ListScreen("High scores", score_lines(rows), table=True)
