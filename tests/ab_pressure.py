@@ -53,17 +53,17 @@ def same(a, b) -> bool:
     return all(np.array_equal(x, y) for x, y in zip(a, b)) and len(a) == len(b)
 
 
-def measure_pass(world, ticks, reps, ref_p):
-    """Per pass of a ``water_ticks_with`` call run tick by tick: (ref ms, new ms) lists."""
+def pass_setup(world):
+    """A pressure Simulator on a copy of ``world`` with its sleep and log cleared, as a
+    ``water_ticks_with`` call starts, and what its passes read: (sim, open mask, its bit
+    rows, a run capacity no pass can exceed)."""
     from inprofundis_tui.simulation import pressure as P
-    from inprofundis_tui.simulation import water as W
     from inprofundis_tui.simulation.engine import Simulator
 
     sim = Simulator(world.copy(), rules="pressure", engine="numba")
     wd = sim.world
     H, Wd = wd.water.shape
-    seg = sim._segstate
-    seg[:] = 0
+    sim._segstate[:] = 0
     sim._touch[0:2] = 0
     sim._tcnt[:] = 0
     opn = np.empty((H, Wd), np.uint8)
@@ -71,6 +71,18 @@ def measure_pass(world, ticks, reps, ref_p):
     obits = np.empty((H + 2, (Wd + 31) >> 5), np.int64)
     P.open_bits_jit(opn, obits)
     cap = H * ((Wd + 1) // 2) + 64  # (room for any runs: never -1, which the call measure has)
+    return sim, opn, obits, cap
+
+
+def measure_pass(world, ticks, reps, ref_p):
+    """Per pass of a ``water_ticks_with`` call run tick by tick: (ref ms, new ms) lists."""
+    from inprofundis_tui.simulation import pressure as P
+    from inprofundis_tui.simulation import water as W
+
+    sim, opn, obits, cap = pass_setup(world)
+    wd = sim.world
+    H, Wd = wd.water.shape
+    seg = sim._segstate
     scratch = {v: (np.empty((P.RUN_ROWS, cap), np.int64), np.empty((P.BEST_ROWS, cap), np.int64),
                    np.empty((5, 2 * cap), np.int64), np.zeros((H, Wd), np.uint8))
                for v in ("ref", "new")}

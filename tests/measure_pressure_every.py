@@ -47,22 +47,13 @@ def speed(reps: int) -> dict:
 
 
 def mound(every: int) -> int:
-    from test_pressure import _pool_surface
+    from test_pressure import waterfall_mound
 
     from inprofundis_tui.bench.pressure import ParamSim
     from inprofundis_tui.core.levelfile import read_level
 
     world = read_level(REPO / "levels" / "waterfall_pool.txt")
-    sim = ParamSim(world, "pressure", 8, every)
-    worst = 0
-    for t in range(1, 400):
-        sim.step(1)
-        if world.water[2:10].sum() == 0:
-            break
-        if t >= 120:
-            s = [_pool_surface(world, x) for x in range(1, 39) if x != 12]
-            worst = max(worst, max(s) - min(s))
-    return worst
+    return waterfall_mound(world, ParamSim(world, "pressure", 8, every).step)[0]
 
 
 def bodies() -> None:

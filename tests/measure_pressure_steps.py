@@ -36,7 +36,6 @@ def main() -> int:
 
     from inprofundis_tui.simulation import pressure as P
     from inprofundis_tui.simulation import water as W
-    from inprofundis_tui.simulation.engine import Simulator
 
     ap = argparse.ArgumentParser()
     ap.add_argument("--scene", default="wet")
@@ -53,18 +52,10 @@ def main() -> int:
                                 folder="ko_pressure")["pressure"].pressure_pass_jit
     fns["0-4"] = P.pressure_pass_jit
     world = AB.scenes(1024, 512, [a.scene])[a.scene]
-    sim = Simulator(world.copy(), rules="pressure", engine="numba")
+    sim, opn, obits, cap = AB.pass_setup(world)
     wd = sim.world
     H, Wd = wd.water.shape
     seg = sim._segstate
-    seg[:] = 0
-    sim._touch[0:2] = 0
-    sim._tcnt[:] = 0
-    opn = np.empty((H, Wd), np.uint8)
-    P.open_mask_jit(wd.mat, sim._solid, opn)
-    obits = np.empty((H + 2, (Wd + 31) >> 5), np.int64)
-    P.open_bits_jit(opn, obits)
-    cap = H * ((Wd + 1) // 2) + 64
     runs = np.empty((P.RUN_ROWS, cap), np.int64)
     best = np.empty((P.BEST_ROWS, cap), np.int64)
     plog = np.empty((5, 2 * cap), np.int64)

@@ -134,21 +134,28 @@ def _pool_surface(world, x: int, floor: int = 27) -> int:
     return h + int(world.water[y, x])
 
 
+def waterfall_mound(world, step):
+    """(worst spread in units of the pool's surface outside the stream's column after the
+    first splash, tick 120, while the tank above still holds water; the tick it emptied) for
+    ``levels/waterfall_pool.txt`` stepped one tick at a time by ``step``."""
+    worst = 0
+    for t in range(1, 400):
+        step(1)
+        if world.water[2:10].sum() == 0:
+            break
+        if t >= 120:
+            s = [_pool_surface(world, x) for x in range(1, 39) if x != 12]
+            worst = max(worst, max(s) - min(s))
+    return worst, t
+
+
 @pytest.mark.parametrize("rules, limit", [("pressure", CAP), ("level", None)])
 def test_waterfall_builds_no_standing_mound(rules, limit):
     """While the stream still falls (the tank is not empty), after the first splash (tick 120)
     the pool's surface stays within one cell's worth (8 units) everywhere but under the stream.
     Without pressure a mound of three cells stands under it at the same time."""
     world = read_level(LEVELS / "waterfall_pool.txt")
-    sim = Simulator(world, rules=rules)
-    worst = 0
-    for t in range(1, 400):
-        sim.step(1)
-        if world.water[2:10].sum() == 0:
-            break
-        if t >= 120:
-            s = [_pool_surface(world, x) for x in range(1, 39) if x != 12]
-            worst = max(worst, max(s) - min(s))
+    worst, t = waterfall_mound(world, Simulator(world, rules=rules).step)
     assert t > 130, "the stream must still flow after tick 120 for this test to mean anything"
     if limit is None:
         assert worst > 2 * CAP
