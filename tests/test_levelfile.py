@@ -433,3 +433,28 @@ def test_atomic_write_gives_normal_permissions(tmp_path):
         assert old.read_text() == "#\n"
     finally:
         os.umask(umask)
+
+
+@pytest.mark.parametrize(
+    "text, line",
+    [
+        # str.isdigit() accepts '²' and other non-ASCII digits, which int() then refused with
+        # a traceback (or, for '١', read as 1): metadata numbers are ASCII digits only.
+        ("; start \u00b2 1\n    \n####\n", 1),
+        ("; seed \u00b2\n    \n####\n", 1),
+        ("; cell 1 0 water=\u00b2\n    \n####\n", 1),
+        ("; exit \u0661 0\n    \n####\n", 1),
+    ],
+)
+def test_metadata_numbers_are_ascii_digits(text, line):
+    with pytest.raises(LevelError) as info:
+        parse_level(text, "m.txt")
+    assert info.value.line == line and str(info.value).startswith(f"m.txt:{line}:1: ")
+
+
+@pytest.mark.parametrize("text, line", [("; start 0 1\n    \n####\n", 1),
+                                        ("; seed 3\n; exit 9 0\n    \n####\n", 2)])
+def test_metadata_marker_errors_name_their_line(text, line):
+    with pytest.raises(LevelError, match="outside the grid|inside a solid cell") as info:
+        parse_level(text, "m.txt")
+    assert str(info.value).startswith(f"m.txt:{line}:1: ")

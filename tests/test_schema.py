@@ -174,3 +174,98 @@ def test_changed_counts_agree_between_engines_and_count_modes():
         assert a.same_cells(b) and a.same_cells(c), name
         assert cc[-1] == ca[-1] and (cc[:-1] == -1).all(), name
         assert ca.max() > 0, name  # the levels move: the counts are not all trivially 0
+
+
+def _npz_with(tmp_path, name: str, **changes):
+    """The npz form of ``mixed_world()`` with some arrays replaced (or removed: None)."""
+    good = tmp_path / "good.npz"
+    write_npz(mixed_world(), good)
+    with np.load(good) as z:
+        arrays = {k: z[k] for k in z.files}
+    for key, value in changes.items():
+        if value is None:
+            del arrays[key]
+        else:
+            arrays[key] = value
+    p = tmp_path / name
+    np.savez(p, **arrays)
+    return p
+
+
+@pytest.mark.parametrize(
+    "changes, match",
+    [
+        # A negative seed sent seed32 into an endless loop (sim hung); a string or a 2-value
+        # tick was a traceback; a float seed was silently truncated.
+        ({"seed": np.int64(-3)}, r"'seed' must be a whole number 0 or more"),
+        ({"seed": np.array("abc")}, r"'seed' must be a whole number 0 or more"),
+        ({"seed": np.float64(2.5)}, r"'seed' must be a whole number 0 or more"),
+        ({"tick": np.int64(-5)}, r"'tick' must be a whole number 0 or more"),
+        ({"tick": np.int64([1, 2])}, r"'tick' must be a whole number 0 or more"),
+        ({"npz_version": np.array("x")}, r"'npz_version' must be a whole number"),
+        # Markers outside the grid or in rock were loaded, then `--out FILE.txt` raised a
+        # traceback; three values were silently read as "no marker".
+        ({"start": np.int64([100, 100])}, r"start 100 100 lies outside the 6x4 grid"),
+        ({"exit": np.int64([0, 3])}, r"exit 0 3 lies inside a solid cell"),
+        ({"start": np.int64([1, 2, 3])}, r"'start' must be two whole numbers X Y"),
+        ({"exit": np.float64([1.5, 2])}, r"'exit' must be two whole numbers X Y"),
+        # The message named the bad layer's shape but not the one expected.
+        ({"water": np.zeros((4, 5), np.uint8)}, r"layer 'water': shape \(4, 5\) uint8, "
+                                                r"expected \(4, 6\) uint8"),
+    ],
+)
+def test_npz_refuses_bad_scalars_and_markers(tmp_path, changes, match):
+    p = _npz_with(tmp_path, "bad.npz", **changes)
+    with pytest.raises(LevelError, match=match) as info:
+        read_npz(p)
+    assert str(info.value).startswith(f"{p}: ")
+
+
+def test_npz_object_array_is_named_not_called_a_non_archive(tmp_path):
+    p = tmp_path / "obj.npz"
+    np.savez(p, water=np.array([object()], dtype=object))
+    with pytest.raises(LevelError, match=r"holds an object array \(pickled data\), refused"):
+        read_npz(p)
+
+
+@pytest.mark.parametrize("seed", [2**63 - 1, 2**63, 2**64 + 5, 10**30])
+def test_npz_round_trips_any_seed(tmp_path, seed):
+    """Seeds are whole numbers 0 or more of any size (seed32 folds them); the npz form used
+    np.int64(seed), an OverflowError traceback from 2**63 on."""
+    w = mixed_world()
+    w.seed = seed
+    p = tmp_path / "big.npz"
+    write_npz(w, p)
+    assert read_npz(p).seed == seed
+
+
+def test_sim_out_npz_with_a_huge_seed(cli, tmp_path, level_paths):
+    level = next(p for p in level_paths if p.name == "u_tube.txt")
+    out = tmp_path / "big.npz"
+    seed = str(10**30)
+    rc, o1, err = cli("sim", level, "--ticks", "5", "--seed", seed, "--out", out)
+    assert rc == 0, err
+    rc, o2, err = cli("sim", out, "--ticks", "0")
+    assert rc == 0, err
+    a, b = json.loads(o1), json.loads(o2)
+    assert a["seed"] == b["seed"] == 10**30 and a["hash"] == b["hash"]
+
+
+def test_sim_refuses_a_negative_seed_npz_instead_of_hanging(cli_error, tmp_path):
+    p = _npz_with(tmp_path, "neg.npz", seed=np.int64(-1))
+    out = tmp_path / "out.txt"
+    cli_error("sim", p, "--out", out, match=rf"^error: {p}: 'seed' must be a whole number")
+    assert not out.exists()
+
+
+def test_sim_out_txt_of_a_world_the_level_format_cannot_hold(cli_error, tmp_path):
+    """A world holding the player's material (the game's) has no level-file form: one error
+    line and nothing written, not a ValueError traceback."""
+    w = mixed_world()
+    w.mat[0, 0] = M.PLAYER
+    src = tmp_path / "player.npz"
+    write_npz(w, src)
+    out = tmp_path / "out.txt"
+    cli_error("sim", src, "--ticks", "0", "--out", out,
+              match=rf"^error: {out}: cannot write this world as a level file: .*player")
+    assert not out.exists()

@@ -90,6 +90,9 @@ def run(args) -> int:
                 write_level(world, out)
         except OSError as e:
             raise CliError(f"{out}: cannot write: {e.strerror or e}") from None
+        except ValueError as e:  # format_level refuses a world it could not give back
+            raise CliError(f"{out}: cannot write this world as a level file: {e} "
+                           f"(FILE.npz holds any world)") from None
     summary = {
         "ticks": args.ticks,
         "seconds": round(seconds, 6),

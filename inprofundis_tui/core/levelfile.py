@@ -152,10 +152,13 @@ def parse_level(text: str, path: str = "<string>") -> World:
     for key, pos in (("start", start), ("exit", exit_)):
         if pos is not None:
             x, y = pos
+            # (a marker from the grid is an open cell: only a metadata line can be wrong here)
+            lineno = meta.get(key + "_line")
+            where = (lineno, 1) if lineno is not None else ()
             if not (0 <= x < width and 0 <= y < height):
-                raise LevelError(path, f"metadata {key} {x} {y} lies outside the grid")
+                raise LevelError(path, f"metadata {key} {x} {y} lies outside the grid", *where)
             if M.SOLID[mat[y, x]]:
-                raise LevelError(path, f"metadata {key} {x} {y} lies inside a solid cell")
+                raise LevelError(path, f"metadata {key} {x} {y} lies inside a solid cell", *where)
     for (x, y, lineno, values) in meta.get("cells", ()):
         if not (0 <= x < width and 0 <= y < height):
             raise LevelError(path, f"metadata cell {x} {y} lies outside the grid", lineno, 1)
@@ -173,31 +176,37 @@ def parse_level(text: str, path: str = "<string>") -> World:
     return world
 
 
+def _whole(word: str) -> bool:
+    """A whole number 0 or more in ASCII digits (str.isdigit alone also takes '²' or '١')."""
+    return word.isascii() and word.isdigit()
+
+
 def _parse_meta(line: str, lineno: int, path: str, meta: dict) -> None:
     words = line[1:].split()
     if not words:
         return
     key = words[0]
     if key in ("start", "exit"):
-        if len(words) != 3 or not all(w.isdigit() for w in words[1:]):
+        if len(words) != 3 or not all(_whole(w) for w in words[1:]):
             raise LevelError(path, f"metadata '{key}' needs two whole numbers X Y", lineno, 1)
         if key in meta:
             raise LevelError(path, f"metadata '{key}' given twice", lineno, 1)
         meta[key] = (int(words[1]), int(words[2]))
+        meta[key + "_line"] = lineno
     elif key == "cell":
         # ; cell X Y NAME=UNITS ...  -- the exact fluid contents of one cell whose mixture has
         # no one-character form (format_level writes these; the grid shows an approximation).
-        if len(words) < 4 or not all(w.isdigit() for w in words[1:3]):
+        if len(words) < 4 or not all(_whole(w) for w in words[1:3]):
             raise LevelError(path, "metadata 'cell' needs X Y then NAME=UNITS pairs", lineno, 1)
         values = {}
         for pair in words[3:]:
             name, _, units = pair.partition("=")
-            if name not in M.FLUID_NAMES or not units.isdigit() or int(units) > M.CAPACITY:
+            if name not in M.FLUID_NAMES or not _whole(units) or int(units) > M.CAPACITY:
                 raise LevelError(path, f"metadata 'cell': bad fluid amount {pair!r}", lineno, 1)
             values[name] = int(units)
         meta.setdefault("cells", []).append((int(words[1]), int(words[2]), lineno, values))
     elif key == "seed":
-        if len(words) != 2 or not words[1].isdigit():
+        if len(words) != 2 or not _whole(words[1]):
             raise LevelError(path, "metadata 'seed' needs one whole number", lineno, 1)
         meta["seed"] = int(words[1])
     # any other ';' line is a comment
@@ -256,7 +265,9 @@ def format_level(world: World) -> str:
     char_of_mat = np.array([M.MATERIALS["char"][i] or "?" for i in range(len(M.MATERIALS))])
     chars[:] = char_of_mat[world.mat]
     if np.any(chars == "?"):
-        raise ValueError("the mat array holds a material without a level-file character")
+        names = sorted({str(M.MATERIALS["name"][m]) for m in np.unique(world.mat[chars == "?"])})
+        raise ValueError(f"it holds {', '.join(names)}, a material without a level-file "
+                         f"character")
     fl = world.cells[list(FLUID_LAYERS)]  # (NFLUID, H, W)
     total = fl.sum(axis=0)
     in_air = world.mat == M.AIR
