@@ -245,6 +245,10 @@ def test_rle_counts_rows_rule_spellings_and_what_follows_the_end():
     for header in ("x=3,y=1", "x = 3, y = 1, rule = 23/3", "x = 3, y = 1, rule = B3/S23"):
         assert parse_pattern(header + "\n3o!\n").tolist() == [[1, 1, 1]]
     assert parse_pattern("x = 4, y = 2\nbo!\n").tolist() == [[0, 1, 0, 0], [0, 0, 0, 0]]
+    # The header's keys in any case, like the rule (LifeWiki's readers accept "X = 3").
+    assert parse_pattern("X = 3, Y = 1, RULE = B3/S23\n3o!\n").tolist() == [[1, 1, 1]]
+    # A plaintext pattern that only uses 'o' for alive stays plaintext.
+    assert parse_pattern("o.o\n.o.\n").tolist() == [[1, 0, 1], [0, 1, 0]]
 
 
 def test_shipped_patterns_parse_both_formats_alike():
@@ -271,6 +275,12 @@ BAD_PATTERNS = [
     (b".O\xff\n", r":1:3: bytes are not valid UTF-8"),
     (b"#C no header\n", r"RLE without a header"),
     (b"x = 3\n3o!\n", r":1:1: bad RLE header"),
+    # A header missing its x was read as plaintext: "unknown cell character 'y'"; a
+    # header-less RLE body likewise ("unknown cell character 'b'").
+    (b"y = 3\nbo$2bo$3o!\n", r":1:1: bad RLE header"),
+    (b"rule = B3/S23\n3o!\n", r":1:1: bad RLE header"),
+    (b"bo$2bo$3o!\n", r":1:1: RLE without a header line"),
+    (b"\n3b2o$bo!\n", r":2:1: RLE without a header line"),
     (b"x = 3, y = 1, rule = B36/S23\n3o!\n", r":1:22: unsupported rule 'B36/S23'"),
     (b"x = 3, y = 1, rule = B3/S23:T10,10\n3o!\n", r"unsupported rule"),
     (b"x = 0, y = 0\n!\n", r"empty pattern"),

@@ -1,7 +1,9 @@
 """Life pattern files (SPEC section 8): plaintext ``.cells`` and RLE, read; ``.cells``, written.
 
 Which format a file is: decided by its content, not its name.  A file whose first line that is
-not blank starts with ``#`` or with an RLE header ``x = ..`` is RLE; anything else is plaintext.
+not blank starts with ``#``, or is a ``key = ..`` line (an RLE header: ``x = ..``, in any case),
+or a line of RLE runs (digits, ``b``, ``o``, ``$``, ``!``: a header-less RLE body, refused as
+such) is RLE; anything else is plaintext.
 
 Plaintext (LifeWiki's ``.cells``): lines starting with ``!`` are comments; every other line is a
 row, top row first, ``.`` dead and ``O`` alive (leniently, as LifeWiki's readers are: ``o`` and
@@ -59,11 +61,21 @@ def _lines(text: str) -> list[str]:
     return [ln.rstrip(" \t\r") for ln in lines]
 
 
+#: A ``key = value`` line (an RLE header, however garbled: ``=`` is no plaintext character).
+_KEY_LINE = re.compile(r"\s*[a-z]+\s*=", re.IGNORECASE | re.ASCII)
+#: A line of RLE runs: only counts, tags and blanks, with at least one count, ``b`` or ``$``
+#: (a plaintext row of ``o`` alone is plaintext; a line starting ``!`` is a plaintext comment).
+_RUNS_LINE = re.compile(r"(?!!)[0-9bo$!\s]*[0-9b$][0-9bo$!\s]*$", re.ASCII)
+
+
 def is_rle(text: str) -> bool:
-    """True when the first non-blank line is a ``#`` comment or an RLE header."""
+    """True when the first non-blank line is a ``#`` comment, a ``key = ..`` line (an RLE
+    header, in any case, even a broken one) or a line of RLE runs (a header-less RLE body, which
+    then gets "RLE without a header line" rather than "unknown cell character 'b'")."""
     for line in _lines(text):
         if line.strip():
-            return line.lstrip().startswith("#") or re.match(r"\s*x\s*=", line) is not None
+            return (line.lstrip().startswith("#") or _KEY_LINE.match(line) is not None
+                    or _RUNS_LINE.match(line) is not None)
     return False
 
 
@@ -110,6 +122,8 @@ def parse_rle(text: str, path: str = "<string>") -> np.ndarray:
     if i == len(lines):
         raise LevelError(path, "RLE without a header line 'x = .., y = ..'")
     m = _HEADER.match(lines[i])
+    if m is None and _KEY_LINE.match(lines[i]) is None:
+        raise LevelError(path, "RLE without a header line 'x = .., y = ..'", i + 1, 1)
     if m is None:
         raise LevelError(path, "bad RLE header: expected 'x = W, y = H[, rule = B3/S23]'", i + 1, 1)
     width, height = int(m["x"]), int(m["y"])
