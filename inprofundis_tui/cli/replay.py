@@ -28,6 +28,7 @@ def run(args) -> int:
 
     try:
         doc = load(args.file)
+        _check_size(doc)
         if args.view:
             return _view(doc, args)
         t = time.perf_counter()
@@ -41,6 +42,19 @@ def run(args) -> int:
         print(f"desync at turn {res.desync_turn}", file=sys.stderr)
         return 1
     return 0
+
+
+def _check_size(doc: dict) -> None:
+    """The size of the caves deeper depths generate must be one generation makes: a level
+    recording only generates on the first descent, where a bad size was a ValueError
+    traceback (``game.record._check`` only checks its form)."""
+    from inprofundis_tui.game.record import RecordingError
+    from inprofundis_tui.generation.caves import check_size
+
+    try:
+        check_size(*doc["size"])
+    except ValueError as e:
+        raise RecordingError(f"field 'size': {e}") from None
 
 
 def _view(doc: dict, args) -> int:

@@ -93,3 +93,20 @@ def test_replay_in_process_matches(tmp_path):
     path, rec = record(tmp_path, level_game("pond"), ["right", "down", "up", "wait"])
     res = replay(load(path))
     assert res.desync_turn is None and res.summary == rec.game.summary()
+
+
+@pytest.mark.parametrize("size", [[10, 10], [100000, 100000], [80, 0]])
+def test_a_size_generation_cannot_make_is_refused_up_front(tmp_path, capsys, size):
+    """A level recording only generates a cave when the player takes the exit: a bad size
+    was accepted, then a replay that descended died with the generator's ValueError traceback."""
+    from inprofundis_tui.core.levelfile import parse_level
+
+    g = Game(1, world=parse_level("#####\n#@> #\n#####\n"), size=(80, 24), name="x")
+    path, rec = record(tmp_path, g, ["right", "descend", "wait"])
+    assert rec.game.depth == 2  # the replay really generates a cave at the recorded size
+    doc = json.loads(path.read_text())
+    doc["size"] = size
+    path.write_text(json.dumps(doc))
+    assert main(["replay", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith(f"error: {path}: field 'size': ")
