@@ -372,3 +372,24 @@ def test_stress_findings_stay_fixed(index):
     totals = S.Totals()
     S.check_world(spec, totals)
     assert [v.describe() for v in totals.violations] == []
+
+
+@pytest.mark.parametrize("kinds", ["tiny", "big", "mtiny", "tiny,big,mtiny"])
+def test_inject_fault_needs_a_kind_that_can_take_one(cli_error, kinds):
+    """Only small, msmall and mbig worlds take the fault (``fault_for``): with --kinds
+    limited to others, 'until the fault was injected' looped forever."""
+    cli_error("stress", "--seconds", "0", "--inject-fault", "--kinds", kinds,
+              match=r"--inject-fault needs one of the kinds small, msmall, mbig in --kinds")
+
+
+def test_fault_kinds_are_the_ones_fault_for_serves():
+    from inprofundis_tui.cli.stress import FAULT_KINDS
+
+    seen: dict = {}
+    for index in range(4 * len(S.KINDS)):
+        spec = S.world_spec(0, index)
+        if spec.kind == "mbig":
+            continue  # (fault_for builds the world: an mbig one is slow; its branch is msmall's)
+        seen.setdefault(spec.kind, []).append(S.fault_for(spec) is not None)
+    for kind, got in seen.items():
+        assert any(got) == (kind in FAULT_KINDS), kind

@@ -13,6 +13,11 @@ import json
 from inprofundis_tui.cli.errors import CliError, nonneg_int
 
 MAX_SECONDS = 24 * 3600
+#: The kinds ``simulation.stress.fault_for`` injects a fault into (small water worlds, and
+#: material worlds but the tiny ones); tests/test_stress.py checks the two agree.  A run with
+#: --inject-fault keeps going until the fault was injected, so without one of these it would
+#: never end.
+FAULT_KINDS = ("small", "msmall", "mbig")
 
 
 def seconds_arg(text: str) -> float:
@@ -52,6 +57,9 @@ def add_parser(sub, help_text: str) -> None:
 def run(args) -> int:
     from inprofundis_tui.simulation.stress import stress
 
+    if args.inject_fault and args.kinds is not None and not set(args.kinds) & set(FAULT_KINDS):
+        raise CliError(f"--inject-fault needs one of the kinds {', '.join(FAULT_KINDS)} in "
+                       f"--kinds (got {','.join(args.kinds)}): only those take the fault")
     kw = {} if args.kinds is None else {"kinds": args.kinds}
     summary = stress(args.seconds, seed=args.seed, inject_fault=args.inject_fault, **kw)
     print(json.dumps(summary, sort_keys=True))
