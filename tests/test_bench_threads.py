@@ -28,11 +28,13 @@ def test_the_table_names_each_target_and_its_verdict():
         _rec("flood (flowing cave, water only)", "level", 2, 10.0, 1.75),
         _rec("flood (flowing cave, water only)", "classic", 2, 10.0, 1.5),
         _rec("flood (flowing cave, water only)", "level", "2 worlds", 9.0, 1.9),
+        _rec("flood (flowing cave, water only)", "pressure", 2, 30.0, 1.25),
         _rec("wet 4-5 cave", "pressure", "default", 2.0),
         _rec("wet 4-5 cave", "level", "default", 1.1),
     ]).splitlines()
     assert text[1].startswith("flood") and text[1].endswith(">= 1.7x: met")
     assert text[2].endswith(">= 1.7x: NOT met")
     assert "control" in text[3]
-    assert text[4].startswith("wet") and text[4].endswith("<= 1.2 ms: NOT met")
-    assert text[5].endswith("<= 1.2 ms: met")
+    assert text[4].endswith(">= 1.7x: NOT met")  # (pressure: judged like the others now)
+    assert text[5].startswith("wet") and text[5].endswith("<= 1.2 ms: NOT met")
+    assert text[6].endswith("<= 1.2 ms: met")

@@ -65,7 +65,7 @@ def bottom_up(mat, water, flags, cuts, rng=None, units=P.UNITS):
     ob = np.empty((h + 2, (w + 31) >> 5), np.int64)
     P.open_bits_jit(opn, ob)
     seg = np.zeros((7, h + 1, (w + SEG - 1) // SEG), np.int64)
-    s = U.UpScratch(h, w)
+    s = U.UpScratch(h, w, U.run_cap(h, w, int(water.sum())))
     wa, fa = water.copy(), flags.copy()
     U.up_begin_jit(wa, s.fb, s.lhead, s.st)
     given = h  # rows >= given belong to the scan

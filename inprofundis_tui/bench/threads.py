@@ -7,9 +7,9 @@ gives the median ms per tick, the speed-up (one thread's median over two threads
 time the process used per tick (every thread's: ``time.process_time``) over the wall time --
 how many cores the run actually got on this shared machine --, ``threads_used`` as the
 simulator reports it, and whether every run's final world hash and per-tick changed counts
-equal one thread's.  Pressure runs one thread whatever is asked (its pass over every water
-body before each tick is a barrier: ``docs/threads.md``), so its ratio shows the noise.
-Target (issue 9): two threads >= 1.7x one thread under level and classic.
+equal one thread's.  Under pressure each tick's pass is built bottom-up behind the tick
+before (``simulation/pressure_up.py``), at about twice the one-thread pass's CPU time.
+Target (issue 9): two threads >= 1.7x one thread.
 
 A second scene, issue 9's wet target: the wet 4-5 cave at 1024x512 (``bench.scenes.wet_cave``:
 a fifth of its open cells holding 1..8 units), under the default rules (``pressure``) and
@@ -133,10 +133,7 @@ def format_table(records: list[dict]) -> str:
         elif r["threads"] == "2 worlds":
             target = "(control: the machine's two-thread ceiling)"
         elif r["threads"] > 1:
-            if r["rules"] == "pressure":
-                target = "(one thread: pressure pass)"
-            else:
-                target = f">= {TARGET}x: {'met' if r['speedup'] >= TARGET else 'NOT met'}"
+            target = f">= {TARGET}x: {'met' if r['speedup'] >= TARGET else 'NOT met'}"
         lines.append(
             f"{'wet' if wet else 'flood':<6} {r['rules']:<9} {r['width']}x{r['height']:<5} "
             f"{str(r['threads']):>8} {r['threads_used']:>5} {r['ms_tick']:>9.2f} "

@@ -7,19 +7,22 @@ This module computes the very same pass (same moves, same amounts, same order wh
 matters, same counters and log) row by row from the bottom, as the rows of tick t become final:
 
 - ``up_rows`` takes the rows ``[y_stop, done)`` bottom-up: each row's runs of full cells, their
-  falling test, the sources and targets they offer (the candidates ``pressure_pass``'s step 3
-  reads around them) and their unions with the runs of the row below (a body's data is the
-  union of its runs': highest source, lowest target, top row, its *key* -- the first run in the
-  top-down scan, ``y << 32 | x0`` of its top row's leftmost run -- and whether it falls);
-- a body is *closed* once the row above its top has been taken and joined none of it; then
-  its source and target are final, and it is decided: no move, or a pending move;
+  falling test and their unions with the runs of the row below (a body keeps its bottom row,
+  its *key* -- its first run in the top-down scan, ``y << 32 | x0`` of its top row's leftmost
+  run --, whether it falls, and the list of its runs);
+- a body is *closed* once the row above its top has been taken and joined none of it; then it
+  is decided: a falling body has no move; a resting one gets its highest source and lowest
+  target, searched over its runs as ``pressure_pass``'s step 3 searches them, and a pending
+  move if they stand 2 units apart or more.  Its cells still hold what the pass found: a move
+  writing one would be another body's that shares the cell, and that one waited while this
+  was open (next point);
 - a pending move is made as soon as no body that may also write its source or target cell
-  and comes before it in ``pressure_pass``'s move order (the keys, increasing) is undecided or
-  pending.  A cell not full can be a candidate only of the bodies with a run under it or
-  beside it (rows c.y and c.y + 1, all taken by then); a full source cell belongs to its own
-  body only.  So two moves that share a cell are made in key order, as ``pressure_pass`` makes
-  them, and the others commute (each reads and writes its two cells only, and adds to the
-  write counters);
+  and comes before it in ``pressure_pass``'s move order (the keys, increasing) is open, or
+  closed and undecided.  A cell not full can be a candidate only of the bodies with a run under
+  it or beside it (rows c.y and c.y + 1, all taken by then); a full source cell belongs to its
+  own body only.  So two moves that share a cell are made in key order, as ``pressure_pass``
+  makes them, and the others commute (each reads and writes its two cells only, and adds to
+  the write counters);
 - after row 0 every body is closed and every move made.
 
 Equal to ``pressure_pass`` (``tests/test_pressure_up.py`` compares water, flags, counters and
@@ -36,6 +39,10 @@ the world before any move can reach that row) and moves write cells of closed bo
 rows >= y.  ``up_rows`` returns the lowest row a scan of the same tick may now run down to:
 every row below all open bodies, pending moves and rows still to be read (``low``; 0 once the
 pass is done).  Rows the scan has run are never read or written by the pass again.
+
+Cost (22 Dec, wet 4-5 cave 1024x512, 47 states, one process): 1.25 ms a pass against
+``pressure_pass``'s 0.59.  Knock-outs: the runs, unions and run map ~0.48 ms, the searches at
+closing ~0.32, the checks of pending moves ~0.25, the moves ~0.07 (docs/threads.md).
 
 The changed count: each cell's state before its first write and after its last is logged with
 ``pressure_pass``'s log layout, and each row's logged cells are chained (``lhead``, ``lnext``)
@@ -414,12 +421,19 @@ def up_correct(water, flags, plog, pmark, lhead, lnext, y_lo, y_hi):
     return delta
 
 
-class UpScratch:
-    """The arrays of one bottom-up pass (one set per tick in flight)."""
+def run_cap(height: int, width: int, units: int) -> int:
+    """Room for every run of full cells a pass can meet: at most one per full cell, so at most
+    ``units // 8`` in a world holding ``units`` of water (water-only worlds keep their mass),
+    and at most half a row's cells a row."""
+    return min(height * ((width + 1) // 2), units // CAP) + 1
 
-    def __init__(self, height: int, width: int):
+
+class UpScratch:
+    """The arrays of one bottom-up pass (one set per tick in flight), for ``cap`` runs."""
+
+    def __init__(self, height: int, width: int, cap: int):
         nw = (width + 31) >> 5
-        cap = height * ((width + 1) // 2) + 1
+        self.cap = cap
         self.fb = np.zeros((height + 2, nw), np.int64)
         self.runs = np.zeros((cap, RUNS), np.int64)
         self.rid = np.zeros((height, width), np.int32)
@@ -433,8 +447,8 @@ class UpScratch:
         self.lnext = np.zeros(2 * cap, np.int64)
         self.st = np.zeros(ST, np.int64)
 
-    def fits(self, height: int, width: int) -> bool:
-        return self.pmark.shape == (height, width)
+    def fits(self, height: int, width: int, cap: int) -> bool:
+        return self.pmark.shape == (height, width) and self.cap >= cap
 
 
 up_begin_jit = kernel(rebind(up_begin, "up_begin_jit", pack_rows=pack_rows_jit))

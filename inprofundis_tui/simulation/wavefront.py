@@ -4,8 +4,10 @@
 This module runs the same ticks on T threads: thread k runs ticks k, k + T, k + 2T, ... of the
 call, each tick a band of rows at a time from the bottom up (``water_tick`` with its row range,
 the very kernel a tick in pieces runs: ``simulation/partial.py``), each tick following the one
-before it a few rows behind.  Only the ``classic`` and ``level`` rules: the ``pressure`` rules
-run a pass over every water body before each tick's scan (a barrier: ``docs/threads.md``).
+before it a few rows behind.  Under the ``pressure`` rules each tick's pressure pass is built
+bottom-up by the same thread, a few rows at a time behind the tick before
+(``simulation/pressure_up.py``, the very moves of ``pressure.pressure_pass``), and the tick's
+scan follows its pass (see "Pressure" below).
 
 Why it is exact.  Processing row y of a tick (``water_tick``'s loop body for y, then the count
 of row y + 1 that ends it) reads and writes exactly:
@@ -44,6 +46,16 @@ that announces them.  Band sizes and timing do not matter for the result, only t
 above: bands are sized from the time the thread's previous tick took (``BAND_SECONDS`` a band,
 at least ``BANDS_MIN`` bands a tick), a tick that has caught up with the one before runs as far
 as the bound allows, and bands differ from tick to tick.
+
+Pressure.  ``pressure_pass`` reads the whole world before it moves anything, so it cannot run
+before the tick ahead is finished everywhere.  ``pressure_up`` computes the same pass from the
+bottom up instead: taking row q reads rows q - 1 .. q + 1 of the world as the tick before left
+it (final once that tick is done with row q - 2) and writes only cells of bodies already closed
+(rows >= q), and it says how far down the scan of its own tick may go (below every body still
+open and every move still waiting).  So tick i's thread, before each band, takes its pass as
+far as tick i - 1's progress allows, runs the band no lower than both bounds, and then makes
+the pass's changed-count correction for the rows that band finished (before announcing them:
+tick i + 1 reads them next).  What each touches is disjoint by these bounds, as for the scan.
 
 ``interleaved`` runs the very same band operations on one thread in a random order that obeys
 the lag (the tests' tool: it explores orders a real run rarely takes, and with ``lag=0`` it
@@ -111,10 +123,11 @@ class Scratch:
     def fits(self, width: int) -> bool:
         return self.mark.shape[0] == width
 
-    def up_for(self, height: int, width: int) -> PU.UpScratch:
-        """The pressure pass's arrays (made on first use: zeroed pages cost nothing untouched)."""
-        if self.up is None or not self.up.fits(height, width):
-            self.up = PU.UpScratch(height, width)
+    def up_for(self, height: int, width: int, cap: int) -> PU.UpScratch:
+        """The pressure pass's arrays for ``cap`` runs (made on first use, kept while big
+        enough: zeroed pages cost nothing until touched)."""
+        if self.up is None or not self.up.fits(height, width, cap):
+            self.up = PU.UpScratch(height, width, cap)
         return self.up
 
 
@@ -157,6 +170,8 @@ class Wavefront:
         #: bottom-up behind the tick before (``pass_bound``) and its changed-count correction
         #: made band by band (``correct``).
         self.pressure = pressure
+        #: Runs a pass can meet: the water's mass is that of the call's start throughout.
+        self.cap = PU.run_cap(*water.shape, int(water.sum(dtype=np.int64))) if pressure else 0
         self.started = [False] * out.shape[0]  # tick i's pass begun
         self.final = [water.shape[0]] * out.shape[0]  # rows >= final[i] of tick i corrected
         self.tick0 = int(tick0)
@@ -208,7 +223,7 @@ class Wavefront:
         scan may run down to (``pressure_up.up_rows``); the whole height while it may not
         start."""
         h = self.h
-        u = self.scratch[slot].up_for(h, self.water.shape[1])
+        u = self.scratch[slot].up_for(h, self.water.shape[1], self.cap)
         if not self.started[i]:
             if before != 0 and before > h - 3:
                 return h
