@@ -1,6 +1,6 @@
 """Several ticks at once (``simulation/wavefront.py``): ``step(n)`` on T threads equals one thread.
 
-Water-only worlds under the classic and level rules: the worlds (water and flags), every
+Water-only worlds under the classic, level and pressure rules: the worlds (water and flags), every
 tick's changed count and the sleep state left for the next call (a second call, threaded or
 not, must agree too) are those of one thread, for 2 and 3 threads, random band sizes, widths
 that are not multiples of 8 or 64, one-row worlds and worlds shorter than the ticks' distance.

@@ -62,7 +62,7 @@ def add_common(p) -> None:
     p.add_argument("--threads", type=positive_int("--threads"), default=None,
                    help="simulation threads (SPEC 10; default: every core; same results for "
                         "every N): the sandbox runs batches of ticks of big water-only worlds "
-                        "under the classic and level rules on them")
+                        "on them")
     # `inprofundis` with no arguments opens the title screen (cli/main.py passes this).
     p.add_argument("--title", action="store_true", help=argparse.SUPPRESS)
 

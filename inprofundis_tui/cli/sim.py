@@ -28,8 +28,8 @@ def add_parser(sub, help_text: str) -> None:
     p.add_argument("--engine", type=choice("engine", ENGINES), default=DEFAULT_ENGINE)
     p.add_argument("--out", default=None, help="write the final world: FILE.txt or FILE.npz")
     p.add_argument("--threads", type=positive_int("--threads"), default=None,
-                   help="threads (SPEC 10; default: every core).  Water-only worlds under the "
-                        "classic and level rules run several ticks at once, bit-identical; "
+                   help="threads (SPEC 10; default: every core).  Water-only worlds (any "
+                        "ruleset) run several ticks at once, bit-identical; "
                         "other scenes run one thread: the JSON's threads_used says which")
 
 

@@ -15,10 +15,10 @@ on, each skipping the rows it proved quiet (``simulation/rowsleep.py``: sleep th
 across ticks and calls, exact), and the changed count is taken by comparing the rows written
 during the tick with a snapshot kept row by row.
 
-Threads: ``Simulator(..., threads=N)`` runs a fast-path call of several ticks under the
-classic or level rules as a wavefront of ticks a few rows apart, one thread per tick in
-flight (``simulation/wavefront.py``), bit-identical to one thread; everything else runs one
-thread (``threads_used`` says which).
+Threads: ``Simulator(..., threads=N)`` runs a fast-path call of several ticks (any ruleset;
+under pressure each tick's pass is built bottom-up behind the tick before) as a wavefront of
+ticks a few rows apart, one thread per tick in flight (``simulation/wavefront.py``),
+bit-identical to one thread; everything else runs one thread (``threads_used`` says which).
 
 Usage::
 
@@ -102,7 +102,7 @@ class Simulator:
         #: between ticks or calls).  Results are identical either way; tests compare the two.
         self.always_awake = False
         #: Threads a multi-tick call may use (``simulation/wavefront.py``: water-only worlds,
-        #: classic and level rules, numba engine, ``step(n >= 2)``); results are the same for
+        #: any ruleset, numba engine, ``step(n >= 2)``); results are the same for
         #: every value.  ``threads_used``: how many the last ``step`` call ran (threads that
         #: ran at least one tick; on a quiet world the helpers retire after one).
         self.threads = int(threads)

@@ -155,7 +155,7 @@ def bands_random(height: int, rng: np.random.Generator, most: int) -> list[tuple
 
 class Wavefront:
     """``len(out)`` ticks of a water-only world from tick ``tick0`` (``water_ticks``' loop,
-    classic or level rules) with len(scratch) ticks in flight.  ``fn``: the row-range kernel
+    any ruleset: ``pressure`` given for the pressure rules) with len(scratch) ticks in flight.  ``fn``: the row-range kernel
     (``water.rows_function``).  ``awake``: as ``water_ticks`` (1 clears the segment sleep).
     ``band``: rows per band (None: sized from the time a tick takes, ``BAND_SECONDS``); ``lag``:
     the bound above (tests vary both).  The bands of one tick need not be those of another:

@@ -31,7 +31,7 @@ class Options:
     rate: int = DEFAULT_RATE
     fps: int = DEFAULT_FPS
     #: The sandbox's simulation threads (SPEC 10, ``--threads``; None: every core).  A batch of
-    #: several ticks of a big water-only world under classic or level runs on them, same results.
+    #: several ticks of a big water-only world runs on them (any ruleset), same results.
     threads: int | None = None
     start: str = "title"  # "title" or "play"
     paused: bool = False  # start the simulation paused
