@@ -177,6 +177,19 @@ def test_edits_between_threaded_calls_are_seen():
         sa.invalidate(x, y, x + 5, y + 3)
 
 
+@pytest.mark.parametrize("crowded", [True, False])
+def test_pressure_threads_without_a_free_core_hand_the_rest_to_one_thread(monkeypatch, crowded):
+    """Under pressure the helpers retire when the process does not get two cores (forced here
+    by asking for more cores than there are, or for none): the same worlds and counts."""
+    monkeypatch.setattr(WF, "CROWDED_CORES", 99.0 if crowded else 0.0)
+    base = flowing_cave(130, 64, seed=9)
+    a, b = base.copy(), base.copy()
+    sa, sb = Simulator(a, "pressure"), threaded(b, "pressure", 2, band=4)
+    for n in (3, 17, 40):
+        assert np.array_equal(sa.step(n), sb.step(n))
+        assert a.same_cells(b) and sb.threads_used == 2
+
+
 @pytest.mark.parametrize("rules", ["level", "classic"])
 def test_quiet_ticks_hand_the_rest_to_one_thread(rules):
     """A helper thread retires after a quiet tick and the caller's thread runs the ticks left

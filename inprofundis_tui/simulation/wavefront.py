@@ -88,6 +88,14 @@ BANDS_MIN = 16
 #: A thread retires once a tick of its took less CPU time than this (the world is quiet: the
 #: threads would only take turns); the caller's thread then runs the rest alone.
 QUIET_SECONDS = 1e-3
+#: Under pressure the threads do ~1.7x one thread's work (the bottom-up pass costs twice the
+#: one-thread pass), which pays only when the machine gives them two cores: once this thread
+#: has claimed ``CROWDED_AFTER`` ticks, if the process got less than ``CROWDED_CORES`` cores
+#: since the call began (CPU time of every thread over wall time), the helpers retire and the
+#: rest runs on one thread (exact, like any split).  Measured with one core kept busy by
+#: another process: wet cave 2.07 ms a tick on one thread, 3.33 on two (22 Dec).
+CROWDED_AFTER = 4
+CROWDED_CORES = 1.5
 #: Rulesets the wavefront runs (pressure: its pass built bottom-up behind the tick before,
 #: ``simulation/pressure_up.py``).
 RULES = (W.RULES_CLASSIC, W.RULES_LEVEL, W.RULES_PRESSURE)
@@ -269,6 +277,9 @@ class Wavefront:
         cond = threading.Condition()
         failed: list[BaseException] = []
         claim = [nthreads, nthreads]  # the next tick to claim, threads active
+        crowded = [False]  # (pressure) the threads are not getting two cores: helpers retire
+        wall0 = time.perf_counter()
+        cpu0 = time.process_time()
 
         def wait_for(i: int, need: int) -> bool:
             if i > 0 and done[i - 1] > need:
@@ -287,8 +298,13 @@ class Wavefront:
                     else:
                         with cond:
                             i = claim[0]
-                            if i >= n or (k != 0 and spent < quiet):
-                                claim[1] -= 1  # done, or retiring: this world is quiet
+                            if (k == 0 and self.pressure is not None and i >= CROWDED_AFTER
+                                    and not crowded[0]):
+                                wall = time.perf_counter() - wall0
+                                got = (time.process_time() - cpu0) / max(wall, 1e-9)
+                                crowded[0] = got < CROWDED_CORES
+                            if i >= n or (k != 0 and (spent < quiet or crowded[0])):
+                                claim[1] -= 1  # done, or retiring: quiet, or no core free
                                 return
                             handoff = k == 0 and claim[1] == 1 and rest is not None
                             claim[0] = n if handoff else i + 1
