@@ -86,6 +86,19 @@ def test_random_worlds_threads_equal_one_thread(seed, w, h, rules, threads, band
     check_calls(random_world(seed, w, h), rules, threads, calls, band)
 
 
+def interleaved(base, sw, rules, ticks, order, slots=3, band=2, lag=WF.LAG, mixed=False):
+    """``ticks`` ticks of a copy of ``base`` by ``Wavefront.interleaved`` (one thread, a random
+    order the bounds allow), with ``sw``'s rock and seed: (the world, its changed counts)."""
+    got = base.copy()
+    out = np.zeros(ticks, np.int64)
+    WF.Wavefront(W.rows_function(W.RULESET_NAMES[rules], "numba"), got.mat, got.water,
+                 got.flags, sw._solid, sw.seed32, 0, np.zeros_like(sw._segstate), out,
+                 [WF.Scratch(base.width) for _ in range(slots)], 1, band=band, lag=lag,
+                 pressure=WF.open_bits_of(got.mat, sw._solid) if rules == "pressure"
+                 else None).interleaved(np.random.default_rng(order), mixed)
+    return got, out
+
+
 @settings(FAST, max_examples=25)
 @given(seed=st.integers(0, 2**16), w=st.integers(1, 90), h=st.integers(1, 16),
        rules=st.sampled_from(["level", "classic", "pressure"]), slots=st.integers(1, 4),
@@ -99,14 +112,7 @@ def test_any_order_the_lag_allows_is_exact(seed, w, h, rules, slots, band, order
     sw = Simulator(want, rules)
     c_want = sw.step(10)
     for lag in (1, WF.LAG):
-        got = base.copy()
-        out = np.zeros(10, np.int64)
-        seg = np.zeros_like(sw._segstate)
-        WF.Wavefront(W.rows_function(W.RULESET_NAMES[rules], "numba"), got.mat, got.water,
-                     got.flags, sw._solid, sw.seed32, 0, seg, out,
-                     [WF.Scratch(w) for _ in range(slots)], 1, band=band, lag=lag,
-                     pressure=WF.open_bits_of(got.mat, sw._solid) if rules == "pressure"
-                     else None).interleaved(np.random.default_rng(order), mixed)
+        got, out = interleaved(base, sw, rules, 10, order, slots, band, lag, mixed)
         assert np.array_equal(out, c_want), lag
         assert got.same_cells(want), lag
 
@@ -120,12 +126,7 @@ def test_a_lag_below_the_bound_is_caught():
     c_want = sw.step(12)
     wrong = 0
     for order in range(5):
-        got = base.copy()
-        out = np.zeros(12, np.int64)
-        WF.Wavefront(W.rows_function(W.RULES_LEVEL, "numba"), got.mat, got.water, got.flags,
-                     sw._solid, sw.seed32, 0, np.zeros_like(sw._segstate), out,
-                     [WF.Scratch(97) for _ in range(3)], 1, band=2,
-                     lag=0).interleaved(np.random.default_rng(order))
+        got, out = interleaved(base, sw, "level", 12, order, lag=0)
         wrong += not (np.array_equal(out, c_want) and got.same_cells(want))
     assert wrong > 0
 
@@ -147,13 +148,7 @@ def test_the_pressure_pass_bound_is_not_vacuous(monkeypatch):
     monkeypatch.setattr(WF.Wavefront, "pass_bound", careless)
     wrong = 0
     for order in range(5):
-        got = base.copy()
-        out = np.zeros(8, np.int64)
-        WF.Wavefront(W.rows_function(W.RULES_PRESSURE, "numba"), got.mat, got.water, got.flags,
-                     sw._solid, sw.seed32, 0, np.zeros_like(sw._segstate), out,
-                     [WF.Scratch(97) for _ in range(3)], 1, band=2,
-                     pressure=WF.open_bits_of(got.mat, sw._solid)).interleaved(
-                         np.random.default_rng(order))
+        got, out = interleaved(base, sw, "pressure", 8, order)
         wrong += not (np.array_equal(out, c_want) and got.same_cells(want))
     assert wrong > 0
 

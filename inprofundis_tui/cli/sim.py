@@ -7,8 +7,6 @@ import os
 import time
 from pathlib import Path
 
-import numpy as np
-
 from inprofundis_tui.cli.errors import CliError, choice, nonneg_int, positive_int
 from inprofundis_tui.core.levelfile import write_level
 from inprofundis_tui.core.npzfile import read_world, write_npz

@@ -192,7 +192,6 @@ class Simulator:
         Water-only worlds count every tick exactly either way (the kernel's first-write log)."""
         if count not in ("every", "last"):
             raise ValueError(f"count must be 'every' or 'last', not {count!r}")
-        wd = self.world
         if self._part is not None:
             self.finish_tick()  # a tick in pieces completes first: ticks stay in order
         self._check_shape()

@@ -1,8 +1,6 @@
 """Recordings: round trip through `inprofundis replay`, a forced desync, bad files."""
 
 import json
-import subprocess
-import sys
 
 import pytest
 
