@@ -88,11 +88,11 @@ BANDS_MIN = 16
 #: A thread retires once a tick of its took less CPU time than this (the world is quiet: the
 #: threads would only take turns); the caller's thread then runs the rest alone.
 QUIET_SECONDS = 1e-3
-#: Under pressure the threads do ~1.7x one thread's work (the bottom-up pass costs twice the
-#: one-thread pass), which pays only when the machine gives them two cores: once this thread
-#: has claimed ``CROWDED_AFTER`` ticks, if the process got less than ``CROWDED_CORES`` cores
-#: since the call began (CPU time of every thread over wall time), the helpers retire and the
-#: rest runs on one thread (exact, like any split).  Measured with one core kept busy by
+#: Under pressure the threads do ~1.45x one thread's work (CPU time; the bottom-up pass costs
+#: twice the one-thread pass), which pays only when the machine gives them two cores: once
+#: this thread has claimed ``CROWDED_AFTER`` ticks, if the process got less than
+#: ``CROWDED_CORES`` cores since the call began (CPU time of every thread over wall time), the
+#: helpers retire and the rest runs on one thread (exact, like any split).  Measured with one core kept busy by
 #: another process: wet cave 2.07 ms a tick on one thread, 3.33 on two (22 Dec).
 CROWDED_AFTER = 4
 CROWDED_CORES = 1.5
