@@ -66,10 +66,7 @@ def pass_setup(world):
     sim._segstate[:] = 0
     sim._touch[0:2] = 0
     sim._tcnt[:] = 0
-    opn = np.empty((H, Wd), np.uint8)
-    P.open_mask_jit(wd.mat, sim._solid, opn)
-    obits = np.empty((H + 2, (Wd + 31) >> 5), np.int64)
-    P.open_bits_jit(opn, obits)
+    opn, obits = P.open_mask_and_bits(wd.mat, sim._solid)
     cap = H * ((Wd + 1) // 2) + 64  # (room for any runs: never -1, which the call measure has)
     return sim, opn, obits, cap
 

@@ -37,8 +37,7 @@ def random_world(rng, h, w):
 
 def reference(mat, water, flags, units=P.UNITS):
     h, w = water.shape
-    opn = np.empty((h, w), np.uint8)
-    P.open_mask_jit(mat, M.SOLID, opn)
+    opn = P.open_mask_and_bits(mat, M.SOLID)[0]
     seg = np.zeros((7, h + 1, (w + SEG - 1) // SEG), np.int64)
     cap = h * ((w + 1) // 2) + 64
     runs = np.empty((P.RUN_ROWS, cap), np.int64)
@@ -60,10 +59,7 @@ def bottom_up(mat, water, flags, cuts, rng=None, units=P.UNITS):
     the end.  The result can only equal the whole pass's if the pass never reads or writes a
     row again once it has let the scan have it."""
     h, w = water.shape
-    opn = np.empty((h, w), np.uint8)
-    P.open_mask_jit(mat, M.SOLID, opn)
-    ob = np.empty((h + 2, (w + 31) >> 5), np.int64)
-    P.open_bits_jit(opn, ob)
+    opn, ob = P.open_mask_and_bits(mat, M.SOLID)
     seg = np.zeros((7, h + 1, (w + SEG - 1) // SEG), np.int64)
     s = U.UpScratch(h, w, U.run_cap(h, w, int(water.sum())))
     wa, fa = water.copy(), flags.copy()

@@ -22,6 +22,7 @@ from inprofundis_tui.bench.scenes import flowing_cave
 from inprofundis_tui.core import materials as M
 from inprofundis_tui.core.npzfile import write_npz
 from inprofundis_tui.core.world import World
+from inprofundis_tui.simulation import pressure as P
 from inprofundis_tui.simulation import water as W
 from inprofundis_tui.simulation import wavefront as WF
 from inprofundis_tui.simulation.engine import Simulator
@@ -94,7 +95,7 @@ def interleaved(base, sw, rules, ticks, order, slots=3, band=2, lag=WF.LAG, mixe
     WF.Wavefront(W.rows_function(W.RULESET_NAMES[rules], "numba"), got.mat, got.water,
                  got.flags, sw._solid, sw.seed32, 0, np.zeros_like(sw._segstate), out,
                  [WF.Scratch(base.width) for _ in range(slots)], 1, band=band, lag=lag,
-                 pressure=WF.open_bits_of(got.mat, sw._solid) if rules == "pressure"
+                 pressure=P.open_mask_and_bits(got.mat, sw._solid) if rules == "pressure"
                  else None).interleaved(np.random.default_rng(order), mixed)
     return got, out
 

@@ -242,6 +242,7 @@ class Simulator:
         wd = self.world
         n = self.wave_threads(ticks)
         if n > 1:
+            from inprofundis_tui.simulation import pressure as PR
             from inprofundis_tui.simulation import wavefront
 
             sc = [s for s in self._wave_scratch if s.fits(wd.width)]
@@ -259,7 +260,7 @@ class Simulator:
                 W.rows_function(self._rules_id, self.engine), wd.mat, wd.water, wd.flags,
                 self._solid, self.seed32, tick0, self._segstate, out, sc[:n],
                 1 if self._awake else 0, band=self.thread_band,
-                pressure=wavefront.open_bits_of(wd.mat, self._solid)
+                pressure=PR.open_mask_and_bits(wd.mat, self._solid)
                 if self._rules_id == W.RULES_PRESSURE else None)
             quiet = wavefront.QUIET_SECONDS if self.thread_quiet is None else self.thread_quiet
             self.threads_used = wave.run(rest, quiet)

@@ -613,6 +613,17 @@ def open_mask(mat, solid, opn):
 open_mask_jit = kernel(open_mask)
 
 
+def open_mask_and_bits(mat, solid):
+    """(open mask, its bit rows) of a world's rock: what a pass that keeps nothing between
+    calls reads (the bottom-up pass of a threaded call, the A/B and reference tests)."""
+    h, w = mat.shape
+    opn = np.empty((h, w), np.uint8)
+    open_mask_jit(mat, solid, opn)
+    ob = np.empty((h + 2, (w + 31) >> 5), np.int64)
+    open_bits_jit(opn, ob)
+    return opn, ob
+
+
 def pass_fresh(opn, water, flags, segstate, plog, pmark):
     """One pressure pass with fresh scratch (every body counted as written, runs grown until
     they fit): what a tick that keeps nothing between ticks runs.  ``plog`` (5, >= 2) and

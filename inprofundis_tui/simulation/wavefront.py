@@ -92,8 +92,8 @@ QUIET_SECONDS = 1e-3
 #: twice the one-thread pass), which pays only when the machine gives them two cores: once
 #: this thread has claimed ``CROWDED_AFTER`` ticks, if the process got less than
 #: ``CROWDED_CORES`` cores since the call began (CPU time of every thread over wall time), the
-#: helpers retire and the rest runs on one thread (exact, like any split).  Measured with one core kept busy by
-#: another process: wet cave 2.07 ms a tick on one thread, 3.33 on two (22 Dec).
+#: helpers retire and the rest runs on one thread (exact, like any split).  Measured with one
+#: core kept busy by another process: wet cave 2.07 ms a tick on one thread, 3.33 on two.
 CROWDED_AFTER = 4
 CROWDED_CORES = 1.5
 #: Rulesets the wavefront runs (pressure: its pass built bottom-up behind the tick before,
@@ -103,19 +103,6 @@ RULES = (W.RULES_CLASSIC, W.RULES_LEVEL, W.RULES_PRESSURE)
 
 def can_thread(rules_id: int) -> bool:
     return rules_id in RULES
-
-
-def open_bits_of(mat, solid):
-    """(open mask, its bit rows): what a pressure wavefront's passes read (the rock does not
-    change during a call)."""
-    from inprofundis_tui.simulation import pressure as P
-
-    h, w = mat.shape
-    opn = np.empty((h, w), np.uint8)
-    P.open_mask_jit(mat, solid, opn)
-    ob = np.empty((h + 2, (w + 31) >> 5), np.int64)
-    P.open_bits_jit(opn, ob)
-    return opn, ob
 
 
 class Scratch:
@@ -163,8 +150,8 @@ def bands_random(height: int, rng: np.random.Generator, most: int) -> list[tuple
 
 class Wavefront:
     """``len(out)`` ticks of a water-only world from tick ``tick0`` (``water_ticks``' loop,
-    any ruleset: ``pressure`` given for the pressure rules) with len(scratch) ticks in flight.  ``fn``: the row-range kernel
-    (``water.rows_function``).  ``awake``: as ``water_ticks`` (1 clears the segment sleep).
+    any ruleset: ``pressure`` given for the pressure rules) with len(scratch) ticks in
+    flight.  ``fn``: the row-range kernel (``water.rows_function``).  ``awake``: as ``water_ticks`` (1 clears the segment sleep).
     ``band``: rows per band (None: sized from the time a tick takes, ``BAND_SECONDS``); ``lag``:
     the bound above (tests vary both).  The bands of one tick need not be those of another:
     the bound is in rows."""
@@ -241,9 +228,8 @@ class Wavefront:
         if most is not None:  # (the tests' orders: fewer rows than allowed)
             stop = max(stop, int(u.st[0]) - most)
         if stop < u.st[0]:
-            mat, water, flags, solid, seed = self.args
             opn, ob = self.pressure
-            PU.up_rows_jit(opn, ob, water, flags, self.segstate, u.fb, u.runs, u.rid, u.rowstart,
+            PU.up_rows_jit(opn, ob, self.water, self.args[2], self.segstate, u.fb, u.runs, u.rid, u.rowstart,
                            u.rowend, u.body, u.pend, u.plog, u.pmark, u.lhead, u.lnext, u.st,
                            stop, W.P_UNITS)
         return int(u.st[4])
@@ -256,9 +242,8 @@ class Wavefront:
         hi = self.final[i]
         if lo < hi:
             u = self.scratch[slot].up
-            mat, water, flags, solid, seed = self.args
-            self.out[i] += PU.up_correct_jit(water, flags, u.plog, u.pmark, u.lhead, u.lnext,
-                                             lo, hi)
+            self.out[i] += PU.up_correct_jit(self.water, self.args[2], u.plog, u.pmark,
+                                             u.lhead, u.lnext, lo, hi)
             self.final[i] = lo
 
     # -------------------------------------------------------------- threads
