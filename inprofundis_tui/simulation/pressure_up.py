@@ -42,7 +42,19 @@ pass is done).  Rows the scan has run are never read or written by the pass agai
 
 Cost (22 Dec, wet 4-5 cave 1024x512, 47 states, one process): 1.25 ms a pass against
 ``pressure_pass``'s 0.59.  Knock-outs: the runs, unions and run map ~0.48 ms, the searches at
-closing ~0.32, the checks of pending moves ~0.25, the moves ~0.07 (docs/threads.md).
+closing ~0.32, the checks of pending moves ~0.25, the moves ~0.07 (docs/threads.md).  Second
+round (``python tests/ab_pressure_up.py --ref bdc3c09 --band 16 --reps 5``, 22 Dec 15:34 UTC,
+machine idle; whole passes cut in 16-row calls as the wavefront cuts them, results identical):
+wet cave 1.668 -> 1.467 ms (x1.14), flood 1.854 -> 1.865 (x0.99; long runs, big bodies).  What
+changed: each run searches its own candidates when its row is taken (cells in rows y - 1 and
+y, still as the pass found them) and a body keeps the best of its runs, merged at each union
+-- no list of runs walked at closing; value and scan key are one number, so a tie needs no
+second comparison; a run that joins a body below never gets a body row of its own (its fields
+stay in registers); a waiting move first re-tests the body it waited for last; the pending
+check skips the neighbour that is its own run's cell; the rows' words with a full cell are
+visited from a mask; the scan's bound comes from the joins, not a second walk over the row.
+Tried and left: the merges as branches instead of selects, the pending moves inline in the row
+loop (no difference either way, within the +-8% two compiled copies of one source show).
 
 The changed count: each cell's state before its first write and after its last is logged with
 ``pressure_pass``'s log layout, and each row's logged cells are chained (``lhead``, ``lnext``)
@@ -66,21 +78,27 @@ from inprofundis_tui.simulation.pressure import (
 )
 
 #: Columns of ``runs`` (a row per run, so one run's fields share a cache line): x0, x1, row,
-#: union-find parent, the next run of its body (-1: the last).
-RUNS = 5
+#: union-find parent.
+RUNS = 4
 #: Columns of ``body`` (a row per root): bottom row, key (its top row << 32 | that row's
-#: leftmost run's x0), state (1 falling, 2 closed, 4 decided), the last run of its list, the
-#: chosen source's and target's positions.
-BODY = 6
-B_BOT, B_KEY, B_STATE, B_TAIL, B_SP, B_TP = range(BODY)
+#: leftmost run's x0), state (1 falling, 2 closed, 4 decided), its highest source so far
+#: (value and scan key in one number, see ``up_rows``) and that cell's position, its lowest
+#: target likewise, and for a pending move the run of the body that made it wait last (-1:
+#: none yet).
+BODY = 8
+B_BOT, B_KEY, B_STATE, B_SC, B_SP, B_TC, B_TP, B_WAIT = range(BODY)
 FALLING = 1
 CLOSED = 2
 DECIDED = 4
 #: ``st``: rows >= st[0] taken, runs, pending moves, log entries, the scan's bound.
 ST = 5
-NO_KEY = 1 << 62
-SUB_LEFT = 1 << 20
-SUB_RIGHT = (1 << 20) + 1
+NO_COMP = 1 << 62
+#: A candidate's position is y << 32 | x, and in bits 29-31 which of its neighbours (below,
+#: left, right) is a full cell of the run it is a candidate of (the pending check skips it).
+XMASK = (1 << 29) - 1
+OWN_BELOW = 1 << 29
+OWN_LEFT = 1 << 30
+OWN_RIGHT = 1 << 31
 
 
 def up_begin(water, fb, lhead, st):
@@ -117,8 +135,12 @@ def up_rows(opn, ob, water, flags, segstate, fb, runs, rid, rowstart, rowend, bo
     W = water.shape[1]
     nw = fb.shape[1]
     half = pend.shape[0] >> 1
-    wcount = segstate[1]
-    rcnt = segstate[5]
+    # A candidate's scan key: its row (top-down), then 3 x for a cell above a run, 3 x1 + 1 for
+    # the run's left neighbour and 3 x1 + 2 for its right one (x1 the run's last cell: the next
+    # run starts at x1 + 2 or later).  Value and key in one number (``kk`` keys per unit), so
+    # "higher source, or as high and met first" is one comparison (UpScratch checks it fits).
+    kw = 3 * W + 3
+    kk = H * kw
     y = st[0] - 1
     while y >= y_stop and y >= 0:
         if y > 0:
@@ -127,72 +149,174 @@ def up_rows(opn, ob, water, flags, segstate, fb, runs, rid, rowstart, rowend, bo
         rowstart[y] = nr
         a = rowstart[y + 1] if y + 1 < H else 0  # the first run below that may overlap
         a_end = rowend[y + 1] if y + 1 < H else 0
+        lowmax = y  # the lowest bottom row of a body with a run in row y (for the bound)
         start = -1
-        for j in range(nw):
-            f = fb[y + 1, j]
-            if f == 0:
-                continue
-            top = (fb[y + 1, j - 1] >> 31) & 1 if j > 0 else 0
-            nxt = fb[y + 1, j + 1] & 1 if j + 1 < nw else 0
-            stt = f & ~((f << 1) | top) & M32
-            en = f & ~((f >> 1) | (nxt << 31)) & M32
-            while True:
-                if start < 0:
-                    if stt == 0:
+        # Only the row's words holding a full cell are visited (a mask of them: no branch on
+        # each empty word).
+        for q in range((nw + 31) >> 5):
+            jm = 0
+            for j in range(32 * q, min(32 * q + 32, nw)):
+                jm |= (1 if fb[y + 1, j] != 0 else 0) << (j - 32 * q)
+            while jm != 0:
+                j = 32 * q + trailing_zeros(jm)
+                jm &= jm - 1
+                f = fb[y + 1, j]
+                top = (fb[y + 1, j - 1] >> 31) & 1 if j > 0 else 0
+                nxt = fb[y + 1, j + 1] & 1 if j + 1 < nw else 0
+                stt = f & ~((f << 1) | top) & M32
+                en = f & ~((f >> 1) | (nxt << 31)) & M32
+                while True:
+                    if start < 0:
+                        if stt == 0:
+                            break
+                        start = 32 * j + trailing_zeros(stt)
+                        stt &= stt - 1
+                        continue
+                    if en == 0:
                         break
-                    start = 32 * j + trailing_zeros(stt)
-                    stt &= stt - 1
-                    continue
-                if en == 0:
-                    break
-                x1 = 32 * j + trailing_zeros(en)
-                en &= en - 1
-                x0 = start
-                start = -1
-                r = nr
-                nr += 1
-                runs[r, 0] = x0
-                runs[r, 1] = x1
-                runs[r, 2] = y
-                runs[r, 3] = r
-                fall = 0
-                for k in range(x0 >> 5, (x1 >> 5) + 1):
-                    lo = x0 - 32 * k if x0 > 32 * k else 0
-                    hi = x1 - 32 * k if x1 < 32 * k + 31 else 31
-                    rm = ((1 << (hi - lo + 1)) - 1) << lo
-                    fall |= rm & ob[y + 2, k] & ~fb[y + 2, k]
-                body[r, B_BOT] = y
-                body[r, B_KEY] = (y << 32) | x0
-                body[r, B_STATE] = FALLING if fall != 0 else 0
-                body[r, B_TAIL] = r
-                runs[r, 4] = -1  # the next run of its body (a list from the root)
-                for x in range(x0, x1 + 1):
-                    rid[y, x] = r  # (only full cells: read where fb says full)
-                # Join the runs below it overlaps (in x order, like this row's).
-                while a < a_end and runs[a, 1] < x0:
-                    a += 1
-                b = a
-                while b < a_end and runs[b, 0] <= x1:
-                    ra = b
-                    while runs[ra, 3] != ra:
-                        runs[ra, 3] = runs[runs[ra, 3], 3]
-                        ra = runs[ra, 3]
-                    rb = r
-                    while runs[rb, 3] != rb:
-                        runs[rb, 3] = runs[runs[rb, 3], 3]
-                        rb = runs[rb, 3]
-                    if ra != rb:
-                        lo_r = ra if ra < rb else rb
-                        hi_r = rb if ra < rb else ra
-                        runs[hi_r, 3] = lo_r
-                        if body[hi_r, B_BOT] > body[lo_r, B_BOT]:
-                            body[lo_r, B_BOT] = body[hi_r, B_BOT]
-                        if body[hi_r, B_KEY] < body[lo_r, B_KEY]:
-                            body[lo_r, B_KEY] = body[hi_r, B_KEY]
-                        body[lo_r, B_STATE] |= body[hi_r, B_STATE]
-                        runs[body[lo_r, B_TAIL], 4] = hi_r
-                        body[lo_r, B_TAIL] = body[hi_r, B_TAIL]
-                    b += 1
+                    x1 = 32 * j + trailing_zeros(en)
+                    en &= en - 1
+                    x0 = start
+                    start = -1
+                    r = nr
+                    nr += 1
+                    runs[r, 0] = x0
+                    runs[r, 1] = x1
+                    runs[r, 2] = y
+                    runs[r, 3] = r
+                    if x0 >> 5 == j:  # (the common case: the run lies in this word)
+                        rm = ((1 << (x1 - x0 + 1)) - 1) << (x0 - 32 * j)
+                        fall = rm & ob[y + 2, j] & ~fb[y + 2, j]
+                    else:
+                        fall = 0
+                        for k in range(x0 >> 5, j + 1):
+                            lo = x0 - 32 * k if x0 > 32 * k else 0
+                            hi = x1 - 32 * k if x1 < 32 * k + 31 else 31
+                            rm = ((1 << (hi - lo + 1)) - 1) << lo
+                            fall |= rm & ob[y + 2, k] & ~fb[y + 2, k]
+                    key_r = (y << 32) | x0
+                    state_r = FALLING if fall != 0 else 0
+                    # The run's highest source and lowest target (pressure_pass step 3), each with
+                    # its scan key (the first met in the top-down scan wins a tie), searched now:
+                    # the cells it reads (row y - 1 above it, row y beside it) still hold what the
+                    # pass found (a move writing one would be a closed body's sharing the cell with
+                    # this open one: it waits).  A falling run's body never moves: not searched.
+                    s_comp = -1
+                    s_pos = 0
+                    t_comp = NO_COMP
+                    t_pos = 0
+                    if fall == 0:
+                        base = CAP * (H - 1 - y)
+                        kbase = y * kw
+                        if y == 0:
+                            s_comp = (base + CAP) * kk + (kk - 1 - 3 * x0)
+                            s_pos = x0
+                        else:
+                            for k in range(x0 >> 5, j + 1):
+                                lo = x0 - 32 * k if x0 > 32 * k else 0
+                                hi = x1 - 32 * k if x1 < 32 * k + 31 else 31
+                                cand = (((1 << (hi - lo + 1)) - 1) << lo) & ~fb[y, k]
+                                while cand != 0:
+                                    xa = 32 * k + trailing_zeros(cand)
+                                    cand &= cand - 1
+                                    lv = int(water[y - 1, xa])
+                                    key = kbase + 3 * xa
+                                    sv = (base + CAP + lv) * kk
+                                    c = sv + (kk - 1 - key)
+                                    if c > s_comp:
+                                        s_comp = c
+                                        s_pos = (((y - 1) << 32) | xa | OWN_BELOW) if lv != 0 else (
+                                            (y << 32) | xa)
+                                    c = sv + key
+                                    if c < t_comp and (lv != 0 or opn[y - 1, xa] != 0):
+                                        t_comp = c
+                                        t_pos = ((y - 1) << 32) | xa | OWN_BELOW
+                        if x0 > 0 and opn[y, x0 - 1] != 0:
+                            c = (base + int(water[y, x0 - 1])) * kk + kbase + 3 * x1 + 1
+                            if c < t_comp:
+                                t_comp = c
+                                t_pos = (y << 32) | (x0 - 1) | OWN_RIGHT
+                        if x1 + 1 < W and opn[y, x1 + 1] != 0:
+                            c = (base + int(water[y, x1 + 1])) * kk + kbase + 3 * x1 + 2
+                            if c < t_comp:
+                                t_comp = c
+                                t_pos = (y << 32) | (x1 + 1) | OWN_LEFT
+                    # Each full cell's run (read only where fb says full: the four cells written
+                    # from x0 whatever the run's length -- a fixed count, no mispredicted loop exit --
+                    # may reach cells that are not full, or the next run's, written after this).
+                    if x0 + 3 < W:
+                        rid[y, x0] = r
+                        rid[y, x0 + 1] = r
+                        rid[y, x0 + 2] = r
+                        rid[y, x0 + 3] = r
+                        for x in range(x0 + 4, x1 + 1):
+                            rid[y, x] = r
+                    else:
+                        for x in range(x0, x1 + 1):
+                            rid[y, x] = r
+                    # Join the runs below it overlaps (in x order, like this row's).
+                    while a < a_end and runs[a, 1] < x0:
+                        a += 1
+                    # The run's own fields stay in registers: a run that joins a body below
+                    # (most do, in a pool) is merged into that body's row and never gets one.
+                    joined = -1  # the root of r's body once r has joined one
+                    b = a
+                    while b < a_end and runs[b, 0] <= x1:
+                        ra = b
+                        while runs[ra, 3] != ra:
+                            runs[ra, 3] = runs[runs[ra, 3], 3]
+                            ra = runs[ra, 3]
+                        if joined < 0:  # r's first union: into ra's row (ra < r; bottom >= y + 1)
+                            runs[r, 3] = ra
+                            joined = ra
+                            lowmax = max(lowmax, body[ra, B_BOT])
+                            body[ra, B_KEY] = min(body[ra, B_KEY], key_r)
+                            body[ra, B_STATE] |= state_r
+                            sc_l = body[ra, B_SC]
+                            body[ra, B_SC] = s_comp if s_comp > sc_l else sc_l
+                            body[ra, B_SP] = s_pos if s_comp > sc_l else body[ra, B_SP]
+                            tc_l = body[ra, B_TC]
+                            body[ra, B_TC] = t_comp if t_comp < tc_l else tc_l
+                            body[ra, B_TP] = t_pos if t_comp < tc_l else body[ra, B_TP]
+                            b += 1
+                            continue
+                        rb = joined
+                        while runs[rb, 3] != rb:
+                            runs[rb, 3] = runs[runs[rb, 3], 3]
+                            rb = runs[rb, 3]
+                        if ra != rb:
+                            lo_r = ra if ra < rb else rb
+                            hi_r = rb if ra < rb else ra
+                            runs[hi_r, 3] = lo_r
+                            joined = lo_r
+                            # The merged body's fields, as selects (which side wins is a coin
+                            # toss for the branch predictor).
+                            bot = max(body[lo_r, B_BOT], body[hi_r, B_BOT])
+                            body[lo_r, B_BOT] = bot
+                            body[lo_r, B_KEY] = min(body[lo_r, B_KEY], body[hi_r, B_KEY])
+                            body[lo_r, B_STATE] |= body[hi_r, B_STATE]
+                            lowmax = max(lowmax, bot)
+                            sc_l = body[lo_r, B_SC]
+                            sc_h = body[hi_r, B_SC]
+                            sp_l = body[lo_r, B_SP]
+                            sp_h = body[hi_r, B_SP]
+                            body[lo_r, B_SC] = sc_h if sc_h > sc_l else sc_l
+                            body[lo_r, B_SP] = sp_h if sc_h > sc_l else sp_l
+                            tc_l = body[lo_r, B_TC]
+                            tc_h = body[hi_r, B_TC]
+                            tp_l = body[lo_r, B_TP]
+                            tp_h = body[hi_r, B_TP]
+                            body[lo_r, B_TC] = tc_h if tc_h < tc_l else tc_l
+                            body[lo_r, B_TP] = tp_h if tc_h < tc_l else tp_l
+                        b += 1
+                    if joined < 0:  # a body of its own (so far)
+                        body[r, B_BOT] = y
+                        body[r, B_KEY] = key_r
+                        body[r, B_STATE] = state_r
+                        body[r, B_SC] = s_comp
+                        body[r, B_SP] = s_pos
+                        body[r, B_TC] = t_comp
+                        body[r, B_TP] = t_pos
         rowend[y] = nr
         st[1] = nr
         st[0] = y
@@ -216,70 +340,11 @@ def up_rows(opn, ob, water, flags, segstate, fb, runs, rid, rowstart, rowend, bo
                 if sb & FALLING != 0:
                     body[b, B_STATE] = sb | CLOSED | DECIDED
                     continue
-                # Its sources and targets (pressure_pass step 3), run by run, each candidate
-                # with its scan key (the first met in the top-down scan wins a tie).  Its
-                # cells still hold what the pass found: a move writing one would be another
-                # body's that shares the cell with this one, and that waited while it was open.
-                s_best = -1
-                s_key = NO_KEY
-                s_pos = 0
-                t_best = NO_TARGET
-                t_key = NO_KEY
-                t_pos = 0
-                rr = b
-                while rr >= 0:
-                    x0 = runs[rr, 0]
-                    x1 = runs[rr, 1]
-                    yr = runs[rr, 2]
-                    rr = runs[rr, 4]
-                    base = CAP * (H - 1 - yr)
-                    kbase = (yr << 42) | (x0 << 21)
-                    if yr == 0:
-                        if base + CAP > s_best or (base + CAP == s_best and kbase < s_key):
-                            s_best = base + CAP
-                            s_key = kbase
-                            s_pos = x0
-                    else:
-                        wa = water[yr - 1]
-                        oa = opn[yr - 1]
-                        for k in range(x0 >> 5, (x1 >> 5) + 1):
-                            lo = x0 - 32 * k if x0 > 32 * k else 0
-                            hi = x1 - 32 * k if x1 < 32 * k + 31 else 31
-                            cand = (((1 << (hi - lo + 1)) - 1) << lo) & ~fb[yr, k]
-                            while cand != 0:
-                                xa = 32 * k + trailing_zeros(cand)
-                                cand &= cand - 1
-                                lv = int(wa[xa])
-                                kk = kbase | (xa - x0)
-                                sv = base + CAP + lv
-                                sp_ = ((yr - 1) << 32) | xa
-                                if lv == 0:
-                                    sp_ = (yr << 32) | xa
-                                if sv > s_best or (sv == s_best and kk < s_key):
-                                    s_best = sv
-                                    s_key = kk
-                                    s_pos = sp_
-                                if (lv != 0 or oa[xa] != 0) and (
-                                        sv < t_best or (sv == t_best and kk < t_key)):
-                                    t_best = sv
-                                    t_key = kk
-                                    t_pos = ((yr - 1) << 32) | xa
-                    if x0 > 0 and opn[yr, x0 - 1] != 0:
-                        tv = base + int(water[yr, x0 - 1])
-                        kk = kbase | SUB_LEFT
-                        if tv < t_best or (tv == t_best and kk < t_key):
-                            t_best = tv
-                            t_key = kk
-                            t_pos = (yr << 32) | (x0 - 1)
-                    if x1 + 1 < W and opn[yr, x1 + 1] != 0:
-                        tv = base + int(water[yr, x1 + 1])
-                        kk = kbase | SUB_RIGHT
-                        if tv < t_best or (tv == t_best and kk < t_key):
-                            t_best = tv
-                            t_key = kk
-                            t_pos = (yr << 32) | (x1 + 1)
-                body[b, B_SP] = s_pos
-                body[b, B_TP] = t_pos
+                body[b, B_WAIT] = -1
+                s_comp = body[b, B_SC]
+                t_comp = body[b, B_TC]
+                s_best = s_comp // kk
+                t_best = t_comp // kk if t_comp != NO_COMP else NO_TARGET
                 if s_best - t_best >= 2:
                     body[b, B_STATE] = sb | CLOSED
                     pend[half + nnew] = b
@@ -293,102 +358,15 @@ def up_rows(opn, ob, water, flags, segstate, fb, runs, rid, rowstart, rowend, bo
             for q in range(nnew):
                 pend[q] = pend[half + q]
             npend += nnew
-        # Make each move that waits for nothing, in key order (one that waited for a move made
-        # in this loop sees it made): pressure_pass step 4's order wherever two moves share a
-        # cell.  A move waits while a body that may write its source or target cell (a run
-        # under the cell or beside it) is open, or closed, before it and not yet decided.
-        kept = 0
-        for q in range(npend):
-            b = pend[q]
-            kb = body[b, B_KEY]
-            wait = False
-            for c2 in range(2):
-                c = body[b, B_SP] if c2 == 0 else body[b, B_TP]
-                cy = c >> 32
-                cx = c & M32
-                if (fb[cy + 1, cx >> 5] >> (cx & 31)) & 1:
-                    continue  # a full cell: its own body's only
-                for k3 in range(3):
-                    ny = cy + 1 if k3 == 0 else cy
-                    nx = cx if k3 == 0 else (cx - 1 if k3 == 1 else cx + 1)
-                    if ny >= H or nx < 0 or nx >= W:
-                        continue
-                    if ((fb[ny + 1, nx >> 5] >> (nx & 31)) & 1) == 0:
-                        continue
-                    ra = rid[ny, nx]  # the run of row ny holding column nx
-                    while runs[ra, 3] != ra:
-                        runs[ra, 3] = runs[runs[ra, 3], 3]
-                        ra = runs[ra, 3]
-                    if ra == b:
-                        continue
-                    sa = body[ra, B_STATE]
-                    if sa & CLOSED == 0 or (sa & DECIDED == 0 and body[ra, B_KEY] < kb):
-                        wait = True
-                        break
-                if wait:
-                    break
-            if wait:
-                pend[kept] = b
-                kept += 1
-                continue
-            body[b, B_STATE] |= DECIDED
-            # pressure_pass step 4: the amount from the current levels, then the writes.
-            sp = body[b, B_SP]
-            tp = body[b, B_TP]
-            sy = sp >> 32
-            sx = sp & M32
-            ty = tp >> 32
-            tx = tp & M32
-            ls = int(water[sy, sx])
-            lt = int(water[ty, tx])
-            fs = int(flags[sy, sx])
-            m = (CAP * (H - 1 - sy) + ls - CAP * (H - 1 - ty) - lt) // 2
-            if m > ls:
-                m = ls
-            if m > CAP - lt:
-                m = CAP - lt
-            if m > units:
-                m = units
-            if m <= 0:
-                continue
-            water[sy, sx] = ls - m
-            if ls == m:
-                flags[sy, sx] = 0
-            water[ty, tx] = lt + m
-            for c2 in range(2):  # the log (state before the first write, after the last)
-                cy = sy if c2 == 0 else ty
-                cx = sx if c2 == 0 else tx
-                wcount[cy, cx // SEG] += 1
-                rcnt[cy, 0] += 1
-                i = -1
-                if pmark[cy, cx] != 0:  # written before in this pass: its entry
-                    i = lhead[cy]
-                    while i >= 0 and plog[1, i] != cx:
-                        i = lnext[i]
-                if i < 0:  # (a mark without an entry only if the pass was misused: log anew)
-                    pmark[cy, cx] = 1
-                    i = st[3]
-                    st[3] = i + 1
-                    plog[0, i] = cy
-                    plog[1, i] = cx
-                    plog[2, i] = (ls if c2 == 0 else lt)
-                    plog[3, i] = flags[cy, cx] if (c2 == 1 or ls != m) else fs
-                    lnext[i] = lhead[cy]
-                    lhead[cy] = i
-                plog[4, i] = int(water[cy, cx]) | (int(flags[cy, cx]) << 8)
+        kept = make_moves(water, flags, segstate, fb, runs, rid, body, pend, npend, plog, pmark,
+                          lhead, lnext, st, units) if npend > 0 else 0
         st[2] = kept
-        # The scan's bound: below every open body, waiting move and row still to be read.
-        low = y + 1
+        # The scan's bound: below every open body (those with a run in row y: their lowest
+        # bottom row was kept while joining), waiting move and row still to be read.
+        low = lowmax + 1
         if y == 0:
             low = 0
         else:
-            for r in range(rowstart[y], rowend[y]):
-                b = r
-                while runs[b, 3] != b:
-                    b = runs[b, 3]
-                bb = body[b, B_BOT] + 1
-                if bb > low:
-                    low = bb
             for q in range(kept):
                 pb = pend[q]
                 yy = (body[pb, B_SP] >> 32) + 1
@@ -401,6 +379,114 @@ def up_rows(opn, ob, water, flags, segstate, fb, runs, rid, rowstart, rowend, bo
         y -= 1
     return st[4]
 
+
+
+def make_moves(water, flags, segstate, fb, runs, rid, body, pend, npend, plog, pmark, lhead,
+               lnext, st, units):
+    """The pending moves ``pend[:npend]`` (key order) that wait for nothing, made; the others
+    kept at the front of ``pend`` in order.  Returns how many wait.  (Once a row, out of the
+    row loop: the loop that takes runs keeps its registers.)"""
+    H = water.shape[0]
+    W = water.shape[1]
+    wcount = segstate[1]
+    rcnt = segstate[5]
+    # Make each move that waits for nothing, in key order (one that waited for a move made
+    # in this loop sees it made): pressure_pass step 4's order wherever two moves share a
+    # cell.  A move waits while a body that may write its source or target cell (a run
+    # under the cell or beside it) is open, or closed, before it and not yet decided.
+    kept = 0
+    for q in range(npend):
+        b = pend[q]
+        kb = body[b, B_KEY]
+        wb = body[b, B_WAIT]
+        if wb >= 0:  # the body it waited for last, first (a long wait is one test a row)
+            while runs[wb, 3] != wb:
+                runs[wb, 3] = runs[runs[wb, 3], 3]
+                wb = runs[wb, 3]
+            sa = body[wb, B_STATE]
+            if sa & CLOSED == 0 or (sa & DECIDED == 0 and body[wb, B_KEY] < kb):
+                pend[kept] = b
+                kept += 1
+                continue
+        wait = False
+        for c2 in range(2):
+            c = body[b, B_SP] if c2 == 0 else body[b, B_TP]
+            cy = c >> 32
+            cx = c & XMASK
+            if (fb[cy + 1, cx >> 5] >> (cx & 31)) & 1:
+                continue  # a full cell: its own body's only
+            for k3 in range(3):
+                if (c >> (29 + k3)) & 1:
+                    continue  # the run it is a candidate of: its own body
+                ny = cy + 1 if k3 == 0 else cy
+                nx = cx if k3 == 0 else (cx - 1 if k3 == 1 else cx + 1)
+                if ny >= H or nx < 0 or nx >= W:
+                    continue
+                if ((fb[ny + 1, nx >> 5] >> (nx & 31)) & 1) == 0:
+                    continue
+                ra = rid[ny, nx]  # the run of row ny holding column nx
+                while runs[ra, 3] != ra:
+                    runs[ra, 3] = runs[runs[ra, 3], 3]
+                    ra = runs[ra, 3]
+                if ra == b:
+                    continue
+                sa = body[ra, B_STATE]
+                if sa & CLOSED == 0 or (sa & DECIDED == 0 and body[ra, B_KEY] < kb):
+                    wait = True
+                    body[b, B_WAIT] = ra
+                    break
+            if wait:
+                break
+        if wait:
+            pend[kept] = b
+            kept += 1
+            continue
+        body[b, B_STATE] |= DECIDED
+        # pressure_pass step 4: the amount from the current levels, then the writes.
+        sp = body[b, B_SP]
+        tp = body[b, B_TP]
+        sy = sp >> 32
+        sx = sp & XMASK
+        ty = tp >> 32
+        tx = tp & XMASK
+        ls = int(water[sy, sx])
+        lt = int(water[ty, tx])
+        fs = int(flags[sy, sx])
+        m = (CAP * (H - 1 - sy) + ls - CAP * (H - 1 - ty) - lt) // 2
+        if m > ls:
+            m = ls
+        if m > CAP - lt:
+            m = CAP - lt
+        if m > units:
+            m = units
+        if m <= 0:
+            continue
+        water[sy, sx] = ls - m
+        if ls == m:
+            flags[sy, sx] = 0
+        water[ty, tx] = lt + m
+        for c2 in range(2):  # the log (state before the first write, after the last)
+            cy = sy if c2 == 0 else ty
+            cx = sx if c2 == 0 else tx
+            wcount[cy, cx // SEG] += 1
+            rcnt[cy, 0] += 1
+            i = -1
+            if pmark[cy, cx] != 0:  # written before in this pass: its entry
+                i = lhead[cy]
+                while i >= 0 and plog[1, i] != cx:
+                    i = lnext[i]
+            if i < 0:  # (a mark without an entry only if the pass was misused: log anew)
+                pmark[cy, cx] = 1
+                i = st[3]
+                st[3] = i + 1
+                plog[0, i] = cy
+                plog[1, i] = cx
+                plog[2, i] = (ls if c2 == 0 else lt)
+                plog[3, i] = flags[cy, cx] if (c2 == 1 or ls != m) else fs
+                lnext[i] = lhead[cy]
+                lhead[cy] = i
+            plog[4, i] = int(water[cy, cx]) | (int(flags[cy, cx]) << 8)
+    return kept
 
 def up_correct(water, flags, plog, pmark, lhead, lnext, y_lo, y_hi):
     """``pressure.changed_correction`` for the logged cells of rows [y_lo, y_hi), once the
@@ -435,6 +521,8 @@ class UpScratch:
         nw = (width + 31) >> 5
         self.cap = cap
         self.fb = np.zeros((height + 2, nw), np.int64)
+        if (8 * height + 16) * height * (3 * width + 3) >= 1 << 62 or width > XMASK:
+            raise ValueError(f"a {width}x{height} world is too large for the pressure pass's keys")
         self.runs = np.zeros((cap, RUNS), np.int64)
         self.rid = np.zeros((height, width), np.int32)
         self.rowstart = np.zeros(height, np.int64)
@@ -452,5 +540,7 @@ class UpScratch:
 
 
 up_begin_jit = kernel(rebind(up_begin, "up_begin_jit", pack_rows=pack_rows_jit))
-up_rows_jit = kernel(rebind(up_rows, "up_rows_jit", pack_rows=pack_rows_jit))
+make_moves_jit = kernel(make_moves)
+up_rows_jit = kernel(rebind(up_rows, "up_rows_jit", pack_rows=pack_rows_jit,
+                             make_moves=make_moves_jit))
 up_correct_jit = kernel(up_correct)
