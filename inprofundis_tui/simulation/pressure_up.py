@@ -53,8 +53,8 @@ second comparison; a run that joins a body below never gets a body row of its ow
 stay in registers); a waiting move first re-tests the body it waited for last; the pending
 check skips the neighbour that is its own run's cell; the rows' words with a full cell are
 visited from a mask; the scan's bound comes from the joins, not a second walk over the row.
-Tried and left: the merges as branches instead of selects, the pending moves inline in the row
-loop (no difference either way, within the +-8% two compiled copies of one source show).
+The pending moves moved out of the row loop into ``make_moves`` (once a row) made no difference
+either way (1.13x against 1.11x inline), within the +-8% two compiled copies of one source show.
 
 The changed count: each cell's state before its first write and after its last is logged with
 ``pressure_pass``'s log layout, and each row's logged cells are chained (``lhead``, ``lnext``)
