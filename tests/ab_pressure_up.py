@@ -53,7 +53,8 @@ def run_pass(U, opn, ob, water, flags, band):
     y = h
     while y > 0:
         y = max(y - band, 0)
-        lows.append(int(U.up_rows_jit(opn, ob, wa, fa, seg, s.fb, s.runs, s.rid, s.rowstart,
+        rid = (s.rid,) if hasattr(s, "rid") else ()  # (b91993b and before kept a run map)
+        lows.append(int(U.up_rows_jit(opn, ob, wa, fa, seg, s.fb, s.runs, *rid, s.rowstart,
                                       s.rowend, s.body, s.pend, s.plog, s.pmark, s.lhead,
                                       s.lnext, s.st, y, 8)))
     dt = time.perf_counter() - t0

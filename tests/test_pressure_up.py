@@ -67,7 +67,7 @@ def bottom_up(mat, water, flags, cuts, rng=None, units=P.UNITS):
     given = h  # rows >= given belong to the scan
     saved_w, saved_f = wa.copy(), fa.copy()
     for y_stop in list(cuts) + [0]:
-        low = int(U.up_rows_jit(opn, ob, wa, fa, seg, s.fb, s.runs, s.rid, s.rowstart, s.rowend,
+        low = int(U.up_rows_jit(opn, ob, wa, fa, seg, s.fb, s.runs, s.rowstart, s.rowend,
                                 s.body, s.pend, s.plog, s.pmark, s.lhead, s.lnext, s.st, y_stop,
                                 units))
         assert 0 <= low <= given  # the bound only moves up

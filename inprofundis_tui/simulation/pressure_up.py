@@ -43,16 +43,18 @@ pass is done).  Rows the scan has run are never read or written by the pass agai
 Cost (22 Dec, wet 4-5 cave 1024x512, 47 states, one process): 1.25 ms a pass against
 ``pressure_pass``'s 0.59.  Knock-outs: the runs, unions and run map ~0.48 ms, the searches at
 closing ~0.32, the checks of pending moves ~0.25, the moves ~0.07 (docs/threads.md).  Second
-round (``python tests/ab_pressure_up.py --ref bdc3c09 --band 16 --reps 5``, 22 Dec 15:34 UTC,
+round (``python tests/ab_pressure_up.py --ref bdc3c09 --band 16 --reps 5``, 22 Dec 15:40 UTC,
 machine idle; whole passes cut in 16-row calls as the wavefront cuts them, results identical):
-wet cave 1.668 -> 1.467 ms (x1.14), flood 1.854 -> 1.865 (x0.99; long runs, big bodies).  What
+wet cave 1.662 -> 1.383 ms (x1.20), flood 1.945 -> 1.821 (x1.07; long runs, big bodies).  What
 changed: each run searches its own candidates when its row is taken (cells in rows y - 1 and
 y, still as the pass found them) and a body keeps the best of its runs, merged at each union
 -- no list of runs walked at closing; value and scan key are one number, so a tie needs no
 second comparison; a run that joins a body below never gets a body row of its own (its fields
 stay in registers); a waiting move first re-tests the body it waited for last; the pending
 check skips the neighbour that is its own run's cell; the rows' words with a full cell are
-visited from a mask; the scan's bound comes from the joins, not a second walk over the row.
+visited from a mask; the scan's bound comes from the joins, not a second walk over the row;
+a full neighbour's run is found by halving its row's runs (x order), not from a run map (2 MB
+less written a pass: x1.05 on both scenes by itself).
 The pending moves moved out of the row loop into ``make_moves`` (once a row) made no difference
 either way (1.13x against 1.11x inline), within the +-8% two compiled copies of one source show.
 
@@ -118,15 +120,14 @@ def up_begin(water, fb, lhead, st):
     st[4] = H
 
 
-def up_rows(opn, ob, water, flags, segstate, fb, runs, rid, rowstart, rowend, body, pend, plog,
-            pmark, lhead, lnext, st, y_stop, units):
+def up_rows(opn, ob, water, flags, segstate, fb, runs, rowstart, rowend, body, pend, plog, pmark,
+            lhead, lnext, st, y_stop, units):
     """Take rows st[0] - 1 down to ``y_stop`` (all rows below them taken), decide the bodies
     that close and make every move no longer waiting; after row 0, finish the pass.  Returns
     the lowest row a scan of this tick may run down to (st[4]).
 
     opn: uint8 (H, W) open mask; ob: int64 (H + 2, nw) its bit rows (``pressure.open_bits``);
     fb: int64 (H + 2, nw) scratch (full bits); runs: int64 (cap >= H * ((W + 1) // 2), RUNS);
-    rid: int32 (H, W) scratch (each full cell's run);
     rowstart, rowend: int64 (H,); body: int64 (cap, BODY); pend: int64 (2 cap,); plog: int64
     (5, 2 cap); pmark: uint8 (H, W) all zero at the start (cleared by ``up_correct``);
     lhead: int64 (H,); lnext: int64 (2 cap,); st: int64 (ST,).  (Everything per run is inline:
@@ -241,19 +242,6 @@ def up_rows(opn, ob, water, flags, segstate, fb, runs, rid, rowstart, rowend, bo
                             if c < t_comp:
                                 t_comp = c
                                 t_pos = (y << 32) | (x1 + 1) | OWN_LEFT
-                    # Each full cell's run (read only where fb says full: the four cells written
-                    # from x0 whatever the run's length -- a fixed count, no mispredicted loop exit --
-                    # may reach cells that are not full, or the next run's, written after this).
-                    if x0 + 3 < W:
-                        rid[y, x0] = r
-                        rid[y, x0 + 1] = r
-                        rid[y, x0 + 2] = r
-                        rid[y, x0 + 3] = r
-                        for x in range(x0 + 4, x1 + 1):
-                            rid[y, x] = r
-                    else:
-                        for x in range(x0, x1 + 1):
-                            rid[y, x] = r
                     # Join the runs below it overlaps (in x order, like this row's).
                     while a < a_end and runs[a, 1] < x0:
                         a += 1
@@ -358,8 +346,8 @@ def up_rows(opn, ob, water, flags, segstate, fb, runs, rid, rowstart, rowend, bo
             for q in range(nnew):
                 pend[q] = pend[half + q]
             npend += nnew
-        kept = make_moves(water, flags, segstate, fb, runs, rid, body, pend, npend, plog, pmark,
-                          lhead, lnext, st, units) if npend > 0 else 0
+        kept = make_moves(water, flags, segstate, fb, runs, rowstart, rowend, body, pend, npend,
+                          plog, pmark, lhead, lnext, st, units) if npend > 0 else 0
         st[2] = kept
         # The scan's bound: below every open body (those with a run in row y: their lowest
         # bottom row was kept while joining), waiting move and row still to be read.
@@ -381,8 +369,8 @@ def up_rows(opn, ob, water, flags, segstate, fb, runs, rid, rowstart, rowend, bo
 
 
 
-def make_moves(water, flags, segstate, fb, runs, rid, body, pend, npend, plog, pmark, lhead,
-               lnext, st, units):
+def make_moves(water, flags, segstate, fb, runs, rowstart, rowend, body, pend, npend, plog,
+               pmark, lhead, lnext, st, units):
     """The pending moves ``pend[:npend]`` (key order) that wait for nothing, made; the others
     kept at the front of ``pend`` in order.  Returns how many wait.  (Once a row, out of the
     row loop: the loop that takes runs keeps its registers.)"""
@@ -424,7 +412,15 @@ def make_moves(water, flags, segstate, fb, runs, rid, body, pend, npend, plog, p
                     continue
                 if ((fb[ny + 1, nx >> 5] >> (nx & 31)) & 1) == 0:
                     continue
-                ra = rid[ny, nx]  # the run of row ny holding column nx
+                lo = rowstart[ny]  # the run of row ny holding column nx (x order: halve)
+                hi = rowend[ny] - 1
+                while lo < hi:
+                    mid = (lo + hi + 1) >> 1
+                    if runs[mid, 0] <= nx:
+                        lo = mid
+                    else:
+                        hi = mid - 1
+                ra = lo
                 while runs[ra, 3] != ra:
                     runs[ra, 3] = runs[runs[ra, 3], 3]
                     ra = runs[ra, 3]
@@ -524,7 +520,6 @@ class UpScratch:
         if (8 * height + 16) * height * (3 * width + 3) >= 1 << 62 or width > XMASK:
             raise ValueError(f"a {width}x{height} world is too large for the pressure pass's keys")
         self.runs = np.zeros((cap, RUNS), np.int64)
-        self.rid = np.zeros((height, width), np.int32)
         self.rowstart = np.zeros(height, np.int64)
         self.rowend = np.zeros(height, np.int64)
         self.body = np.zeros((cap, BODY), np.int64)

@@ -229,9 +229,9 @@ class Wavefront:
             stop = max(stop, int(u.st[0]) - most)
         if stop < u.st[0]:
             opn, ob = self.pressure
-            PU.up_rows_jit(opn, ob, self.water, self.args[2], self.segstate, u.fb, u.runs, u.rid, u.rowstart,
-                           u.rowend, u.body, u.pend, u.plog, u.pmark, u.lhead, u.lnext, u.st,
-                           stop, W.P_UNITS)
+            PU.up_rows_jit(opn, ob, self.water, self.args[2], self.segstate, u.fb, u.runs,
+                           u.rowstart, u.rowend, u.body, u.pend, u.plog, u.pmark, u.lhead,
+                           u.lnext, u.st, stop, W.P_UNITS)
         return int(u.st[4])
 
     def correct(self, i: int, slot: int, a: int) -> None:
