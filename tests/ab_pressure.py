@@ -27,14 +27,13 @@ Prints medians (ms) and ratios.  Not a test: speed belongs to ``inprofundis benc
 
 from __future__ import annotations
 
-import argparse
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-from abref import load_modules
+from abref import ab_arguments, load_modules
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -206,12 +205,7 @@ def measure_call(world, ticks, calls, ref_w):
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--ref", default="main")
-    ap.add_argument("--width", type=int, default=1024)
-    ap.add_argument("--height", type=int, default=512)
-    ap.add_argument("--ticks", type=int, default=47)
-    ap.add_argument("--reps", type=int, default=3)
+    ap = ab_arguments()
     ap.add_argument("--calls", type=int, default=5)
     ap.add_argument("--scenes", default="wet,cave,water-only,flood")
     ap.add_argument("--no-call", action="store_true", help="skip the whole-call measure")

@@ -7,18 +7,19 @@ state before each tick is what that tick's pass reads.  On every state both vers
 whole pass (``up_begin``, then ``up_rows`` down ``--band`` rows at a time, as the wavefront
 takes it, to row 0) on copies, ``--reps`` times each in alternating order, the fastest kept;
 water, flags, write counters, the log (as a set), the marks and the bounds returned must be
-identical, and equal to ``pressure.pressure_pass`` on the same state.  Prints medians (ms) and
-the ratio.  Not a test: speed belongs to ``inprofundis bench``.
+identical, and equal to ``pressure.pressure_pass`` on the same state (not timed here:
+``tests/ab_pressure.py`` times it).  Prints medians (ms) and the ratio.  Not a test: speed
+belongs to ``inprofundis bench``.
 """
 
 from __future__ import annotations
 
-import argparse
 import time
 
 import numpy as np
 
-from abref import load_modules
+from abref import ab_arguments, load_modules
+from test_pressure_up import reference
 
 
 def states(world, ticks):
@@ -63,37 +64,12 @@ def run_pass(U, opn, ob, water, flags, band):
     return dt, (wa, fa, seg, log, s.pmark.copy(), lows)
 
 
-def whole_pass(opn, water, flags):
-    from inprofundis_tui.simulation import pressure as P
-
-    h, w = water.shape
-    seg = np.zeros((7, h + 1, (w + 63) // 64), np.int64)
-    cap = h * ((w + 1) // 2) + 64
-    runs = np.empty((P.RUN_ROWS, cap), np.int64)
-    best = np.empty((P.BEST_ROWS, cap), np.int64)
-    plog = np.empty((5, 2 * cap), np.int64)
-    pmark = np.zeros((h, w), np.uint8)
-    seen = np.full((h, seg.shape[2]), -1, np.int64)
-    wa, fa = water.copy(), flags.copy()
-    t0 = time.perf_counter()
-    n = P.pressure_pass_jit(opn, np.empty((1, 1), np.int64), wa, fa, seg, runs, best, plog,
-                            pmark, 8, seen)
-    dt = time.perf_counter() - t0
-    log = sorted(tuple(int(v) for v in plog[:, i]) for i in range(n))
-    return dt, (wa, fa, seg, log, pmark)
-
-
 def same(a, b) -> bool:
     return all((x == y) if isinstance(x, list) else np.array_equal(x, y) for x, y in zip(a, b))
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--ref", default="main")
-    ap.add_argument("--width", type=int, default=1024)
-    ap.add_argument("--height", type=int, default=512)
-    ap.add_argument("--ticks", type=int, default=47)
-    ap.add_argument("--reps", type=int, default=3)
+    ap = ab_arguments()
     ap.add_argument("--band", type=int, default=16)
     ap.add_argument("--scenes", default="wet,flood")
     a = ap.parse_args()
@@ -108,9 +84,10 @@ def main() -> None:
         world = makers[name](a.width, a.height, seed=1)
         opn, ob = P.open_mask_and_bits(world.mat, M.SOLID)
         sts = states(world, a.ticks)
-        tr, tn, tw = [], [], []
+        tr, tn = [], []
         for k, (water, flags) in enumerate(sts):
-            best_r = best_n = best_w = 1e9
+            whole = reference(world.mat, water, flags)  # (pressure_pass, not timed)
+            best_r = best_n = 1e9
             for rep in range(a.reps + 1):  # (the first round compiles and warms)
                 order = (REF, NEW) if rep % 2 == 0 else (NEW, REF)
                 res = {}
@@ -122,17 +99,13 @@ def main() -> None:
                             best_r = min(best_r, dt)
                         else:
                             best_n = min(best_n, dt)
-                dtw, rw = whole_pass(opn, water, flags)
-                if rep > 0:
-                    best_w = min(best_w, dtw)
-                if not same(res[REF], res[NEW]) or not same(res[NEW][:5], rw):
+                if not same(res[REF], res[NEW]) or not same(res[NEW][:5], whole):
                     raise SystemExit(f"{name} tick {k}: results differ")
             tr.append(best_r)
             tn.append(best_n)
-            tw.append(best_w)
-        mr, mn, mw = (1e3 * float(np.median(t)) for t in (tr, tn, tw))
+        mr, mn = (1e3 * float(np.median(t)) for t in (tr, tn))
         print(f"{name}: ref {mr:.3f} ms, new {mn:.3f} ms (ref/new x{mr / mn:.2f}); "
-              f"pressure_pass {mw:.3f} ms; {len(sts)} states, results identical")
+              f"{len(sts)} states, results identical (and equal to pressure_pass)")
 
 
 if __name__ == "__main__":

@@ -60,3 +60,17 @@ def load_modules(names, ref: str | None = None, sources: dict[str, str] | None =
     if str(d) not in sys.path:
         sys.path.insert(0, str(d))
     return {n: importlib.import_module(f"ab_{tag}_{n}") for n in names}
+
+
+def ab_arguments(ticks: int = 47, reps: int = 3):
+    """The options every A/B script takes: the revision to compare with, the world's size, the
+    ticks (states) and the repeats of each measure."""
+    import argparse
+
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--ref", default="main")
+    ap.add_argument("--width", type=int, default=1024)
+    ap.add_argument("--height", type=int, default=512)
+    ap.add_argument("--ticks", type=int, default=ticks)
+    ap.add_argument("--reps", type=int, default=reps)
+    return ap
