@@ -43,11 +43,12 @@ pass is done).  Rows the scan has run are never read or written by the pass agai
 Cost (22 Dec, wet 4-5 cave 1024x512, 47 states, one process): 1.25 ms a pass against
 ``pressure_pass``'s 0.59.  Knock-outs: the runs, unions and run map ~0.48 ms, the searches at
 closing ~0.32, the checks of pending moves ~0.25, the moves ~0.07 (docs/threads.md).  Second
-round (``python tests/ab_pressure_up.py --ref bdc3c09 --band 16 --reps 5``, 22 Dec 15:40 UTC,
-machine idle; whole passes cut in 16-row calls as the wavefront cuts them, results identical):
-wet cave 1.662 -> 1.383 ms (x1.20), flood 1.945 -> 1.821 (x1.07; long runs, big bodies).  What
+round (``python tests/ab_pressure_up.py --ref bdc3c09 --band 16 --reps 5``, 22 Dec 16:03 UTC,
+machine idle but slow that minute; whole passes cut in 16-row calls as the wavefront cuts them,
+results identical): wet cave 2.123 -> 1.745 ms (x1.22), flood 2.363 -> 1.982 (x1.19).  What
 changed: each run searches its own candidates when its row is taken (cells in rows y - 1 and
-y, still as the pass found them) and a body keeps the best of its runs, merged at each union
+y, still as the pass found them), unless the body it joined falls already (x1.16 on the flood
+by itself), and a body keeps the best of its runs, merged at each union
 -- no list of runs walked at closing; value and scan key are one number, so a tie needs no
 second comparison; a run that joins a body below never gets a body row of its own (its fields
 stay in registers); a waiting move first re-tests the body it waited for last; the pending
@@ -197,16 +198,66 @@ def up_rows(opn, ob, water, flags, segstate, fb, runs, rowstart, rowend, body, p
                             fall |= rm & ob[y + 2, k] & ~fb[y + 2, k]
                     key_r = (y << 32) | x0
                     state_r = FALLING if fall != 0 else 0
+                    # Join the runs below it overlaps (in x order, like this row's).
+                    while a < a_end and runs[a, 1] < x0:
+                        a += 1
+                    # The run's own fields stay in registers: a run that joins a body below
+                    # (most do, in a pool) is merged into that body's row and never gets one.
+                    joined = -1  # the root of r's body once r has joined one
+                    b = a
+                    while b < a_end and runs[b, 0] <= x1:
+                        ra = b
+                        while runs[ra, 3] != ra:
+                            runs[ra, 3] = runs[runs[ra, 3], 3]
+                            ra = runs[ra, 3]
+                        if joined < 0:  # r's first union: into ra's row (ra < r; bottom >= y + 1)
+                            runs[r, 3] = ra
+                            joined = ra
+                            lowmax = max(lowmax, body[ra, B_BOT])
+                            body[ra, B_KEY] = min(body[ra, B_KEY], key_r)
+                            body[ra, B_STATE] |= state_r
+                            b += 1
+                            continue
+                        rb = joined
+                        while runs[rb, 3] != rb:
+                            runs[rb, 3] = runs[runs[rb, 3], 3]
+                            rb = runs[rb, 3]
+                        if ra != rb:
+                            lo_r = ra if ra < rb else rb
+                            hi_r = rb if ra < rb else ra
+                            runs[hi_r, 3] = lo_r
+                            joined = lo_r
+                            # The merged body's fields, as selects (which side wins is a coin
+                            # toss for the branch predictor).
+                            bot = max(body[lo_r, B_BOT], body[hi_r, B_BOT])
+                            body[lo_r, B_BOT] = bot
+                            body[lo_r, B_KEY] = min(body[lo_r, B_KEY], body[hi_r, B_KEY])
+                            body[lo_r, B_STATE] |= body[hi_r, B_STATE]
+                            lowmax = max(lowmax, bot)
+                            sc_l = body[lo_r, B_SC]
+                            sc_h = body[hi_r, B_SC]
+                            sp_l = body[lo_r, B_SP]
+                            sp_h = body[hi_r, B_SP]
+                            body[lo_r, B_SC] = sc_h if sc_h > sc_l else sc_l
+                            body[lo_r, B_SP] = sp_h if sc_h > sc_l else sp_l
+                            tc_l = body[lo_r, B_TC]
+                            tc_h = body[hi_r, B_TC]
+                            tp_l = body[lo_r, B_TP]
+                            tp_h = body[hi_r, B_TP]
+                            body[lo_r, B_TC] = tc_h if tc_h < tc_l else tc_l
+                            body[lo_r, B_TP] = tp_h if tc_h < tc_l else tp_l
+                        b += 1
                     # The run's highest source and lowest target (pressure_pass step 3), each with
                     # its scan key (the first met in the top-down scan wins a tie), searched now:
                     # the cells it reads (row y - 1 above it, row y beside it) still hold what the
                     # pass found (a move writing one would be a closed body's sharing the cell with
-                    # this open one: it waits).  A falling run's body never moves: not searched.
+                    # this open one: it waits).  A falling body never moves: the run is not searched
+                    # when its body falls so far (the body it joined, or the run itself).
                     s_comp = -1
                     s_pos = 0
                     t_comp = NO_COMP
                     t_pos = 0
-                    if fall == 0:
+                    if (state_r if joined < 0 else body[joined, B_STATE]) & FALLING == 0:
                         base = CAP * (H - 1 - y)
                         kbase = y * kw
                         if y == 0:
@@ -242,61 +293,6 @@ def up_rows(opn, ob, water, flags, segstate, fb, runs, rowstart, rowend, body, p
                             if c < t_comp:
                                 t_comp = c
                                 t_pos = (y << 32) | (x1 + 1) | OWN_LEFT
-                    # Join the runs below it overlaps (in x order, like this row's).
-                    while a < a_end and runs[a, 1] < x0:
-                        a += 1
-                    # The run's own fields stay in registers: a run that joins a body below
-                    # (most do, in a pool) is merged into that body's row and never gets one.
-                    joined = -1  # the root of r's body once r has joined one
-                    b = a
-                    while b < a_end and runs[b, 0] <= x1:
-                        ra = b
-                        while runs[ra, 3] != ra:
-                            runs[ra, 3] = runs[runs[ra, 3], 3]
-                            ra = runs[ra, 3]
-                        if joined < 0:  # r's first union: into ra's row (ra < r; bottom >= y + 1)
-                            runs[r, 3] = ra
-                            joined = ra
-                            lowmax = max(lowmax, body[ra, B_BOT])
-                            body[ra, B_KEY] = min(body[ra, B_KEY], key_r)
-                            body[ra, B_STATE] |= state_r
-                            sc_l = body[ra, B_SC]
-                            body[ra, B_SC] = s_comp if s_comp > sc_l else sc_l
-                            body[ra, B_SP] = s_pos if s_comp > sc_l else body[ra, B_SP]
-                            tc_l = body[ra, B_TC]
-                            body[ra, B_TC] = t_comp if t_comp < tc_l else tc_l
-                            body[ra, B_TP] = t_pos if t_comp < tc_l else body[ra, B_TP]
-                            b += 1
-                            continue
-                        rb = joined
-                        while runs[rb, 3] != rb:
-                            runs[rb, 3] = runs[runs[rb, 3], 3]
-                            rb = runs[rb, 3]
-                        if ra != rb:
-                            lo_r = ra if ra < rb else rb
-                            hi_r = rb if ra < rb else ra
-                            runs[hi_r, 3] = lo_r
-                            joined = lo_r
-                            # The merged body's fields, as selects (which side wins is a coin
-                            # toss for the branch predictor).
-                            bot = max(body[lo_r, B_BOT], body[hi_r, B_BOT])
-                            body[lo_r, B_BOT] = bot
-                            body[lo_r, B_KEY] = min(body[lo_r, B_KEY], body[hi_r, B_KEY])
-                            body[lo_r, B_STATE] |= body[hi_r, B_STATE]
-                            lowmax = max(lowmax, bot)
-                            sc_l = body[lo_r, B_SC]
-                            sc_h = body[hi_r, B_SC]
-                            sp_l = body[lo_r, B_SP]
-                            sp_h = body[hi_r, B_SP]
-                            body[lo_r, B_SC] = sc_h if sc_h > sc_l else sc_l
-                            body[lo_r, B_SP] = sp_h if sc_h > sc_l else sp_l
-                            tc_l = body[lo_r, B_TC]
-                            tc_h = body[hi_r, B_TC]
-                            tp_l = body[lo_r, B_TP]
-                            tp_h = body[hi_r, B_TP]
-                            body[lo_r, B_TC] = tc_h if tc_h < tc_l else tc_l
-                            body[lo_r, B_TP] = tp_h if tc_h < tc_l else tp_l
-                        b += 1
                     if joined < 0:  # a body of its own (so far)
                         body[r, B_BOT] = y
                         body[r, B_KEY] = key_r
@@ -305,6 +301,13 @@ def up_rows(opn, ob, water, flags, segstate, fb, runs, rowstart, rowend, body, p
                         body[r, B_SP] = s_pos
                         body[r, B_TC] = t_comp
                         body[r, B_TP] = t_pos
+                    else:  # its candidates join its body's
+                        sc_l = body[joined, B_SC]
+                        body[joined, B_SC] = s_comp if s_comp > sc_l else sc_l
+                        body[joined, B_SP] = s_pos if s_comp > sc_l else body[joined, B_SP]
+                        tc_l = body[joined, B_TC]
+                        body[joined, B_TC] = t_comp if t_comp < tc_l else tc_l
+                        body[joined, B_TP] = t_pos if t_comp < tc_l else body[joined, B_TP]
         rowend[y] = nr
         st[1] = nr
         st[0] = y
