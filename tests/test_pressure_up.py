@@ -102,3 +102,13 @@ def test_equals_pressure_pass_whole_and_in_pieces(seed):
     assert np.array_equal(seg, ref[2])
     assert log == ref[3]
     assert np.array_equal(s.pmark, ref[4])
+
+
+def test_scratch_refuses_worlds_its_keys_cannot_number():
+    """A candidate's value and scan key share one int64, and its column 29 bits: the scratch
+    says so up front for a world beyond that (none that fits in memory is)."""
+    with pytest.raises(ValueError, match="too large"):
+        U.UpScratch(1, (1 << 29) + 1, 1)
+    with pytest.raises(ValueError, match="too large"):
+        U.UpScratch(1 << 20, 1 << 20, 1)
+    assert U.UpScratch(3, 5, 4).fits(3, 5, 4)

@@ -517,11 +517,11 @@ class UpScratch:
     """The arrays of one bottom-up pass (one set per tick in flight), for ``cap`` runs."""
 
     def __init__(self, height: int, width: int, cap: int):
+        if (8 * height + 16) * height * (3 * width + 3) >= 1 << 62 or width > XMASK:
+            raise ValueError(f"a {width}x{height} world is too large for the pressure pass's keys")
         nw = (width + 31) >> 5
         self.cap = cap
         self.fb = np.zeros((height + 2, nw), np.int64)
-        if (8 * height + 16) * height * (3 * width + 3) >= 1 << 62 or width > XMASK:
-            raise ValueError(f"a {width}x{height} world is too large for the pressure pass's keys")
         self.runs = np.zeros((cap, RUNS), np.int64)
         self.rowstart = np.zeros(height, np.int64)
         self.rowend = np.zeros(height, np.int64)
