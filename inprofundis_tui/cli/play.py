@@ -13,6 +13,7 @@ import os
 import sys
 
 from inprofundis_tui.cli.errors import CliError, choice, int_between, nonneg_int, positive_int
+from inprofundis_tui.core.levelfile import is_whole_number
 
 GLYPH_SETS = ("unicode", "ascii")
 MAX_FPS = 240
@@ -21,7 +22,7 @@ MAX_RATE = 100_000
 
 def _size(text: str) -> tuple[int, int]:
     parts = text.lower().split("x")
-    if len(parts) != 2 or not all(p.isdigit() for p in parts):
+    if len(parts) != 2 or not all(is_whole_number(p) for p in parts):
         raise CliError(f"--size must look like WIDTHxHEIGHT, got {text!r}")
     w, h = int(parts[0]), int(parts[1])
     if not (16 <= w <= 4096 and 8 <= h <= 4096):

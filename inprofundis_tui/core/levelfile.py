@@ -176,9 +176,10 @@ def parse_level(text: str, path: str = "<string>") -> World:
     return world
 
 
-def _whole(word: str) -> bool:
-    """A whole number 0 or more in ASCII digits (str.isdigit alone also takes '²' or '١')."""
-    return word.isascii() and word.isdigit()
+def is_whole_number(text: str) -> bool:
+    """A whole number 0 or more in ASCII digits: what every reader of numbers typed by a user
+    accepts (str.isdigit alone also takes '²', which int() then refuses, or '١')."""
+    return text.isascii() and text.isdigit()
 
 
 def _parse_meta(line: str, lineno: int, path: str, meta: dict) -> None:
@@ -187,7 +188,7 @@ def _parse_meta(line: str, lineno: int, path: str, meta: dict) -> None:
         return
     key = words[0]
     if key in ("start", "exit"):
-        if len(words) != 3 or not all(_whole(w) for w in words[1:]):
+        if len(words) != 3 or not all(is_whole_number(w) for w in words[1:]):
             raise LevelError(path, f"metadata '{key}' needs two whole numbers X Y", lineno, 1)
         if key in meta:
             raise LevelError(path, f"metadata '{key}' given twice", lineno, 1)
@@ -196,17 +197,17 @@ def _parse_meta(line: str, lineno: int, path: str, meta: dict) -> None:
     elif key == "cell":
         # ; cell X Y NAME=UNITS ...  -- the exact fluid contents of one cell whose mixture has
         # no one-character form (format_level writes these; the grid shows an approximation).
-        if len(words) < 4 or not all(_whole(w) for w in words[1:3]):
+        if len(words) < 4 or not all(is_whole_number(w) for w in words[1:3]):
             raise LevelError(path, "metadata 'cell' needs X Y then NAME=UNITS pairs", lineno, 1)
         values = {}
         for pair in words[3:]:
             name, _, units = pair.partition("=")
-            if name not in M.FLUID_NAMES or not _whole(units) or int(units) > M.CAPACITY:
+            if name not in M.FLUID_NAMES or not is_whole_number(units) or int(units) > M.CAPACITY:
                 raise LevelError(path, f"metadata 'cell': bad fluid amount {pair!r}", lineno, 1)
             values[name] = int(units)
         meta.setdefault("cells", []).append((int(words[1]), int(words[2]), lineno, values))
     elif key == "seed":
-        if len(words) != 2 or not _whole(words[1]):
+        if len(words) != 2 or not is_whole_number(words[1]):
             raise LevelError(path, "metadata 'seed' needs one whole number", lineno, 1)
         meta["seed"] = int(words[1])
     # any other ';' line is a comment

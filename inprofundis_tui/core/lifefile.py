@@ -31,7 +31,7 @@ import re
 
 import numpy as np
 
-from inprofundis_tui.core.levelfile import LevelError, atomic_write_text, read_utf8
+from inprofundis_tui.core.levelfile import LevelError, atomic_write_text, is_whole_number, read_utf8
 
 #: Largest pattern (and board) side, in cells: 8192 x 8192 is 64 MiB of cells.
 MAX_SIDE = 8192
@@ -144,7 +144,7 @@ def parse_rle(text: str, path: str = "<string>") -> np.ndarray:
     for lineno in range(i + 2, len(lines) + 1):
         line = lines[lineno - 1]
         for col, ch in enumerate(line, start=1):
-            if ch.isdigit() and ch.isascii():
+            if is_whole_number(ch):
                 if count is None:
                     count, count_at = 0, (lineno, col)
                 count = count * 10 + int(ch)

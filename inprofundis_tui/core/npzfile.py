@@ -23,7 +23,13 @@ from pathlib import Path
 import numpy as np
 
 from inprofundis_tui.core import materials as M
-from inprofundis_tui.core.levelfile import MAX_HEIGHT, MAX_WIDTH, LevelError, atomic_write_bytes
+from inprofundis_tui.core.levelfile import (
+    MAX_HEIGHT,
+    MAX_WIDTH,
+    LevelError,
+    atomic_write_bytes,
+    is_whole_number,
+)
 from inprofundis_tui.core.world import LAYER_NAMES, World
 
 NPZ_VERSION = 2  # 1: water, solid, mat, flags, tick (before the schema); 2: every layer
@@ -81,7 +87,7 @@ def read_npz(path: str | os.PathLike) -> World:
         else:
             why = "not an .npz archive"
         raise LevelError(shown, f"not a readable .npz world: {why}") from None
-    version = _whole(data, "npz_version", 1, shown)
+    version = _whole_scalar(data, "npz_version", 1, shown)
     if version != NPZ_VERSION:
         raise LevelError(shown, f".npz world version {version}; this build reads {NPZ_VERSION}")
     names = [str(n) for n in data.get("mat_names", [])]
@@ -99,8 +105,8 @@ def read_npz(path: str | os.PathLike) -> World:
                                     f"expected {shape} uint8")
     cells = np.stack([data[n] for n in LAYER_NAMES])
 
-    seed = _whole(data, "seed", 0, shown, digits=True)
-    tick = _whole(data, "tick", 0, shown)
+    seed = _whole_scalar(data, "seed", 0, shown, digits=True)
+    tick = _whole_scalar(data, "tick", 0, shown)
     world = World.from_cells(cells, seed=seed, tick=tick)
     try:
         world.validate()
@@ -124,7 +130,7 @@ def read_npz(path: str | os.PathLike) -> World:
     return world
 
 
-def _whole(data: dict, key: str, default: int, shown: str, digits: bool = False) -> int:
+def _whole_scalar(data: dict, key: str, default: int, shown: str, digits: bool = False) -> int:
     """A 0-d integer array's value, 0 or more (``digits``: also a 0-d string of ASCII digits,
     the form of a seed too large for int64); anything else is a LevelError."""
     if key not in data:
@@ -133,9 +139,8 @@ def _whole(data: dict, key: str, default: int, shown: str, digits: bool = False)
     if a.shape == () and a.dtype.kind in "iu" and int(a) >= 0:
         return int(a)
     if digits and a.shape == () and a.dtype.kind == "U":
-        text = str(a)
-        if text.isascii() and text.isdigit():
-            return int(text)
+        if is_whole_number(str(a)):
+            return int(str(a))
     raise LevelError(shown, f"{key!r} must be a whole number 0 or more")
 
 

@@ -6,7 +6,7 @@ from inprofundis_tui.game import userdata
 from inprofundis_tui.tui.keymap import KEYS
 
 from .gamehelpers import game_app, wait_game
-from .helpers import screen_text
+from .helpers import screen_text, title_app
 
 
 @pytest.fixture(autouse=True)
@@ -48,7 +48,6 @@ async def test_ending_a_new_game_leaves_the_saved_game_alone(data_home):
     from inprofundis_tui.game.saves import write_save
 
     from .gamehelpers import GAME_LEVELS
-    from .helpers import title_app
 
     other = Game(7, world=read_level(GAME_LEVELS / "walk.txt"), name="the saved one")
     other.act("right")
@@ -319,3 +318,17 @@ async def test_descend_after_explore_ran_out_does_not_send_the_player_back_to_x(
         await pilot.press(*["l"] * 4)  # walk on, digging the wall: the exit comes into sight
         await pilot.press("greater_than_sign")  # travel there
         assert gs.game.player.pos == gs.game.exit
+
+
+async def test_a_seed_of_superscript_digits_is_refused_not_a_crash():
+    """'²' passes str.isdigit but not int(): the title screen's seed field crashed on it."""
+    from textual.widgets import Input
+
+    app = title_app()
+    async with app.run_test(size=(100, 40)) as pilot:
+        await pilot.pause()
+        app.screen.query_one("#seed", Input).value = "²"
+        app.screen.action_new_game()
+        await pilot.pause()
+        assert "The seed must be a whole number." in screen_text(app)
+        assert type(app.screen).__name__ == "TitleScreen"

@@ -9,6 +9,7 @@ from textual.screen import Screen
 from textual.widgets import Button, Input, Label, OptionList, Static
 from textual.widgets.option_list import Option
 
+from inprofundis_tui.core.levelfile import is_whole_number
 from inprofundis_tui.tui import keymap
 from inprofundis_tui.tui.options import list_levels, levels_dir
 
@@ -86,7 +87,7 @@ class TitleScreen(Screen):
     # ------------------------------------------------------------ actions
     def _seed(self) -> int | None:
         text = self.query_one("#seed", Input).value.strip()
-        if not text.isdigit():
+        if not is_whole_number(text):  # (not str.isdigit: '²' would crash int())
             self.query_one("#seed-error", Static).update("The seed must be a whole number.")
             return None
         return int(text)
