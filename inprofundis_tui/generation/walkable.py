@@ -8,9 +8,9 @@ so the model lives here and its constants in ``generation.movement``, which
 A walker *position* is an open cell the player can stay in: standing (solid below) or clinging
 (open below, holding on).  The moves are a SUBSET of ``Game._move`` and ``Game._gravity``
 (explorer RULES_VERSION 4, whose moves are version 3's): every move allowed here is one the
-game makes, with the same result, in one action, without harm.  Written out (``open`` = not solid; outside the world is
-rock; a *wall beside* (x, y) is a solid cell left or right of it; *can hold* at (x, y) is a
-wall beside it or a solid cell diagonally below it):
+game makes, with the same result, in one action, without harm.  Written out (``open`` = not
+solid; outside the world is rock; a *wall beside* (x, y) is a solid cell left or right of it;
+*can hold* at (x, y) is a wall beside it or a solid cell diagonally below it):
 
 - up: into the open cell above when there is a wall beside this cell or beside that one; the
   player clings there (it can hold: the wall beside it, or the one beside the old cell, which

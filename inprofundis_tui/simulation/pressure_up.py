@@ -80,9 +80,9 @@ from inprofundis_tui.simulation.pressure import (
     pack_rows_jit,
 )
 
-#: Columns of ``runs`` (a row per run, so one run's fields share a cache line): x0, x1, row,
+#: Columns of ``runs`` (a row per run, so one run's fields share a cache line): x0, x1,
 #: union-find parent.
-RUNS = 4
+RUNS = 3
 #: Columns of ``body`` (a row per root): bottom row, key (its top row << 32 | that row's
 #: leftmost run's x0), state (1 falling, 2 closed, 4 decided), its highest source so far
 #: (value and scan key in one number, see ``up_rows``) and that cell's position, its lowest
@@ -184,8 +184,7 @@ def up_rows(opn, ob, water, flags, segstate, fb, runs, rowstart, rowend, body, p
                     nr += 1
                     runs[r, 0] = x0
                     runs[r, 1] = x1
-                    runs[r, 2] = y
-                    runs[r, 3] = r
+                    runs[r, 2] = r
                     if x0 >> 5 == j:  # (the common case: the run lies in this word)
                         rm = ((1 << (x1 - x0 + 1)) - 1) << (x0 - 32 * j)
                         fall = rm & ob[y + 2, j] & ~fb[y + 2, j]
@@ -207,11 +206,11 @@ def up_rows(opn, ob, water, flags, segstate, fb, runs, rowstart, rowend, body, p
                     b = a
                     while b < a_end and runs[b, 0] <= x1:
                         ra = b
-                        while runs[ra, 3] != ra:
-                            runs[ra, 3] = runs[runs[ra, 3], 3]
-                            ra = runs[ra, 3]
+                        while runs[ra, 2] != ra:
+                            runs[ra, 2] = runs[runs[ra, 2], 2]
+                            ra = runs[ra, 2]
                         if joined < 0:  # r's first union: into ra's row (ra < r; bottom >= y + 1)
-                            runs[r, 3] = ra
+                            runs[r, 2] = ra
                             joined = ra
                             lowmax = max(lowmax, body[ra, B_BOT])
                             body[ra, B_KEY] = min(body[ra, B_KEY], key_r)
@@ -219,13 +218,13 @@ def up_rows(opn, ob, water, flags, segstate, fb, runs, rowstart, rowend, body, p
                             b += 1
                             continue
                         rb = joined
-                        while runs[rb, 3] != rb:
-                            runs[rb, 3] = runs[runs[rb, 3], 3]
-                            rb = runs[rb, 3]
+                        while runs[rb, 2] != rb:
+                            runs[rb, 2] = runs[runs[rb, 2], 2]
+                            rb = runs[rb, 2]
                         if ra != rb:
                             lo_r = ra if ra < rb else rb
                             hi_r = rb if ra < rb else ra
-                            runs[hi_r, 3] = lo_r
+                            runs[hi_r, 2] = lo_r
                             joined = lo_r
                             # The merged body's fields, as selects (which side wins is a coin
                             # toss for the branch predictor).
@@ -322,9 +321,9 @@ def up_rows(opn, ob, water, flags, segstate, fb, runs, rowstart, rowend, body, p
                 continue
             for r in range(rowstart[yc], rowend[yc]):
                 b = r
-                while runs[b, 3] != b:
-                    runs[b, 3] = runs[runs[b, 3], 3]
-                    b = runs[b, 3]
+                while runs[b, 2] != b:
+                    runs[b, 2] = runs[runs[b, 2], 2]
+                    b = runs[b, 2]
                 sb = body[b, B_STATE]
                 if sb & CLOSED != 0 or (body[b, B_KEY] >> 32) != yc:
                     continue
@@ -371,12 +370,11 @@ def up_rows(opn, ob, water, flags, segstate, fb, runs, rowstart, rowend, body, p
     return st[4]
 
 
-
 def make_moves(water, flags, segstate, fb, runs, rowstart, rowend, body, pend, npend, plog,
                pmark, lhead, lnext, st, units):
     """The pending moves ``pend[:npend]`` (key order) that wait for nothing, made; the others
-    kept at the front of ``pend`` in order.  Returns how many wait.  (Once a row, out of the
-    row loop: the loop that takes runs keeps its registers.)"""
+    kept at the front of ``pend`` in order.  Returns how many wait.  (Called once a row; apart
+    from the row loop for reading's sake: inline it measured the same.)"""
     H = water.shape[0]
     W = water.shape[1]
     wcount = segstate[1]
@@ -391,9 +389,9 @@ def make_moves(water, flags, segstate, fb, runs, rowstart, rowend, body, pend, n
         kb = body[b, B_KEY]
         wb = body[b, B_WAIT]
         if wb >= 0:  # the body it waited for last, first (a long wait is one test a row)
-            while runs[wb, 3] != wb:
-                runs[wb, 3] = runs[runs[wb, 3], 3]
-                wb = runs[wb, 3]
+            while runs[wb, 2] != wb:
+                runs[wb, 2] = runs[runs[wb, 2], 2]
+                wb = runs[wb, 2]
             sa = body[wb, B_STATE]
             if sa & CLOSED == 0 or (sa & DECIDED == 0 and body[wb, B_KEY] < kb):
                 pend[kept] = b
@@ -424,9 +422,9 @@ def make_moves(water, flags, segstate, fb, runs, rowstart, rowend, body, pend, n
                     else:
                         hi = mid - 1
                 ra = lo
-                while runs[ra, 3] != ra:
-                    runs[ra, 3] = runs[runs[ra, 3], 3]
-                    ra = runs[ra, 3]
+                while runs[ra, 2] != ra:
+                    runs[ra, 2] = runs[runs[ra, 2], 2]
+                    ra = runs[ra, 2]
                 if ra == b:
                     continue
                 sa = body[ra, B_STATE]
@@ -486,6 +484,7 @@ def make_moves(water, flags, segstate, fb, runs, rowstart, rowend, body, pend, n
                 lhead[cy] = i
             plog[4, i] = int(water[cy, cx]) | (int(flags[cy, cx]) << 8)
     return kept
+
 
 def up_correct(water, flags, plog, pmark, lhead, lnext, y_lo, y_hi):
     """``pressure.changed_correction`` for the logged cells of rows [y_lo, y_hi), once the

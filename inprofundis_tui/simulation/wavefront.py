@@ -151,10 +151,10 @@ def bands_random(height: int, rng: np.random.Generator, most: int) -> list[tuple
 class Wavefront:
     """``len(out)`` ticks of a water-only world from tick ``tick0`` (``water_ticks``' loop,
     any ruleset: ``pressure`` given for the pressure rules) with len(scratch) ticks in
-    flight.  ``fn``: the row-range kernel (``water.rows_function``).  ``awake``: as ``water_ticks`` (1 clears the segment sleep).
-    ``band``: rows per band (None: sized from the time a tick takes, ``BAND_SECONDS``); ``lag``:
-    the bound above (tests vary both).  The bands of one tick need not be those of another:
-    the bound is in rows."""
+    flight.  ``fn``: the row-range kernel (``water.rows_function``).  ``awake``: as
+    ``water_ticks`` (1 clears the segment sleep).  ``band``: rows per band (None: sized from
+    the time a tick takes, ``BAND_SECONDS``); ``lag``: the bound above (tests vary both).  The
+    bands of one tick need not be those of another: the bound is in rows."""
 
     def __init__(self, fn, mat, water, flags, solid, seed, tick0, segstate, out, scratch,
                  awake, band=None, lag=LAG, pressure=None):
