@@ -13,7 +13,6 @@ import os
 import sys
 
 from inprofundis_tui.cli.errors import CliError, choice, int_between, nonneg_int, positive_int
-from inprofundis_tui.core.levelfile import is_whole_number
 
 GLYPH_SETS = ("unicode", "ascii")
 MAX_FPS = 240
@@ -21,6 +20,8 @@ MAX_RATE = 100_000
 
 
 def _size(text: str) -> tuple[int, int]:
+    from inprofundis_tui.core.levelfile import is_whole_number  # (not at import: numpy)
+
     parts = text.lower().split("x")
     if len(parts) != 2 or not all(is_whole_number(p) for p in parts):
         raise CliError(f"--size must look like WIDTHxHEIGHT, got {text!r}")
